@@ -1,0 +1,272 @@
+"""The four primitive actions of SPEC §4 as transitions (state, action set) → new state.
+
+An action set is applied at once: every precondition is checked against the state before
+the set, then the effects are applied. Grasps and releases take effect at the start of the
+set; repositions and clamps move their boundary conditions along the straight-line
+interpolation of the pose (:func:`interpolate_pose`) in small steps, each solved warm from
+the previous one, so the shapes follow one branch of equilibria instead of jumping.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from domain.checks import Violation, state_violations
+from domain.model import Problem
+from domain.plan import (
+    Action,
+    ActionSet,
+    ClampCable,
+    GraspCable,
+    ReleaseManipulator,
+    RepositionManipulator,
+)
+from domain.shapes import BC, Mechanics
+from domain.state import ManipulatorState, State, with_shapes
+from geometry import Pose
+
+STEP_LENGTH = 0.1
+"""Largest BC displacement between two tracked sub-steps of a motion [m]."""
+STEP_ANGLE = 0.2
+"""Largest BC rotation between two tracked sub-steps of a motion [rad]."""
+
+
+@dataclass(frozen=True, slots=True)
+class Motion:
+    """A boundary condition of ``cable`` at arc length ``s`` moving from ``start`` to ``end``."""
+
+    cable: str
+    s: float
+    start: Pose
+    end: Pose
+    kind: str
+    owner: str
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """The result of one action set: the new state, or None when a precondition failed.
+
+    ``violations`` lists the precondition failures (state None) or, with motion samples,
+    the geometric violations found along the motion (state set).
+    """
+
+    state: State | None
+    violations: tuple[Violation, ...] = ()
+    substeps: int = 0
+
+
+def preconditions(problem: Problem, state: State, actions: ActionSet, step: int) -> list[Violation]:
+    """Every precondition of SPEC §4 that ``actions`` break in ``state``; empty if none."""
+    out: list[Violation] = []
+
+    def fail(action: Action, ids: tuple[str, ...], msg: str) -> None:
+        out.append(
+            Violation(
+                "precondition",
+                f"{action.action}({action.manipulator}): {msg}",
+                step,
+                (action.manipulator, *ids),
+            )
+        )
+
+    counts = Counter(a.manipulator for a in actions)
+    for m_id, n in counts.items():
+        if n > 1:
+            out.append(
+                Violation(
+                    "precondition",
+                    f"manipulator {m_id} appears {n} times in one set",
+                    step,
+                    (m_id,),
+                )
+            )
+    grips_taken = Counter((a.cable, a.grip) for a in actions if isinstance(a, GraspCable))
+    clamps_taken = Counter(a.clamp for a in actions if isinstance(a, ClampCable))
+    for a in actions:
+        man = problem.manipulator(a.manipulator)
+        ms = state.manipulators[a.manipulator]
+        if isinstance(a, GraspCable):
+            cable = problem.cable(a.cable)
+            if ms.holding is not None:
+                fail(a, (), f"is not free: it holds {ms.holding[1]}")
+            try:
+                grip = cable.grip(a.grip)
+            except KeyError:
+                fail(a, (a.grip,), f"{a.grip} is not a grip point of {a.cable}")
+                continue
+            holder = state.holder_of(a.cable, a.grip)
+            if holder is not None:
+                fail(a, (a.grip,), f"{a.grip} is already held by {holder}")
+            elif grips_taken[(a.cable, a.grip)] > 1:
+                fail(a, (a.grip,), f"{a.grip} is grasped by two manipulators in one set")
+            bc = state.bc_at(a.cable, grip.s)
+            if bc is not None and bc.kind != "grasp":
+                fail(a, (a.grip,), f"{a.cable} is already fixed at s={grip.s:g} by a {bc.kind}")
+            pos = state.shapes[a.cable].point(grip.s)
+            if not man.can_reach(pos):
+                fail(a, (a.grip,), f"{a.grip} at {np.round(pos, 3).tolist()} is out of reach")
+        elif isinstance(a, RepositionManipulator):
+            if not man.can_reach(a.pose.position):
+                fail(a, (), f"target {np.round(a.pose.position, 3).tolist()} is out of reach")
+        elif isinstance(a, ClampCable):
+            if ms.holding is None or ms.holding[0] != a.cable:
+                fail(a, (a.cable,), f"does not hold cable {a.cable}")
+                continue
+            try:
+                owner_cable, ref = problem.clamp_owner(a.clamp)
+            except KeyError:
+                fail(a, (a.clamp,), f"clamp {a.clamp} belongs to no reference point")
+                continue
+            if owner_cable.id != a.cable:
+                fail(
+                    a,
+                    (a.clamp,),
+                    f"clamp {a.clamp} is for {ref.id} of {owner_cable.id}, not {a.cable}",
+                )
+                continue
+            grip = problem.cable(a.cable).grip(ms.holding[1])
+            gap = abs(grip.s - ref.s)
+            if gap > problem.tolerances.grip_to_reference + 1e-12:
+                fail(
+                    a,
+                    (grip.id, ref.id),
+                    f"grip {grip.id} is {gap:.3f} m from {ref.id} "
+                    f"> grip_to_reference {problem.tolerances.grip_to_reference} m",
+                )
+            if ref.id in state.clamped:
+                fail(a, (a.clamp,), f"clamp {a.clamp} is already used")
+            elif clamps_taken[a.clamp] > 1:
+                fail(a, (a.clamp,), f"clamp {a.clamp} is used twice in one set")
+            k_pos = problem.clamp(a.clamp).pose.position
+            if not man.can_reach(k_pos):
+                fail(a, (a.clamp,), f"clamp {a.clamp} is out of reach")
+        elif isinstance(a, ReleaseManipulator) and ms.holding is None:
+            fail(a, (), "holds nothing")
+    return out
+
+
+def apply_set(
+    problem: Problem,
+    mech: Mechanics,
+    state: State,
+    actions: ActionSet,
+    step: int = 0,
+    motion_samples: int = 0,
+) -> Outcome:
+    """Apply one action set. Returns the :class:`Outcome`; its state is None if a
+    precondition fails. With ``motion_samples`` N > 0 the geometry is also checked at N − 1
+    evenly spaced points of the motion (the end state is the caller's to check)."""
+    failed = preconditions(problem, state, actions, step)
+    if failed:
+        return Outcome(None, tuple(failed))
+    bcs = {c: list(b) for c, b in state.bcs.items()}
+    mans = dict(state.manipulators)
+    clamped = dict(state.clamped)
+    motions: list[Motion] = []
+    for a in actions:
+        ms = mans[a.manipulator]
+        if isinstance(a, GraspCable):
+            s = problem.cable(a.cable).grip(a.grip).s
+            pose = state.shapes[a.cable].pose(s)
+            bcs[a.cable].append(BC(s, pose, "grasp", a.manipulator))
+            mans[a.manipulator] = ManipulatorState(a.manipulator, pose, (a.cable, a.grip))
+        elif isinstance(a, ReleaseManipulator):
+            assert ms.holding is not None
+            bcs[ms.holding[0]] = [
+                b for b in bcs[ms.holding[0]] if b.owner != a.manipulator or b.kind != "grasp"
+            ]
+            mans[a.manipulator] = ManipulatorState(a.manipulator, ms.pose)
+        elif isinstance(a, RepositionManipulator):
+            mans[a.manipulator] = ManipulatorState(a.manipulator, a.pose, ms.holding)
+            if ms.holding is not None:
+                cable_id = ms.holding[0]
+                bc = _take_grasp(bcs[cable_id], a.manipulator)
+                motions.append(Motion(cable_id, bc.s, bc.pose, a.pose, "grasp", a.manipulator))
+        else:
+            assert ms.holding is not None
+            _, ref = problem.clamp_owner(a.clamp)
+            _take_grasp(bcs[a.cable], a.manipulator)
+            target = problem.clamp(a.clamp).pose
+            motions.append(
+                Motion(a.cable, ref.s, state.shapes[a.cable].pose(ref.s), target, "clamp", a.clamp)
+            )
+            clamped[ref.id] = a.clamp
+            mans[a.manipulator] = ManipulatorState(a.manipulator, target)
+    n = max([substeps_for(m.start, m.end) for m in motions] + [1])
+    samples = (
+        {round(i * n / motion_samples) for i in range(1, motion_samples)}
+        if motion_samples
+        else set()
+    )
+    found: list[Violation] = []
+    current = state
+    for i in range(1, n + 1):
+        t = i / n
+        moved = {c: list(b) for c, b in bcs.items()}
+        for m in motions:
+            moved[m.cable].append(BC(m.s, interpolate_pose(m.start, m.end, t), m.kind, m.owner))
+        frozen_bcs = {c: tuple(sorted(b, key=lambda x: x.s)) for c, b in moved.items()}
+        current = with_shapes(
+            problem, mech, frozen_bcs, mans if i == n else _moving(mans, state, t), clamped, current
+        )
+        if i in samples and i < n:
+            found += [
+                replace(v, values={**v.values, "t": t})
+                for v in state_violations(problem, current, step)
+            ]
+    return Outcome(current, tuple(found), n)
+
+
+def _take_grasp(bcs: list[BC], manipulator: str) -> BC:
+    for j, b in enumerate(bcs):
+        if b.kind == "grasp" and b.owner == manipulator:
+            return bcs.pop(j)
+    raise AssertionError(f"{manipulator} holds no BC")
+
+
+def _moving(
+    end: dict[str, ManipulatorState], before: State, t: float
+) -> dict[str, ManipulatorState]:
+    """Manipulator states part-way (t in [0, 1]) from ``before`` to ``end``."""
+    out = {}
+    for m_id, ms in end.items():
+        start = before.manipulators[m_id].pose
+        out[m_id] = replace(ms, pose=interpolate_pose(start, ms.pose, t))
+    return out
+
+
+def substeps_for(start: Pose, end: Pose) -> int:
+    """How many tracked sub-steps a BC motion from ``start`` to ``end`` needs."""
+    dist = float(np.linalg.norm(end.position - start.position))
+    angle = math.acos(float(np.clip(np.dot(start.tangent, end.tangent), -1.0, 1.0)))
+    roll = abs(end.roll - start.roll)
+    return max(1, math.ceil(dist / STEP_LENGTH), math.ceil(max(angle, roll) / STEP_ANGLE))
+
+
+def interpolate_pose(start: Pose, end: Pose, t: float) -> Pose:
+    """The pose a fraction ``t`` ∈ [0, 1] along the straight line from ``start`` to ``end``:
+    linear in position and roll, great-circle (slerp) in tangent."""
+    if t <= 0.0:
+        return start
+    if t >= 1.0:
+        return end
+    position = (1 - t) * start.position + t * end.position
+    a, b = start.tangent, end.tangent
+    angle = math.acos(float(np.clip(np.dot(a, b), -1.0, 1.0)))
+    axis = np.cross(a, b)
+    if np.linalg.norm(axis) < 1e-9:
+        if angle < 1e-9:
+            return Pose(position, a, (1 - t) * start.roll + t * end.roll)
+        axis = np.cross(a, [0.0, 0.0, 1.0])
+        if np.linalg.norm(axis) < 1e-9:
+            axis = np.cross(a, [1.0, 0.0, 0.0])
+    axis = axis / np.linalg.norm(axis)
+    phi = t * angle
+    # Rodrigues' rotation of a about axis (a is perpendicular to axis)
+    tangent = math.cos(phi) * a + math.sin(phi) * np.cross(axis, a)
+    return Pose(position, tangent, (1 - t) * start.roll + t * end.roll)

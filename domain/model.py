@@ -1,0 +1,230 @@
+"""The problem model of SPEC §2 (paper §III-A) as frozen, slotted dataclasses.
+
+Every object here is immutable data; nothing in this module computes shapes. Arc lengths are
+in metres from the cable's start, stiffnesses in N·m², weights in N/m.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geometry import Pose, RodParams
+
+
+@dataclass(frozen=True, slots=True)
+class Tolerances:
+    """Thresholds of SPEC §1–§4.
+
+    ``taut_ratio``: a segment is taut when chord ≥ taut_ratio · arc length.
+    ``interlink_margin``: an interlink is satisfied iff distance < length − margin [m].
+    ``grip_to_reference``: the largest |s_grip − s_ref| a clamp action accepts [m].
+    """
+
+    taut_ratio: float = 0.98
+    interlink_margin: float = 0.0
+    grip_to_reference: float = 0.05
+
+
+@dataclass(frozen=True, slots=True)
+class Clamp:
+    """A clamping location on the support structure (paper eq. 2)."""
+
+    id: str
+    pose: Pose
+
+
+@dataclass(frozen=True, slots=True)
+class GripPoint:
+    """A point where a manipulator may grasp the cable (paper eq. 4)."""
+
+    id: str
+    s: float
+
+
+@dataclass(frozen=True, slots=True)
+class ReferencePoint:
+    """A point of the cable that must be clamped to ``clamp`` (paper eq. 3)."""
+
+    id: str
+    s: float
+    clamp: str
+
+
+@dataclass(frozen=True, slots=True)
+class Support:
+    """A permanent fixture holding the cable at arc length ``s`` from the initial state on."""
+
+    s: float
+    pose: Pose
+
+
+@dataclass(frozen=True, slots=True)
+class Cable:
+    """A deformable linear object with its grip points, reference points and supports.
+
+    The tuples are sorted by arc length.
+    """
+
+    id: str
+    length: float
+    bending_stiffness: float
+    torsional_stiffness: float
+    weight: float
+    grip_points: tuple[GripPoint, ...]
+    reference_points: tuple[ReferencePoint, ...]
+    supports: tuple[Support, ...]
+
+    def rod(self, length: float | None = None) -> RodParams:
+        """The rod parameters of this cable, for the whole cable or a piece of ``length`` m."""
+        return RodParams(
+            length=self.length if length is None else length,
+            bending_stiffness=self.bending_stiffness,
+            torsional_stiffness=self.torsional_stiffness,
+            weight=self.weight,
+        )
+
+    def grip(self, grip_id: str) -> GripPoint:
+        """The grip point with id ``grip_id``; KeyError if the cable has none."""
+        for g in self.grip_points:
+            if g.id == grip_id:
+                return g
+        raise KeyError(grip_id)
+
+    def reference(self, ref_id: str) -> ReferencePoint:
+        """The reference point with id ``ref_id``; KeyError if the cable has none."""
+        for r in self.reference_points:
+            if r.id == ref_id:
+                return r
+        raise KeyError(ref_id)
+
+
+@dataclass(frozen=True, slots=True)
+class Reach:
+    """A manipulator's workspace: the ball of ``radius`` m around ``center``."""
+
+    center: tuple[float, float, float]
+    radius: float
+
+    def contains(self, position: np.ndarray, tol: float = 1e-9) -> bool:
+        """True when ``position`` (3,) lies in the ball."""
+        return bool(
+            np.linalg.norm(np.asarray(position) - np.asarray(self.center)) <= self.radius + tol
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Manipulator:
+    """A robot manipulator (paper eq. 5), free at ``pose`` in the initial state.
+
+    ``reach`` is None for an unlimited workspace.
+    """
+
+    id: str
+    pose: Pose
+    reach: Reach | None = None
+
+    def can_reach(self, position: np.ndarray) -> bool:
+        """True when ``position`` (3,) is within the manipulator's workspace."""
+        return self.reach is None or self.reach.contains(position)
+
+
+@dataclass(frozen=True, slots=True)
+class InterlinkEnd:
+    """One end of an interlink: cable ``cable`` at arc length ``s``."""
+
+    cable: str
+    s: float
+
+
+@dataclass(frozen=True, slots=True)
+class Interlink:
+    """A fragile, load-free link of ``length`` m between two cable points (paper eq. 6)."""
+
+    id: str
+    ends: tuple[InterlinkEnd, InterlinkEnd]
+    length: float
+
+    def other(self, cable_id: str) -> InterlinkEnd:
+        """The end that is not on ``cable_id`` (the second end if both are)."""
+        return self.ends[1] if self.ends[0].cable == cable_id else self.ends[0]
+
+    def end_on(self, cable_id: str) -> InterlinkEnd:
+        """The end on ``cable_id`` (the first end if both are)."""
+        return self.ends[0] if self.ends[0].cable == cable_id else self.ends[1]
+
+
+@dataclass(frozen=True, slots=True)
+class GoalItem:
+    """A reference point that must be clamped at the end of a plan."""
+
+    cable: str
+    reference: str
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    """A complete installation problem (SPEC §2).
+
+    ``source`` is the file the problem was read from ('' when built in code); it only serves
+    error messages.
+    """
+
+    name: str
+    tolerances: Tolerances
+    clamps: tuple[Clamp, ...]
+    cables: tuple[Cable, ...]
+    manipulators: tuple[Manipulator, ...]
+    interlinks: tuple[Interlink, ...]
+    goal: tuple[GoalItem, ...]
+    source: str = field(default="", compare=False)
+
+    def cable(self, cable_id: str) -> Cable:
+        """The cable ``cable_id``; KeyError if absent."""
+        for c in self.cables:
+            if c.id == cable_id:
+                return c
+        raise KeyError(cable_id)
+
+    def clamp(self, clamp_id: str) -> Clamp:
+        """The clamp ``clamp_id``; KeyError if absent."""
+        for k in self.clamps:
+            if k.id == clamp_id:
+                return k
+        raise KeyError(clamp_id)
+
+    def manipulator(self, manipulator_id: str) -> Manipulator:
+        """The manipulator ``manipulator_id``; KeyError if absent."""
+        for m in self.manipulators:
+            if m.id == manipulator_id:
+                return m
+        raise KeyError(manipulator_id)
+
+    def interlink(self, interlink_id: str) -> Interlink:
+        """The interlink ``interlink_id``; KeyError if absent."""
+        for link in self.interlinks:
+            if link.id == interlink_id:
+                return link
+        raise KeyError(interlink_id)
+
+    def interlinks_of(self, cable_id: str) -> Iterator[Interlink]:
+        """The interlinks with at least one end on ``cable_id``."""
+        return (link for link in self.interlinks if any(e.cable == cable_id for e in link.ends))
+
+    def reference_owner(self, ref_id: str) -> tuple[Cable, ReferencePoint]:
+        """The cable and reference point with id ``ref_id``; KeyError if absent."""
+        for c in self.cables:
+            for r in c.reference_points:
+                if r.id == ref_id:
+                    return c, r
+        raise KeyError(ref_id)
+
+    def clamp_owner(self, clamp_id: str) -> tuple[Cable, ReferencePoint]:
+        """The cable and the reference point that ``clamp_id`` is meant for; KeyError if none."""
+        for c in self.cables:
+            for r in c.reference_points:
+                if r.clamp == clamp_id:
+                    return c, r
+        raise KeyError(clamp_id)

@@ -1,0 +1,157 @@
+"""Plans (SPEC §3, paper eq. 9): a sequence of action sets of the four primitive actions.
+
+The action classes carry the paper's names (§III-C); their ``action`` tag is the one of the
+plan file. ``AlignReferencePoint`` is a planner macro and never appears here.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from domain.errors import InputError, from_validation_error, read_document
+from domain.problem_io import pose_from
+from domain.schema import PLAN_FORMAT, PlanIn
+from geometry import Pose
+
+
+@dataclass(frozen=True, slots=True)
+class GraspCable:
+    """``grasp(m, c, g)``: manipulator ``manipulator`` grasps ``cable`` at grip ``grip``."""
+
+    manipulator: str
+    cable: str
+    grip: str
+    action: str = field(default="grasp", init=False)
+
+
+@dataclass(frozen=True, slots=True)
+class ClampCable:
+    """``clamp(m, c, k)``: the grip held by ``manipulator`` goes into clamp ``clamp``."""
+
+    manipulator: str
+    cable: str
+    clamp: str
+    action: str = field(default="clamp", init=False)
+
+
+@dataclass(frozen=True, slots=True)
+class RepositionManipulator:
+    """``reposition(m, pose)``: ``manipulator`` moves to ``pose`` with what it holds."""
+
+    manipulator: str
+    pose: Pose
+    action: str = field(default="reposition", init=False)
+
+
+@dataclass(frozen=True, slots=True)
+class ReleaseManipulator:
+    """``release(m)``: ``manipulator`` lets go of what it holds."""
+
+    manipulator: str
+    action: str = field(default="release", init=False)
+
+
+Action = GraspCable | ClampCable | RepositionManipulator | ReleaseManipulator
+ActionSet = tuple[Action, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A plan for the problem named ``problem``; ``stats`` is free-form planner output."""
+
+    problem: str
+    action_sets: tuple[ActionSet, ...]
+    stats: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    @property
+    def n_actions(self) -> int:
+        """The number of primitive actions over all sets."""
+        return sum(len(a) for a in self.action_sets)
+
+
+def load_plan(path: str | Path) -> Plan:
+    """Read the plan file at ``path``. Returns the :class:`Plan`; InputError if malformed.
+
+    Ids are not checked against a problem here: :func:`domain.validate.validate_plan` does it.
+    """
+    return plan_from_data(read_document(path), str(path))
+
+
+def plan_from_data(data: Any, source: str = "<data>") -> Plan:
+    """Validate plain data into a :class:`Plan`; InputError naming the field if bad."""
+    try:
+        parsed = PlanIn.model_validate(data)
+    except ValidationError as exc:
+        raise from_validation_error(source, exc) from None
+    sets: list[ActionSet] = []
+    for k, raw_set in enumerate(parsed.action_sets):
+        actions: list[Action] = []
+        for j, a in enumerate(raw_set):
+            if a.action == "grasp":
+                actions.append(GraspCable(a.manipulator, a.cable, a.grip))
+            elif a.action == "clamp":
+                actions.append(ClampCable(a.manipulator, a.cable, a.clamp))
+            elif a.action == "reposition":
+                pose = pose_from(source, f"action_sets[{k}][{j}].pose", a.pose)
+                actions.append(RepositionManipulator(a.manipulator, pose))
+            else:
+                actions.append(ReleaseManipulator(a.manipulator))
+        sets.append(tuple(actions))
+    return Plan(parsed.problem, tuple(sets), dict(parsed.stats))
+
+
+def action_to_data(action: Action) -> dict[str, Any]:
+    """The plan-file form of one action."""
+    if isinstance(action, GraspCable):
+        return {
+            "action": "grasp",
+            "manipulator": action.manipulator,
+            "cable": action.cable,
+            "grip": action.grip,
+        }
+    if isinstance(action, ClampCable):
+        return {
+            "action": "clamp",
+            "manipulator": action.manipulator,
+            "cable": action.cable,
+            "clamp": action.clamp,
+        }
+    if isinstance(action, RepositionManipulator):
+        p = action.pose
+        return {
+            "action": "reposition",
+            "manipulator": action.manipulator,
+            "pose": {
+                "position": [float(x) for x in p.position],
+                "tangent": [float(x) for x in p.tangent],
+                "roll": float(p.roll),
+            },
+        }
+    return {"action": "release", "manipulator": action.manipulator}
+
+
+def plan_to_data(plan: Plan) -> dict[str, Any]:
+    """The plan-file form of ``plan`` (SPEC §3)."""
+    return {
+        "format": PLAN_FORMAT,
+        "problem": plan.problem,
+        "action_sets": [[action_to_data(a) for a in s] for s in plan.action_sets],
+        "stats": plan.stats,
+    }
+
+
+def save_plan(plan: Plan, path: str | Path) -> None:
+    """Write ``plan`` as JSON to ``path``; OSError propagates if the file cannot be written."""
+    text = json.dumps(plan_to_data(plan), indent=1, default=_jsonable)
+    Path(path).write_text(text + "\n")
+
+
+def _jsonable(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise InputError("<plan>", "stats", f"value of type {type(value).__name__} is not JSON")

@@ -1,0 +1,134 @@
+"""The plan validator (SPEC §4, paper §III-D): replay a plan and report every violation."""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from domain.actions import apply_set
+from domain.checks import Violation, state_violations
+from domain.errors import InputError
+from domain.model import Problem
+from domain.plan import ClampCable, GraspCable, Plan
+from domain.shapes import Mechanics
+from domain.state import State, initial_state
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """What :func:`validate_plan` found.
+
+    ``valid`` is True iff there are no violations. ``states`` holds the initial state and the
+    state after each action set (a set whose preconditions fail leaves the state unchanged).
+    """
+
+    valid: bool
+    violations: tuple[Violation, ...]
+    states: tuple[State, ...] = field(repr=False)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def to_data(self) -> dict[str, Any]:
+        return {
+            "valid": self.valid,
+            "violations": [v.to_data() for v in self.violations],
+            "stats": self.stats,
+        }
+
+
+def check_plan_ids(problem: Problem, plan: Plan, source: str = "<plan>") -> None:
+    """Raise :class:`InputError` if ``plan`` names an id the problem does not have, or is for
+    another problem. Such a plan is bad input, not an invalid plan."""
+    if plan.problem != problem.name:
+        raise InputError(
+            source, "problem", f"plan is for problem {plan.problem!r}, not {problem.name!r}"
+        )
+    mans = {m.id for m in problem.manipulators}
+    cables = {c.id for c in problem.cables}
+    grips = {g.id for c in problem.cables for g in c.grip_points}
+    clamps = {k.id for k in problem.clamps}
+    for k, actions in enumerate(plan.action_sets):
+        for j, a in enumerate(actions):
+            where = f"action_sets[{k}][{j}]"
+            if a.manipulator not in mans:
+                raise InputError(
+                    source, f"{where}.manipulator", f"unknown manipulator {a.manipulator!r}"
+                )
+            if isinstance(a, GraspCable | ClampCable) and a.cable not in cables:
+                raise InputError(source, f"{where}.cable", f"unknown cable {a.cable!r}")
+            if isinstance(a, GraspCable) and a.grip not in grips:
+                raise InputError(source, f"{where}.grip", f"unknown grip point {a.grip!r}")
+            if isinstance(a, ClampCable) and a.clamp not in clamps:
+                raise InputError(source, f"{where}.clamp", f"unknown clamp {a.clamp!r}")
+
+
+def validate_plan(
+    problem: Problem,
+    plan: Plan,
+    *,
+    motion_samples: int = 0,
+    mechanics: Mechanics | None = None,
+    source: str = "<plan>",
+) -> Report:
+    """Replay ``plan`` on ``problem`` and check SPEC §4 after every action set.
+
+    With ``motion_samples`` N > 0, states at N − 1 intermediate points of every set's motion
+    are checked too (the paper checks only the end of each set). Returns a :class:`Report`;
+    raises :class:`InputError` if the plan names ids the problem does not have.
+    """
+    check_plan_ids(problem, plan, source)
+    mech = mechanics if mechanics is not None else Mechanics(problem)
+    t0 = time.perf_counter()
+    solves0 = mech.solves
+    state = initial_state(problem, mech)
+    states = [state]
+    violations = [v for v in state_violations(problem, state, None)]
+    substeps = 0
+    for k, actions in enumerate(plan.action_sets):
+        out = apply_set(problem, mech, state, actions, k, motion_samples)
+        violations += out.violations
+        if out.state is None:
+            log.debug("set %d: preconditions failed", k)
+        else:
+            state = out.state
+            substeps += out.substeps
+            violations += state_violations(problem, state, k)
+        states.append(state)
+    violations += end_violations(problem, state)
+    stats = {
+        "action_sets": len(plan.action_sets),
+        "actions": plan.n_actions,
+        "substeps": substeps,
+        "shape_solves": mech.solves - solves0,
+        "time_s": round(time.perf_counter() - t0, 4),
+    }
+    return Report(not violations, tuple(violations), tuple(states), stats)
+
+
+def end_violations(problem: Problem, state: State) -> list[Violation]:
+    """Goal references not clamped and manipulators still holding, after the last set."""
+    out = []
+    for g in problem.goal:
+        if g.reference not in state.clamped:
+            out.append(
+                Violation(
+                    "goal",
+                    f"goal reference {g.reference} of {g.cable} is not clamped",
+                    None,
+                    (g.cable, g.reference),
+                )
+            )
+    for m in state.manipulators.values():
+        if m.holding is not None:
+            out.append(
+                Violation(
+                    "holding",
+                    f"manipulator {m.id} still holds {m.holding[1]} of {m.holding[0]}",
+                    None,
+                    (m.id, m.holding[1]),
+                )
+            )
+    return out

@@ -1,0 +1,123 @@
+"""The command line (SPEC §5): exit codes 0 / 1 / 2, one-line errors, no tracebacks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+PROBLEMS = ROOT / "problems"
+EXAMPLE = PROBLEMS / "two_cables.yaml"
+
+
+def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "tamp", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+
+
+def assert_bad_input(proc: subprocess.CompletedProcess[str], *words: str) -> None:
+    assert proc.returncode == 2, proc.stderr + proc.stdout
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+def test_check_valid_problem_prints_summary_and_slack() -> None:
+    proc = run("check", EXAMPLE)
+    assert proc.returncode == 0, proc.stderr
+    assert "c1: L=3 m" in proc.stdout
+    assert "l1: c1@1.5 -- c2@1.5, length 0.4 m" in proc.stdout
+    assert "l1: distance 0.300 m < limit 0.400 m" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("format: dlotamp-problem/1\nname: x\n", ("cables", "required field is missing")),
+        ("", ("file is empty",)),
+        ("format: [unclosed\n", ("not valid YAML",)),
+    ],
+)
+def test_check_bad_files_exit_2(tmp_path: Path, text: str, words: tuple[str, ...]) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    assert_bad_input(run("check", path), "bad.yaml", *words)
+
+
+def test_check_non_yaml_bytes_exit_2(tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(bytes(range(256)))
+    assert_bad_input(run("check", path), "bad.yaml", "not UTF-8")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("length: 3.0\n", "length: three\n", ("cables[0].length", "valid number")),
+        ("s: 0.8}", "s: 4.5}", ("cables[0].grip_points[1].s", "beyond the cable length 3.0")),
+        ("clamp: k2}", "clamp: k7}", ("cables[1].reference_points[0].clamp", "unknown clamp")),
+        ("id: c2\n", "id: c1\n", ("cables[1].id", "duplicate id 'c1'")),
+        ("weight: 1.0\n", "weight: 1.0\n    colour: red\n", ("cables[0].colour", "unknown field")),
+        (
+            "tangent: [1, 0, 0]}}\n  - {id: k2",
+            "tangent: [0, 0, 0]}}\n  - {id: k2",
+            ("clamps[0].pose.tangent", "zero tangent"),
+        ),
+        (
+            "length: 0.4}",
+            "length: 0.25}",
+            ("interlinks[0]", "interlink l1 is taut in the initial state: 0.300 m >= 0.250 m"),
+        ),
+        ("[2.0, 0.0, 1.0]", "[2.9, 0.0, 1.0]", ("cables[0].supports", "taut")),
+    ],
+)
+def test_check_rule_violations_exit_2(
+    tmp_path: Path, old: str, new: str, words: tuple[str, ...]
+) -> None:
+    text = EXAMPLE.read_text()
+    assert old in text
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace(old, new, 1))
+    assert_bad_input(run("check", path), *words)
+
+
+def test_unknown_option_and_subcommand_exit_2() -> None:
+    assert_bad_input(run("check", EXAMPLE, "--frobnicate"), "unrecognized arguments")
+    assert_bad_input(run("fly"), "invalid choice")
+
+
+def test_missing_file_exit_2() -> None:
+    assert_bad_input(run("check", "nope.yaml"), "nope.yaml", "cannot read file")
+
+
+def test_validate_exit_codes() -> None:
+    good = run("validate", EXAMPLE, PROBLEMS / "two_cables.plan.json")
+    assert good.returncode == 0, good.stdout + good.stderr
+    bad = run("validate", EXAMPLE, PROBLEMS / "two_cables.invalid.plan.json")
+    assert bad.returncode == 1, bad.stdout + bad.stderr
+    assert "interlink l1" in bad.stdout
+
+
+def test_validate_unknown_id_is_bad_input(tmp_path: Path) -> None:
+    text = (
+        (PROBLEMS / "two_cables.plan.json").read_text().replace('"grip": "c2g1"', '"grip": "c9g1"')
+    )
+    path = tmp_path / "plan.json"
+    path.write_text(text)
+    assert_bad_input(run("validate", EXAMPLE, path), "action_sets[0][1].grip", "unknown grip point")
+
+
+def test_validate_malformed_json_is_bad_input(tmp_path: Path) -> None:
+    path = tmp_path / "plan.json"
+    path.write_text('{"format": "dlotamp-plan/1", ')
+    assert_bad_input(run("validate", EXAMPLE, path), "plan.json", "not valid JSON")
