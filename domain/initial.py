@@ -17,7 +17,9 @@ def check_initial_state(problem: Problem, mechanics: Mechanics | None = None) ->
     """
     mech = mechanics if mechanics is not None else Mechanics(problem)
     state = initial_state(problem, mech)
-    for v in state_violations(problem, state):
+    order = {"taut": 0, "unstable": 1, "interlink": 2}
+    found = sorted(state_violations(problem, state), key=lambda v: order.get(v.kind, 3))
+    for v in found:
         if v.kind == "interlink":
             i = [link.id for link in problem.interlinks].index(v.ids[0])
             raise InputError(

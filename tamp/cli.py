@@ -10,6 +10,7 @@ import json
 import logging
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import NoReturn
 
 from domain import InputError, load_plan, load_problem, validate_plan
@@ -20,6 +21,7 @@ from domain.problem_io import problem_from_data
 from domain.state import interlink_status
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
+PLANNERS = ("heuristic", "fd", "pyperplan")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -92,6 +94,100 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return EXIT_OK if report.valid else EXIT_NEGATIVE
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    """Plan, validate the plan, print a summary, write the plan file."""
+    from domain import save_plan
+    from tamp.planner import PlannerConfig, plan
+
+    problem = load_problem(args.problem)
+    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed, trace=args.trace)
+    print(
+        f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s) ...",
+        file=sys.stderr,
+    )
+    result = plan(problem, planner=args.planner, config=config)
+    if args.trace:
+        for line in result.trace:
+            print(f"  | {line}")
+    stats = ", ".join(f"{k}={v}" for k, v in result.stats.items() if not isinstance(v, dict))
+    if result.plan is None:
+        print(f"no plan found for {problem.name}: {result.reason}")
+        print(f"  {stats}")
+        return EXIT_NEGATIVE
+    report = validate_plan(problem, result.plan)
+    out = Path(args.output) if args.output else Path("out") / f"{Path(args.problem).stem}.plan.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_plan(result.plan, out)
+    verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
+    print(
+        f"plan for {problem.name}: {len(result.plan.action_sets)} action sets, "
+        f"{result.plan.n_actions} actions; validator: {verdict}; written to {out}"
+    )
+    print(f"  {stats}")
+    for v in report.violations:
+        print(f"  {v}")
+    return EXIT_OK if report.valid else EXIT_NEGATIVE
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    """Render the initial state, a plan's final state / step, or a plan's animation."""
+    from domain.render import render
+
+    problem = load_problem(args.problem)
+    plan = load_plan(args.plan) if args.plan else None
+    written = render(problem, plan, Path(args.output), args.step)
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_pddl(args: argparse.Namespace) -> int:
+    """Write the symbolic domain and problem as PDDL."""
+    from domain.pddl import write_pddl
+
+    problem = load_problem(args.problem)
+    for path in write_pddl(problem, Path(args.output)):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run planners over suites; print a table; optionally write the rows as JSON."""
+    from tamp.planner import PlannerConfig
+    from tamp.suite import run_suites, suite_files
+
+    files = suite_files(args.suites)
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    for name in planners:
+        if name not in PLANNERS:
+            raise InputError(
+                "--planners", "", f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}"
+            )
+    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
+
+    def progress(done: int, total: int, what: str) -> None:
+        bar = "#" * (20 * done // max(total, 1))
+        print(f"\r[{bar:<20}] {done}/{total} {what:<40}", end="", file=sys.stderr, flush=True)
+
+    rows = list(run_suites(files, planners, config, progress))
+    print(file=sys.stderr)
+    head = (
+        f"{'problem':<16}{'planner':<11}{'ok':>4}{'valid':>6}{'time s':>8}{'sets':>6}"
+        f"{'actions':>8}{'solves':>8}  reason"
+    )
+    print(head)
+    for r in rows:
+        print(
+            f"{r.problem:<16}{r.planner:<11}{'yes' if r.success else 'no':>4}"
+            f"{'yes' if r.valid else 'no':>6}{r.time_s:>8.2f}{r.action_sets:>6}{r.actions:>8}"
+            f"{r.shape_solves:>8}  {r.reason}"
+        )
+    if args.output:
+        Path(args.output).write_text(json.dumps([r.to_data() for r in rows], indent=1) + "\n")
+        print(f"wrote {args.output}")
+    return EXIT_OK if all(r.success and r.valid for r in rows) else EXIT_NEGATIVE
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="dlotamp", description="Manipulation planning for interlinked cables.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logs")
@@ -112,6 +208,36 @@ def build_parser() -> argparse.ArgumentParser:
         help="also check N-1 states along each set's motion (default 0: end of set only)",
     )
     p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("plan", help="plan a problem and write the plan file")
+    p.add_argument("problem")
+    p.add_argument("--planner", default="heuristic", choices=PLANNERS)
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="PLAN.json",
+        help="plan file to write (default out/<problem>.plan.json)",
+    )
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--trace", action="store_true", help="print the planner's decisions")
+    p.set_defaults(func=cmd_plan)
+    p = sub.add_parser("render", help="draw a state or a plan (png, gif, html)")
+    p.add_argument("problem")
+    p.add_argument("plan", nargs="?")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.(png|gif|html)")
+    p.add_argument("--step", type=int, metavar="K", help="state after action set K (0-based)")
+    p.set_defaults(func=cmd_render)
+    p = sub.add_parser("pddl", help="write domain.pddl and problem.pddl")
+    p.add_argument("problem")
+    p.add_argument("-o", "--output", required=True, metavar="DIR")
+    p.set_defaults(func=cmd_pddl)
+    p = sub.add_parser("bench", help="run planners over scenario suites")
+    p.add_argument("suites", nargs="+", metavar="SUITE")
+    p.add_argument("--planners", default="heuristic", help="comma-separated planner names")
+    p.add_argument("-o", "--output", metavar="RESULTS.json")
+    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_bench)
     return parser
 
 

@@ -78,7 +78,7 @@ def test_check_non_yaml_bytes_exit_2(tmp_path: Path) -> None:
             "length: 0.25}",
             ("interlinks[0]", "interlink l1 is taut in the initial state: 0.300 m >= 0.250 m"),
         ),
-        ("[2.0, 0.0, 1.0]", "[2.9, 0.0, 1.0]", ("cables[0].supports", "taut")),
+        ("[2.0, 0.0, 1.0]", "[2.95, 0.0, 1.0]", ("cables[0].supports", "taut")),
     ],
 )
 def test_check_rule_violations_exit_2(
