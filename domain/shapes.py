@@ -216,10 +216,11 @@ class Mechanics:
             return hit
         self.solves += 1
         start = pose.reversed() if backwards else pose
-        shape = solve_hanging(start, cable.rod(b - a), guesses.get((a, b)), cache=self.cache)
+        solved = solve_hanging(start, cable.rod(b - a), guesses.get((a, b)), cache=self.cache)
+        shape: Shape | None = solved
         reason = ""
-        if not shape.success:
-            reason = f"{shape.reason}: {shape.message}" if shape.message else shape.reason
+        if not solved.success:
+            reason = f"{solved.reason}: {solved.message}" if solved.message else solved.reason
             shape = None
         piece = Piece(
             a, b, shape, start, None, reversed=backwards, taut=shape is None, reason=reason

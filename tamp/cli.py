@@ -133,9 +133,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     """Render the initial state, a plan's final state / step, or a plan's animation."""
     from domain.render import render
 
-    problem = load_problem(args.problem)
+    # a problem whose initial state is infeasible can still be drawn (its taut link in red)
+    problem = load_problem(args.problem, geometry=False)
     plan = load_plan(args.plan) if args.plan else None
-    written = render(problem, plan, Path(args.output), args.step)
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    written = render(problem, plan, out, args.step, source=args.plan or "<plan>")
     for path in written:
         print(f"wrote {path}")
     return EXIT_OK
@@ -254,6 +257,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"dlotamp: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        if args.debug:
+            raise
+        print(f"dlotamp: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("dlotamp: interrupted", file=sys.stderr)

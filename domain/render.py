@@ -1,0 +1,430 @@
+"""Pictures of system states (SPEC §5 ``dlotamp render``), in the style of paper Fig. 1.
+
+A state shows its cables (3D curves, a colour each; a piece without equilibrium dashed),
+supports ▲, clamps (■ in use, □ free), reference points ×, manipulators (◆ holding, ◇ free)
+and interlinks, **green when slack and red when taut** (paper eq. 7), with their ids: a 3D
+view (z up, equal aspect) beside an x–z side view, where the sag reads best. matplotlib is
+used through its object API on an Agg canvas: no pyplot, no display, no global state.
+
+:func:`render`, the command line's entry, writes by the suffix of ``out``: ``.png`` one
+state (the initial one without a plan, else the final one or ``step``); ``.gif`` a frame per
+state (:mod:`domain.render_gif`); ``.html`` an interactive view with a slider over the states
+(:mod:`domain.render_html`); no suffix: ``out.png``, and with a plan ``out.gif`` and
+``out.html`` too. States are numbered as :attr:`domain.validate.Report.states` (0 initial, K
+after K action sets); titles add the set's 0-based index of the validator's messages:
+``step 2/2 · set 1: clamp(m1→k1), …``. A plan that breaks a rule still renders: a set whose
+preconditions fail leaves the state unchanged, and each title says what went wrong.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from domain.errors import InputError
+from domain.model import Problem
+from domain.plan import Plan
+from domain.state import State, interlink_status
+
+SIZE = (1200, 600)
+"""Default picture size [px] (width, height) at :data:`DPI`."""
+DPI = 100
+SLACK_COLOR = "#2ca02c"
+"""Colour of a slack interlink (paper Fig. 1: green)."""
+TAUT_COLOR = "#d62728"
+"""Colour of a taut interlink (paper Fig. 1: red)."""
+CABLE_COLORS = ("#1f77b4", "#9467bd", "#8c564b", "#17becf", "#e377c2", "#7f7f7f", "#bcbd22")
+"""Cable colours, cycled in problem order; never red or green, which mean interlink states."""
+
+
+@dataclass(frozen=True, slots=True)
+class MarkerStyle:
+    """How a kind of point is marked: matplotlib ``marker``, colour, filled or hollow."""
+
+    marker: str
+    color: str
+    filled: bool
+    label: str
+    size: float = 70.0
+
+
+MARKER_STYLES = {
+    "support": MarkerStyle("^", "black", True, "support"),
+    "clamp_used": MarkerStyle("s", "#555555", True, "clamp in use"),
+    "clamp_free": MarkerStyle("s", "#555555", False, "free clamp"),
+    "reference": MarkerStyle("x", "#333333", True, "reference point", 40.0),
+    "manipulator_holding": MarkerStyle("D", "#e6a000", True, "manipulator holding"),
+    "manipulator_free": MarkerStyle("D", "#e6a000", False, "free manipulator"),
+}
+"""The marker kinds of a :class:`Scene`, in drawing order."""
+
+
+@dataclass(frozen=True, slots=True)
+class PieceView:
+    """Points (n, 3) [m] of one cable piece; ``taut`` when it has no equilibrium shape."""
+
+    points: np.ndarray
+    taut: bool
+
+
+@dataclass(frozen=True, slots=True)
+class CableView:
+    """One cable: its pieces in arc-length order, its colour and where its id goes (3,)."""
+
+    id: str
+    color: str
+    pieces: tuple[PieceView, ...]
+    label_at: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class MarkerView:
+    """A point of a kind of :data:`MARKER_STYLES` at ``position`` (3,) [m], with its label."""
+
+    kind: str
+    position: np.ndarray
+    label: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class LinkView:
+    """An interlink from ``a`` to ``b`` (3,) [m], its distance and usable length [m]."""
+
+    id: str
+    a: np.ndarray
+    b: np.ndarray
+    distance: float
+    limit: float
+
+    @property
+    def slack(self) -> bool:
+        """Paper eq. (7): distance < length − margin."""
+        return self.distance < self.limit
+
+    @property
+    def color(self) -> str:
+        return SLACK_COLOR if self.slack else TAUT_COLOR
+
+    @property
+    def label(self) -> str:
+        return f"{self.id} {self.distance:.2f}/{self.limit:.2f} m"
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """Everything a picture of one state shows, in world coordinates [m]."""
+
+    cables: tuple[CableView, ...]
+    markers: tuple[MarkerView, ...]
+    links: tuple[LinkView, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Bounds:
+    """An axis-aligned box from ``lo`` to ``hi`` (3,) [m]."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def balanced(self, min_ratio: float = 0.3) -> Bounds:
+        """The box grown about its centre until no side is shorter than ``min_ratio`` times
+        the longest, so that a flat scene still gets a readable 3D box."""
+        centre, side = (self.lo + self.hi) / 2, self.hi - self.lo
+        side = np.maximum(side, min_ratio * float(np.max(side)))
+        return Bounds(centre - side / 2, centre + side / 2)
+
+
+def cable_color(problem: Problem, cable_id: str) -> str:
+    """The colour of cable ``cable_id``: :data:`CABLE_COLORS` cycled in problem order."""
+    i = [c.id for c in problem.cables].index(cable_id)
+    return CABLE_COLORS[i % len(CABLE_COLORS)]
+
+
+def scene_of(problem: Problem, state: State, spacing: float = 0.02) -> Scene:
+    """What a picture of ``state`` shows; cables sampled every ~``spacing`` m."""
+    cables = []
+    for i, cable in enumerate(problem.cables):
+        shape = state.shapes[cable.id]
+        pieces = []
+        for piece in shape.pieces:
+            n = max(int(np.ceil((piece.b - piece.a) / spacing)), 1) + 1
+            pieces.append(PieceView(piece.points(np.linspace(piece.a, piece.b, n)), piece.taut))
+        # ids of parallel cables at staggered arc lengths, so that they do not overlap
+        at = shape.point(cable.length * (0.2 + 0.6 * (i + 0.5) / len(problem.cables)))
+        cables.append(CableView(cable.id, cable_color(problem, cable.id), tuple(pieces), at))
+    markers = []
+    for cable in problem.cables:
+        for bc in state.bcs[cable.id]:
+            if bc.kind == "support":
+                markers.append(MarkerView("support", bc.pose.position))
+        for ref in cable.reference_points:
+            markers.append(MarkerView("reference", state.shapes[cable.id].point(ref.s)))
+    used = set(state.clamped.values())
+    for k in problem.clamps:
+        markers.append(
+            MarkerView("clamp_used" if k.id in used else "clamp_free", k.pose.position, k.id)
+        )
+    for ms in state.manipulators.values():
+        if ms.holding is None:
+            markers.append(MarkerView("manipulator_free", ms.pose.position, ms.id))
+        else:
+            label = f"{ms.id}: {ms.holding[1]}"
+            markers.append(MarkerView("manipulator_holding", ms.pose.position, label))
+    links = []
+    for st in interlink_status(problem, state.shapes):
+        a, b = problem.interlink(st.id).ends
+        pa, pb = state.shapes[a.cable].point(a.s), state.shapes[b.cable].point(b.s)
+        links.append(LinkView(st.id, pa, pb, st.distance, st.limit))
+    return Scene(tuple(cables), _merge_labels(markers), tuple(links))
+
+
+def _merge_labels(markers: list[MarkerView]) -> tuple[MarkerView, ...]:
+    """Markers at one point (a free manipulator left on its clamp) share one label."""
+    first: dict[tuple[float, ...], int] = {}
+    out = list(markers)
+    for i, m in enumerate(markers):
+        if not m.label:
+            continue
+        key = tuple(np.round(m.position, 3))
+        if key in first:
+            j = first[key]
+            out[j] = replace(out[j], label=f"{out[j].label}, {m.label}")
+            out[i] = replace(m, label="")
+        else:
+            first[key] = i
+    return tuple(out)
+
+
+def scene_bounds(scenes: Sequence[Scene], pad: float = 0.08) -> Bounds:
+    """The box around every point of ``scenes``, grown by ``pad`` times its largest side."""
+    parts = [p.points for s in scenes for c in s.cables for p in c.pieces]
+    parts += [np.stack([m.position for m in s.markers]) for s in scenes if s.markers]
+    pts = np.concatenate(parts)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    margin = pad * max(float(np.max(hi - lo)), 1e-3)
+    return Bounds(lo - margin, hi + margin)
+
+
+@dataclass(frozen=True, slots=True)
+class Drawn:
+    """The artists :func:`draw_state` made, by id, for tests and for callers that restyle.
+
+    ``cables``: cable id → its lines, one per piece. ``interlinks``: interlink id → its line.
+    ``markers``: marker kind (a key of :data:`MARKER_STYLES`) → its path collection.
+    """
+
+    cables: dict[str, tuple[Line2D, ...]]
+    interlinks: dict[str, Line2D]
+    markers: dict[str, Any]
+
+
+def draw_state(
+    ax: Axes,
+    problem: Problem,
+    state: State,
+    title: str | None = None,
+    *,
+    bounds: Bounds | None = None,
+    labels: bool = True,
+) -> Drawn:
+    """Draw ``state`` onto ``ax``: a 3D axes (``projection='3d'``) or a 2D one (x–z view).
+
+    ``bounds`` fixes the axis limits (so that the frames of an animation do not jump); by
+    default they fit this state. ``labels=False`` leaves out the ids of cables, clamps and
+    manipulators; interlinks keep theirs, with distance / usable length on a 2D axes.
+    Returns the :class:`Drawn` artists.
+    """
+    scene = scene_of(problem, state)
+    box = bounds if bounds is not None else scene_bounds([scene])
+    is3d = ax.name == "3d"
+
+    def coords(points: np.ndarray) -> tuple[np.ndarray, ...]:
+        pts = np.asarray(points, float).reshape(-1, 3)
+        return (pts[:, 0], pts[:, 1], pts[:, 2]) if is3d else (pts[:, 0], pts[:, 2])
+
+    def text(at: np.ndarray, label: str, **kw: Any) -> None:
+        xyz: Any = ax  # Axes3D.text takes a z before the string
+        xyz.text(*(float(c[0]) for c in coords(at)), f" {label}", fontsize=8, **kw)
+
+    cables: dict[str, tuple[Line2D, ...]] = {}
+    for cv in scene.cables:
+        cables[cv.id] = tuple(
+            ax.plot(*coords(p.points), "--" if p.taut else "-", color=cv.color, lw=2.0)[0]
+            for p in cv.pieces
+        )
+        if labels:
+            text(cv.label_at, cv.id, color=cv.color, fontweight="bold")
+    interlinks: dict[str, Line2D] = {}
+    for lv in scene.links:
+        interlinks[lv.id] = ax.plot(*coords(np.stack([lv.a, lv.b])), color=lv.color, lw=2.5)[0]
+        # the 3D view is crowded near clamps: distances only in the side view
+        text((lv.a + lv.b) / 2, lv.id if is3d else lv.label, color=lv.color, va="top")
+    markers: dict[str, Any] = {}
+    for kind, style in MARKER_STYLES.items():
+        group = [m for m in scene.markers if m.kind == kind]
+        if not group:
+            continue
+        kw: dict[str, Any] = {"marker": style.marker, "s": style.size}
+        if style.filled:
+            kw["c"] = style.color
+        else:
+            kw.update(facecolors="none", edgecolors=style.color)
+        if is3d:
+            kw["depthshade"] = False
+        markers[kind] = ax.scatter(*coords(np.stack([m.position for m in group])), **kw)
+        # manipulators often sit on a clamp: their ids below the point, the others above
+        va = "top" if kind.startswith("manipulator") else "bottom"
+        for m in group:
+            if labels and m.label:
+                text(m.position, m.label, color="#222222", va=va)
+    _set_limits(ax, box, is3d)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return Drawn(cables, interlinks, markers)
+
+
+def _set_limits(ax: Any, box: Bounds, is3d: bool) -> None:
+    ax.set_xlabel("x [m]")
+    if is3d:
+        lo, hi = (b := box.balanced()).lo, b.hi
+        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
+        # equal aspect: box sides proportional to the axis ranges
+        ax.set_box_aspect(tuple(hi - lo))
+        ax.locator_params(nbins=5)
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    else:
+        ax.set(xlim=(box.lo[0], box.hi[0]), ylim=(box.lo[2], box.hi[2]))
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_ylabel("z [m]")
+        ax.grid(True, lw=0.3)
+
+
+def state_figure(
+    problem: Problem,
+    state: State,
+    title: str = "",
+    *,
+    size: tuple[int, int] = SIZE,
+    bounds: Bounds | None = None,
+    fig: Figure | None = None,
+) -> tuple[Figure, Drawn, Drawn]:
+    """A figure of ``state``: 3D view left, x–z side view right, legend below.
+
+    ``size`` is in pixels at :data:`DPI`. Pass ``fig`` to draw into an existing figure (it is
+    cleared first). Returns the figure (on an Agg canvas) and the artists of both views.
+    """
+    if fig is None:
+        fig = Figure(figsize=(size[0] / DPI, size[1] / DPI), dpi=DPI)
+        FigureCanvasAgg(fig)
+    else:
+        fig.clear()
+    box = bounds if bounds is not None else scene_bounds([scene_of(problem, state)])
+    top = 0.88 - 0.035 * title.count("\n")
+    grid = fig.add_gridspec(
+        1, 2, width_ratios=(1.2, 1.0), left=0.01, right=0.97, bottom=0.12, top=top, wspace=0.3
+    )
+    ax3: Any = fig.add_subplot(grid[0, 0], projection="3d")
+    ax3.view_init(elev=22, azim=-60)
+    side = fig.add_subplot(grid[0, 1])
+    drawn3 = draw_state(ax3, problem, state, bounds=box)
+    drawn2 = draw_state(side, problem, state, "side view (x–z)", bounds=box, labels=False)
+    fig.suptitle(title or problem.name, fontsize=11)
+    fig.legend(handles=_legend_handles(problem), loc="lower center", ncol=6, fontsize=8)
+    return fig, drawn3, drawn2
+
+
+def _legend_handles(problem: Problem) -> list[Line2D]:
+    handles = [
+        Line2D([], [], color=cable_color(problem, c.id), lw=2, label=f"cable {c.id}")
+        for c in problem.cables
+    ]
+    handles += [
+        Line2D([], [], color=SLACK_COLOR, lw=2.5, label="slack interlink"),
+        Line2D([], [], color=TAUT_COLOR, lw=2.5, label="taut interlink"),
+        Line2D([], [], color="#888888", lw=2, ls="--", label="taut cable piece"),
+    ]
+    for st in MARKER_STYLES.values():
+        face = st.color if st.filled else "none"
+        handles.append(
+            Line2D([], [], ls="", marker=st.marker, mfc=face, mec=st.color, label=st.label)
+        )
+    return handles
+
+
+def render_png(
+    problem: Problem,
+    state: State,
+    path: str | Path,
+    title: str = "",
+    *,
+    size: tuple[int, int] = SIZE,
+) -> Path:
+    """Write the picture of ``state`` as a PNG of ``size`` px to ``path``.
+
+    Returns the path; OSError propagates if it cannot be written.
+    """
+    fig, _, _ = state_figure(problem, state, title, size=size)
+    fig.savefig(path, dpi=DPI)
+    return Path(path)
+
+
+def render(
+    problem: Problem,
+    plan: Plan | None,
+    out: str | Path,
+    step: int | None = None,
+    *,
+    source: str = "<plan>",
+) -> list[Path]:
+    """Write the picture(s) of ``problem``, replaying ``plan`` if given, to ``out``.
+
+    The suffix of ``out`` decides the format (module docstring). ``step`` picks the state of
+    the PNG and where the HTML slider starts (default: the last state). Returns the paths
+    written. Raises :class:`InputError` for an unknown suffix, a step out of range or a plan
+    that names ids the problem does not have (``source``, the plan's file, names it in the
+    message); OSError if a file cannot be written.
+    """
+    # imported here: these modules build on this one (and plotly is slow to import)
+    from domain.render_gif import plan_titles, render_gif
+    from domain.render_html import render_html
+    from domain.shapes import Mechanics
+    from domain.state import initial_state
+    from domain.validate import validate_plan
+
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in ("", ".png", ".gif", ".html"):
+        raise InputError(str(out), "", f"unknown format {out.suffix!r}: use .png, .gif or .html")
+    last = 0 if plan is None else len(plan.action_sets)
+    if step is not None and not 0 <= step <= last:
+        raise InputError("--step", "", f"{step} is out of range: the states are 0 to {last}")
+    if plan is None:
+        states: list[State] = [initial_state(problem, Mechanics(problem))]
+        titles = [f"{problem.name} · initial state"]
+    else:
+        report = validate_plan(problem, plan, source=source)
+        states = list(report.states)
+        titles = plan_titles(problem, plan, report.violations)
+    index = last if step is None else step
+    targets = [out] if suffix else [out.with_suffix(".png")]
+    if not suffix and plan is not None:
+        targets += [out.with_suffix(".gif"), out.with_suffix(".html")]
+    written = []
+    for target in targets:
+        kind = target.suffix.lower()
+        if kind == ".png":
+            written.append(render_png(problem, states[index], target, titles[index]))
+        elif kind == ".gif":
+            written.append(render_gif(problem, states, titles, target))
+        else:
+            written.append(render_html(problem, states, titles, target, active=index))
+    return written
