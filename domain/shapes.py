@@ -83,7 +83,10 @@ class Piece:
                 if self.end is not None
                 else self.start.position + self.start.tangent
             )
-            return Pose(self.points(np.array([s]))[0], end - self.start.position)
+            chord = end - self.start.position
+            if np.linalg.norm(chord) < 1e-12:  # coincident BCs: no chord direction to use
+                chord = self.start.tangent
+            return Pose(self.points(np.array([s]))[0], chord)
         p = self.shape.pose(float(self.local(np.array([s]))[0]))
         return p.reversed() if self.reversed else p
 

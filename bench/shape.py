@@ -1,0 +1,248 @@
+"""Shape-solver benchmark (issue 3): cold, warm and cached solves, and solve_bvp.
+
+Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S]``. Prints one table over a
+fixed seeded set of random feasible, non-taut boundary conditions (half planar, half 3D)
+for rods of the project's typical ranges, and the accuracy on the paper's Fig. 2 case.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from geometry import Pose, RodParams, Shape, ShapeCache, SolverOptions, solve_segment
+from geometry.guess import guess_tangents
+from geometry.mesh import make_mesh
+from geometry.pontryagin import solve_eq12
+
+
+@dataclass(frozen=True)
+class Case:
+    start: Pose
+    end: Pose
+    rod: RodParams
+    planar: bool
+    heading: float
+
+
+def _unit(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def _rod(rng: np.random.Generator) -> RodParams:
+    ei = 10 ** rng.uniform(math.log10(0.05), math.log10(2.0))
+    return RodParams(rng.uniform(1.0, 8.0), ei, 0.75 * ei, rng.uniform(0.2, 3.0))
+
+
+def _planar_pose(pos: np.ndarray, theta: float, heading: float) -> Pose:
+    e = np.array([math.cos(heading), math.sin(heading), 0.0])
+    t = math.cos(theta) * e + np.array([0.0, 0.0, math.sin(theta)])
+    # roll 0 or π keeps the director in the plane on the same side: zero twist
+    return Pose(pos, t, 0.0 if math.cos(theta) > 0 else math.pi)
+
+
+def make_cases(n: int, seed: int) -> list[Case]:
+    """``n`` cases, alternately planar and 3D, chord/length in [0.1, 0.95]."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(n):
+        rod = _rod(rng)
+        ratio = rng.uniform(0.1, 0.95)
+        p0 = rng.uniform(-2.0, 2.0, 3)
+        if k % 2 == 0:
+            heading = rng.uniform(-math.pi, math.pi)
+            phi = rng.uniform(-math.pi / 2, math.pi / 2)
+            e = np.array([math.cos(heading), math.sin(heading), 0.0])
+            chord = ratio * rod.length * (math.cos(phi) * e + np.array([0, 0, math.sin(phi)]))
+            th0, th1 = rng.uniform(-math.pi, math.pi, 2)
+            start = _planar_pose(p0, th0, heading)
+            end = _planar_pose(p0 + chord, th1, heading)
+            cases.append(Case(start, end, rod, True, heading))
+        else:
+            start = Pose(p0, _unit(rng), rng.uniform(-math.pi, math.pi))
+            end = Pose(p0 + ratio * rod.length * _unit(rng), _unit(rng), rng.uniform(-3, 3))
+            cases.append(Case(start, end, rod, False, 0.0))
+    return cases
+
+
+def moved(case: Case, rng: np.random.Generator) -> Pose:
+    """The end BC moved by at most 2% of L (in the plane for planar cases)."""
+    end, rod = case.end, case.rod
+    for _ in range(100):
+        if case.planar:
+            e = np.array([math.cos(case.heading), math.sin(case.heading), 0.0])
+            d = rng.normal(size=2)
+            step = d[0] * e + d[1] * np.array([0.0, 0.0, 1.0])
+            theta = math.atan2(end.tangent[2], end.tangent @ e) + rng.uniform(-0.02, 0.02)
+            pos = end.position + rng.uniform(0, 0.02) * rod.length * step / np.linalg.norm(step)
+            new = _planar_pose(pos, theta, case.heading)
+        else:
+            pos = end.position + rng.uniform(0, 0.02) * rod.length * _unit(rng)
+            new = Pose(pos, end.tangent + 0.02 * _unit(rng), end.roll + rng.uniform(-0.02, 0.02))
+        if np.linalg.norm(new.position - case.start.position) < 0.97 * rod.length:
+            return new
+    return end
+
+
+def timed(fun: Callable[[], Shape]) -> tuple[Shape, float]:
+    t0 = time.perf_counter()
+    out = fun()
+    return out, time.perf_counter() - t0
+
+
+def bvp_cold(case: Case) -> tuple[bool, float, float]:
+    """solve_bvp on eq. (12) from the same cold guess as ours; (success, time, deviation)."""
+    rod = case.rod
+    e = np.array([math.cos(case.heading), math.sin(case.heading), 0.0])
+
+    def plane(v: np.ndarray) -> np.ndarray:
+        return np.array([v @ e, v[2]])
+
+    t0v, t1v = plane(case.start.tangent), plane(case.end.tangent)
+    th0, th1 = math.atan2(t0v[1], t0v[0]), math.atan2(t1v[1], t1v[0])
+    chord = plane(case.end.position - case.start.position)
+    t_start = time.perf_counter()
+    mesh = make_mesh(100, 0.0)
+    tang = guess_tangents(
+        np.array([t0v[0], 0, t0v[1]]),
+        np.array([t1v[0], 0, t1v[1]]),
+        np.array([chord[0], 0, chord[1]]) / rod.length,
+        mesh,
+    )
+    theta = np.unwrap(np.arctan2(tang[:, 2], tang[:, 0]))
+    th1 = th0 + (theta[-1] - th0) + math.remainder(th1 - theta[-1], 2 * math.pi)
+    theta = theta - theta[0] + th0
+    pos = rod.length * (mesh.cumulative @ np.stack([np.cos(theta), np.sin(theta)], 1))
+    grid = np.linspace(0, 1, 101)
+    guess = np.vstack([np.interp(grid, mesh.s, pos[:, 0]), np.interp(grid, mesh.s, pos[:, 1]),
+                       np.interp(grid, mesh.s, theta)])  # fmt: skip
+    k1 = rod.bending_stiffness * rod.length / 2
+    res = solve_eq12(
+        np.zeros(2), th0, chord, th1, rod.length, k1, rod.weight, guess, 101, max_nodes=5000
+    )
+    elapsed = time.perf_counter() - t_start
+    if not res.success:
+        return False, elapsed, math.inf
+    mine = solve_segment(case.start, case.end, rod)
+    s = np.linspace(0, 1, 200)
+    ours = np.array([plane(p - case.start.position) for p in mine.points(rod.length * s)])
+    return True, elapsed, float(np.max(np.linalg.norm(res.points(s) - ours, axis=1)))
+
+
+def fig2_accuracy() -> tuple[float, float, float]:
+    """Max position error [m] of the planar and 3D paths on the paper's Fig. 2 case against
+    eq. (12) solved to 1e-9, and the lowest point [m] of the reference."""
+    rod = RodParams(5.0, 0.2, 0.15, 1.0)
+    a, b = Pose([0.2, 0, 0.3], [1, 0, 0]), Pose([2.7, 0, 1.3], [1, 0, 0])
+    planar = solve_segment(a, b, rod)
+    full = solve_segment(a, b, rod, options=SolverOptions(planar=False))
+    grid = np.linspace(0, 1, 201)
+    pts, tan = planar.points(5 * grid), planar.tangents(5 * grid)
+    guess = np.vstack([pts[:, 0], pts[:, 2], np.unwrap(np.arctan2(tan[:, 2], tan[:, 0]))])
+    ref = solve_eq12(np.array([0.2, 0.3]), 0, np.array([2.7, 1.3]), 0, 5, 0.5, 1, guess, 201, 1e-9)
+    s = np.linspace(0, 1, 2001)
+    r = ref.points(s)
+    err_p = np.max(np.linalg.norm(planar.points(5 * s)[:, [0, 2]] - r, axis=1))
+    err_3 = np.max(np.linalg.norm(full.points(5 * s)[:, [0, 2]] - r, axis=1))
+    return float(err_p), float(err_3), float(r[:, 1].min())
+
+
+def _stats(times: list[float]) -> str:
+    if not times:
+        return f"{'-':>9} {'-':>9}"
+    arr = 1e3 * np.array(times)
+    return f"{np.median(arr):9.3f} {np.percentile(arr, 90):9.3f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=60)
+    parser.add_argument("--seed", type=int, default=2016)
+    args = parser.parse_args()
+    cases = make_cases(args.cases, args.seed)
+    rng = np.random.default_rng(args.seed + 1)
+    for c in cases[:4]:  # build the CasADi functions and warm the caches of numpy/scipy
+        solve_segment(c.start, c.end, c.rod)
+    rows: dict[str, dict[str, list[float]]] = {}
+    counts: dict[str, list[int]] = {}
+    cache = ShapeCache()
+    for label in ("planar", "3D"):
+        rows[label] = {"cold": [], "warm": [], "hit": [], "bvp": []}
+        counts[label] = [0, 0, 0, 0, 0, 0, 0]  # n, ok, stable, warm ok, hits, bvp ok, planar
+    warm_dev: list[float] = []
+    bvp_dev: list[float] = []
+    for case in cases:
+        label = "planar" if case.planar else "3D"
+        cnt = counts[label]
+        cnt[0] += 1
+        cold, t_cold = timed(lambda c=case: solve_segment(c.start, c.end, c.rod, cache=cache))
+        cnt[6] += cold.planar
+        rows[label]["cold"].append(t_cold)
+        cnt[1] += cold.success
+        cnt[2] += bool(cold.stable)
+        new_end = moved(case, rng)
+        warm, t_warm = timed(lambda c=case, e=new_end, g=cold: solve_segment(c.start, e, c.rod, g))
+        rows[label]["warm"].append(t_warm)
+        ref = solve_segment(case.start, new_end, case.rod)
+        s = np.linspace(0, case.rod.length, 50)
+        ok = warm.success and ref.success
+        if ok:
+            warm_dev.append(float(np.max(np.abs(warm.points(s) - ref.points(s)))))
+        cnt[3] += warm.success
+        k = rng.uniform(0.3, 3.0)
+        ang = rng.uniform(-math.pi, math.pi)
+        rz = np.array([[math.cos(ang), -math.sin(ang), 0], [math.sin(ang), math.cos(ang), 0],
+                       [0, 0, 1]])  # fmt: skip
+        shift = rng.uniform(-5, 5, 3)
+        rod = case.rod
+        scaled = RodParams(k * rod.length, k**3 * rod.bending_stiffness,
+                           k**3 * rod.torsional_stiffness, rod.weight)  # fmt: skip
+
+        def mv(p: Pose, k: float = k, rz: np.ndarray = rz, shift: np.ndarray = shift) -> Pose:
+            return Pose(k * rz @ p.position + shift, rz @ p.tangent, p.roll)
+
+        hits_before = cache.hits
+        _, t_hit = timed(lambda c=case, r=scaled: solve_segment(mv(c.start), mv(c.end), r,
+                                                                  cache=cache))  # fmt: skip
+        cnt[4] += cache.hits - hits_before
+        rows[label]["hit"].append(t_hit)
+        if case.planar:
+            ok_bvp, t_bvp, dev = bvp_cold(case)
+            rows[label]["bvp"].append(t_bvp)
+            cnt[5] += ok_bvp and dev < 0.01 * case.rod.length
+            if ok_bvp:
+                bvp_dev.append(dev)
+    print(f"shape solver benchmark: {len(cases)} cases, seed {args.seed}")
+    print(f"{'set':<8}{'solver':<24}{'success':>10} {'med ms':>9} {'p90 ms':>9}")
+    for label in ("planar", "3D"):
+        n, ok, stable, warm_ok, hits, bvp_ok, n_planar = counts[label]
+        r = rows[label]
+        print(f"{label:<8}{'cold':<24}{f'{ok}/{n}':>10} {_stats(r['cold'])}  stable {stable}/{n}"
+              f", planar path {n_planar}/{n}")  # fmt: skip
+        print(f"{label:<8}{'warm (BC moved <=2% L)':<24}{f'{warm_ok}/{n}':>10} {_stats(r['warm'])}")
+        print(f"{label:<8}{'cache (moved+scaled)':<24}{f'{hits}/{n}':>10} {_stats(r['hit'])}  hits")
+        if r["bvp"]:
+            print(f"{label:<8}{'solve_bvp eq.(12) cold':<24}{f'{bvp_ok}/{n}':>10} "
+                  f"{_stats(r['bvp'])}")  # fmt: skip
+    ratio = np.median(rows["planar"]["bvp"]) / np.median(rows["planar"]["cold"])
+    print(f"planar cold speed-up over solve_bvp (median/median): {ratio:.1f}x")
+    dev = np.array(warm_dev)
+    print(f"warm re-solve vs cold solve of the moved BC: median max difference {np.median(dev):.1e}"
+          f" m; {int(np.sum(dev > 1e-3))}/{dev.size} on another branch (> 1 mm apart)")  # fmt: skip
+    if bvp_dev:
+        print(f"solve_bvp vs ours where both converged, median max deviation: "
+              f"{np.median(bvp_dev):.2e} m")  # fmt: skip
+    print(f"cache counters: {cache.stats()}")
+    err_p, err_3, zmin = fig2_accuracy()
+    print(f"paper Fig. 2 case (L = 5 m) vs eq. (12) at 1e-9: planar path {1e3 * err_p:.2f} mm, "
+          f"3D path {1e3 * err_3:.2f} mm; lowest point z = {zmin:.4f} m")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,19 @@
+"""Cable geometry: poses, the heavy Kirchhoff rod shape solver, the similarity cache.
+
+Pure numerics; imports nothing else of the project (SPEC §1, §6).
+"""
+
+from geometry.pose import Pose, RodParams
+from geometry.shape import Shape
+from geometry.similarity import ShapeCache
+from geometry.solve import SolverOptions, solve_hanging, solve_segment
+
+__all__ = [
+    "Pose",
+    "RodParams",
+    "Shape",
+    "ShapeCache",
+    "SolverOptions",
+    "solve_hanging",
+    "solve_segment",
+]

@@ -1,0 +1,110 @@
+"""Non-dimensional, gravity-aligned form of a boundary-value problem (SPEC §1 similarity).
+
+Translation and rotation about the gravity axis map solutions to solutions (paper §IV,
+properties 1–2), and dividing lengths by L leaves a problem that depends only on the scaled
+poses, Π = wL³/EI and GJ/EI (property 3, corrected). Every solver works on this canonical
+form: start at the origin, lengths in units of L, rotated about z so that a reference
+direction (the chord, else the start tangent, else the start director) lies in the +x half
+of the xz-plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geometry.pose import Pose, RodParams
+from geometry.rotations import Array, quat_about_z, quat_multiply
+
+HORIZONTAL_TOL = 1e-9
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Canonical:
+    """A problem in canonical form.
+
+    ``angle`` [rad]: world = Rz(angle)·canonical; ``q0``/``q1`` ``(4,)`` canonical end
+    frames (``q1`` None when hanging); ``chord`` ``(3,)`` end minus start in units of L
+    (None when hanging); ``pi_g`` = wL³/EI; ``gamma`` = GJ/EI; ``origin`` the start position
+    [m]; ``length`` L [m].
+    """
+
+    angle: float
+    q0: Array
+    q1: Array | None
+    chord: Array | None
+    pi_g: float
+    gamma: float
+    origin: Array
+    length: float
+
+
+def _heading(*candidates: Array) -> float:
+    for v in candidates:
+        if np.hypot(v[0], v[1]) > HORIZONTAL_TOL:
+            return float(np.arctan2(v[1], v[0]))
+    return 0.0
+
+
+def canonicalize(start: Pose, end: Pose | None, rod: RodParams) -> Canonical:
+    """Canonical form of a segment (``end`` given) or a hanging end (``end`` None)."""
+    chord_w = None if end is None else (end.position - start.position) / rod.length
+    cands = [start.tangent, start.frame[:, 0]]
+    if chord_w is not None:
+        cands.insert(0, chord_w)
+    angle = _heading(*cands)
+    rot = quat_about_z(-angle)
+    q0 = quat_multiply(rot, start.quaternion)
+    q1 = None if end is None else quat_multiply(rot, end.quaternion)
+    chord = None if chord_w is None else rotate_z(chord_w, -angle)
+    return Canonical(
+        angle, q0, q1, chord, rod.gravity_number, rod.torsion_ratio, start.position, rod.length
+    )
+
+
+def rotate_z(v: Array, angle: float) -> Array:
+    """Vectors ``(..., 3)`` rotated by ``angle`` [rad] about z."""
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.array(v, dtype=float, copy=True)
+    out[..., 0] = c * v[..., 0] - s * v[..., 1]
+    out[..., 1] = s * v[..., 0] + c * v[..., 1]
+    return out
+
+
+def quats_rotate_z(q: Array, angle: float) -> Array:
+    """Quaternions ``(..., 4)`` of frames rotated by ``angle`` [rad] about world z."""
+    return quat_multiply(np.broadcast_to(quat_about_z(angle), q.shape), q)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CanonicalSolution:
+    """A solution in canonical form (the unit the cache stores).
+
+    ``s`` ``(N+1,)`` nodes on [0, 1]; ``quats`` ``(N+1, 4)`` canonical frames; ``positions``
+    ``(N+1, 3)`` from the start in units of L; ``energy`` in units of EI/L with heights from
+    the start; ``lam`` the end-force multipliers; ``twist`` total twist [rad]; ``theta`` the
+    planar node angles when ``planar``.
+    """
+
+    s: Array
+    quats: Array
+    positions: Array
+    energy: float
+    lam: Array
+    converged: bool
+    stable: bool | None
+    iterations: int
+    message: str
+    planar: bool
+    twist: float
+    theta: Array | None = None
+
+
+def total_twist(quats: Array) -> float:
+    """Sum of the twist components of node-to-node rotations [rad] of frames ``(N+1, 4)``."""
+    w0, x0, y0, z0 = quats[:-1].T
+    w1, x1, y1, z1 = quats[1:].T
+    rw = w0 * w1 + x0 * x1 + y0 * y1 + z0 * z1
+    rz = w0 * z1 - z0 * w1 - x0 * y1 + y0 * x1
+    return float(np.sum(2.0 * np.arctan2(rz, rw)))

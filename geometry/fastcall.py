@@ -1,0 +1,51 @@
+"""Low-overhead numeric calls of CasADi functions through bound numpy buffers."""
+
+from __future__ import annotations
+
+import threading
+
+import casadi as ca
+import numpy as np
+
+from geometry.rotations import Array
+
+
+class BufferedFunction:
+    """Calls a CasADi ``Function`` with dense inputs/outputs through ``Function.buffer``.
+
+    Avoids the DM conversions of an ordinary call (≈10× less overhead). Outputs are returned
+    as fresh numpy arrays (dense, Fortran order reshaped to the output's shape). One buffer
+    set per thread, so instances can be shared between threads.
+    """
+
+    def __init__(self, fun: ca.Function) -> None:
+        self.fun = fun
+        self._local = threading.local()
+        self._in_shapes = [fun.size_in(i) for i in range(fun.n_in())]
+        self._out_shapes = [fun.size_out(i) for i in range(fun.n_out())]
+        for i in range(fun.n_out()):
+            if fun.nnz_out(i) != int(np.prod(self._out_shapes[i])):
+                raise ValueError(f"output {i} of {fun.name()} must be dense")
+
+    def _buffers(self) -> tuple[list[Array], list[Array], object]:
+        local = self._local
+        if not hasattr(local, "ev"):
+            buf, ev = self.fun.buffer()
+            ins = [np.zeros(int(np.prod(s))) for s in self._in_shapes]
+            outs = [np.zeros(int(np.prod(s))) for s in self._out_shapes]
+            for i, a in enumerate(ins):
+                buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
+            for i, a in enumerate(outs):
+                buf.set_res(i, memoryview(a))  # type: ignore[call-arg, arg-type]
+            local.buf, local.ev, local.ins, local.outs = buf, ev, ins, outs
+        return local.ins, local.outs, local.ev
+
+    def __call__(self, *args: Array) -> tuple[Array, ...]:
+        ins, outs, ev = self._buffers()
+        for dst, src in zip(ins, args, strict=True):
+            dst[:] = np.reshape(src, -1, order="F")
+        ev()  # type: ignore[operator]
+        return tuple(
+            o.reshape(s, order="F").copy() if s[1] != 1 else o.copy()
+            for o, s in zip(outs, self._out_shapes, strict=True)
+        )

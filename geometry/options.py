@@ -1,0 +1,48 @@
+"""Solver settings: one frozen configuration object (STYLE habit 1)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from geometry.newton import NewtonOptions
+
+
+@dataclass(frozen=True, slots=True)
+class SolverOptions:
+    """Discretisation and solver settings.
+
+    ``segments``: nodes − 1 of the 3D rod; ``planar_segments``: the same for the planar path;
+    ``grading``: mesh refinement towards clamps in [0, 1) (None: from Π); ``tolerance``:
+    Newton step size [rad] at which a solve stops (the error after it is ~its square);
+    ``max_iter``; ``planar``: allow the planar fast path; ``ipopt_fallback``: try IPOPT when
+    Newton fails on a 3D segment; ``retry_unstable``: when a solve lands on an unstable
+    equilibrium, perturb and solve once more.
+    """
+
+    segments: int = 48
+    planar_segments: int = 80
+    grading: float | None = None
+    tolerance: float = 1e-4
+    max_iter: int = 60
+    planar: bool = True
+    ipopt_fallback: bool = True
+    retry_unstable: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("segments", "planar_segments", "max_iter"):
+            if int(getattr(self, name)) < 2:
+                raise ValueError(f"{name} must be >= 2, got {getattr(self, name)}")
+        if not self.tolerance > 0:
+            raise ValueError(f"tolerance must be > 0, got {self.tolerance}")
+        if self.grading is not None and not 0.0 <= self.grading < 1.0:
+            raise ValueError(f"grading must be in [0, 1), got {self.grading}")
+
+    def newton(self) -> NewtonOptions:
+        return NewtonOptions(max_iter=self.max_iter, step_tol=self.tolerance)
+
+    def grading_for(self, pi_g: float) -> float:
+        """Mesh grading: none for light rods, up to 0.8 for boundary layers of width Π^-½."""
+        if self.grading is not None:
+            return self.grading
+        return round(0.8 * min(1.0, max(0.0, math.log10(max(pi_g, 1e-12) / 10.0) / 3.0)), 1)

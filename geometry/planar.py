@@ -1,0 +1,143 @@
+"""The planar discrete heavy elastica: exact fast path for BCs in one vertical plane.
+
+Non-dimensional (L = 1, EI = 1, gravity number Π = wL³/EI). The unknowns are the tangent
+angles ``θ_i`` at the mesh nodes (from the in-plane horizontal towards +z). The energy of
+SPEC §1 restricted to a plane with zero twist is discretised as
+
+    E = Σ_k (θ_{k+1} − θ_k)² / (2 h_k) + Π Σ_j γ_j sin θ_j,
+
+the bending term by the midpoint rule and the height by the trapezoidal rule on positions
+``x_{k+1} = x_k + h_k (t_k + t_{k+1}) / 2``, so the clamped end angles are imposed exactly at
+nodes (no half-cell offset: second-order accurate). A segment adds the end-position
+constraint ``Σ_j b_j (cos θ_j, sin θ_j) = Δ``. This is the direct (first-discretise) form of
+the paper's optimal-control problem eq. (11) in 2D; its Pontryagin form, eq. (12), is in
+:mod:`geometry.pontryagin` as a reference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geometry.mesh import Mesh
+from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
+from geometry.rotations import Array
+
+
+@dataclass(frozen=True, slots=True)
+class PlanarSolution:
+    """Node angles ``theta`` ``(N+1,)`` [rad], multipliers ``lam`` (the end force, ``(2,)``
+    for a segment, empty for a hanging rod, non-dimensional), non-dimensional ``energy``, and
+    the Newton record."""
+
+    theta: Array
+    lam: Array
+    energy: float
+    result: NewtonResult
+
+
+def _energy(theta: Array, mesh: Mesh, pi_g: float) -> float:
+    d = np.diff(theta)
+    return float(0.5 * np.sum(d * d / mesh.h) + pi_g * (mesh.gravity @ np.sin(theta)))
+
+
+def _band(theta: Array, mesh: Mesh, diag_extra: Array, free_end: bool) -> Array:
+    """Lower-banded Hessian ``(2, n)`` of the bending term plus ``diag_extra`` ``(N+1,)``."""
+    inv_h = 1.0 / mesh.h
+    diag = np.zeros(theta.size)
+    diag[:-1] += inv_h
+    diag[1:] += inv_h
+    diag += diag_extra
+    stop = None if free_end else -1
+    band = np.zeros((2, theta.size - 1 if free_end else theta.size - 2))
+    band[0] = diag[1:stop]
+    band[1, :-1] = -inv_h[1:stop][: band.shape[1] - 1]
+    return band
+
+
+def _gradient(theta: Array, mesh: Mesh, pi_g: float) -> Array:
+    d = np.diff(theta) / mesh.h
+    grad = pi_g * mesh.gravity * np.cos(theta)
+    grad[:-1] -= d
+    grad[1:] += d
+    return grad
+
+
+def solve_planar_segment(
+    theta: Array,
+    chord: Array,
+    pi_g: float,
+    mesh: Mesh,
+    lam: Array | None = None,
+    options: NewtonOptions = DEFAULT_NEWTON,
+) -> PlanarSolution:
+    """Clamped–clamped planar segment.
+
+    ``theta`` ``(N+1,)`` initial node angles whose first and last entries are the clamped end
+    angles (kept fixed); ``chord`` ``(2,)`` the end position relative to the start, in units of
+    L, in the (horizontal, z) coordinates of the plane; ``lam`` an initial multiplier guess.
+    """
+    theta = np.array(theta, dtype=float)
+    b = mesh.b
+
+    def full(x: Array) -> Array:
+        theta[1:-1] = x
+        return theta
+
+    def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
+        th = full(x)
+        cos, sin = np.cos(th), np.sin(th)
+        f = _energy(th, mesh, pi_g)
+        g = _gradient(th, mesh, pi_g)[1:-1]
+        extra = -pi_g * mesh.gravity * sin - lm[0] * b * cos - lm[1] * b * sin
+        band = _band(th, mesh, extra, free_end=False)
+        c = np.array([b @ cos - chord[0], b @ sin - chord[1]])
+        jac = np.stack([-b * sin, b * cos])[:, 1:-1]
+        return f, g, band, c, jac
+
+    def merit(x: Array) -> tuple[float, Array]:
+        th = full(x)
+        c = np.array([b @ np.cos(th) - chord[0], b @ np.sin(th) - chord[1]])
+        return _energy(th, mesh, pi_g), c
+
+    lam0 = np.zeros(2) if lam is None else np.asarray(lam, dtype=float)
+    res = newton_kkt(evaluate, merit, theta[1:-1].copy(), lam0, options)
+    out = full(res.x).copy()
+    return PlanarSolution(out, res.lam, _energy(out, mesh, pi_g), res)
+
+
+def solve_planar_hanging(
+    theta: Array,
+    pi_g: float,
+    mesh: Mesh,
+    options: NewtonOptions = DEFAULT_NEWTON,
+) -> PlanarSolution:
+    """Clamped–free planar rod: ``theta`` ``(N+1,)`` initial angles, ``theta[0]`` clamped."""
+    theta = np.array(theta, dtype=float)
+    no_c = np.zeros(0)
+    no_j = np.zeros((0, theta.size - 1))
+
+    def full(x: Array) -> Array:
+        theta[1:] = x
+        return theta
+
+    def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
+        th = full(x)
+        extra = -pi_g * mesh.gravity * np.sin(th)
+        band = _band(th, mesh, extra, free_end=True)
+        grad = _gradient(th, mesh, pi_g)[1:]
+        return _energy(th, mesh, pi_g), grad, band, no_c, no_j
+
+    def merit(x: Array) -> tuple[float, Array]:
+        return _energy(full(x), mesh, pi_g), no_c
+
+    res = newton_kkt(evaluate, merit, theta[1:].copy(), no_c, options)
+    out = full(res.x).copy()
+    return PlanarSolution(out, res.lam, _energy(out, mesh, pi_g), res)
+
+
+def planar_positions(theta: Array, mesh: Mesh) -> Array:
+    """In-plane node positions ``(N+1, 2)`` (horizontal, z) in units of L from the start."""
+    t = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    return mesh.cumulative @ t

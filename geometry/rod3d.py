@@ -1,0 +1,233 @@
+"""The 3D discrete Kirchhoff rod: quaternion frames at nodes, energy NLP, Newton and IPOPT.
+
+Non-dimensional (L = 1, EI = 1; Π = wL³/EI, γ = GJ/EI). The unknowns are unnormalised
+quaternions ``p_i`` (4 each) of the material frames at the interior nodes; the clamped
+frames at ``s = 0`` and ``s = 1`` are parameters, so the boundary conditions hold exactly at
+nodes. With ``r_k = conj(p_k) ⊗ p_{k+1} / (|p_k| |p_{k+1}|)`` and ``v_k`` its vector part,
+``2 v_k / h_k`` is the Darboux vector at the midpoint (curvature components 1, 2 and twist
+component 3 in the material frame), and the energy of SPEC §1 is
+
+    E = Σ_k (2/h_k) (v₁² + v₂² + γ v₃²) + Π Σ_j γ_j t_z,j + (μ/2) Σ_i (|p_i|² − 1)²,
+
+``t = R(p) e₃ / |p|²`` the tangent. The positions follow by the trapezoidal rule, so the end
+position is the constraint ``Σ_j b_j t_j = Δ`` (3 equations) and the height is linear in the
+tangents: positions never appear as unknowns. The penalty fixes the (otherwise free) norm of
+each ``p_i`` without touching the physics. Quaternions avoid the Euler-angle singularity of
+the paper's eq. (11) at vertical tangents.
+
+The NLP's functions are generated with CasADi once per number of segments (lazily, the
+mesh weights are parameters) and reused.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from geometry.fastcall import BufferedFunction
+from geometry.mesh import Mesh, make_mesh
+from geometry.newton import (
+    DEFAULT_NEWTON,
+    NewtonOptions,
+    NewtonResult,
+    newton_kkt,
+    reduced_negative_count,
+)
+from geometry.rotations import Array
+
+log = logging.getLogger(__name__)
+
+_N_PAR = 14
+"""Scalar parameters: q0 (4), q1 (4), chord (3), Π, γ, μ; then the mesh: 1/h (N), b (N+1),
+gravity weights (N+1)."""
+
+
+def mesh_parameters(mesh: Mesh) -> Array:
+    """The mesh part ``(3N+2,)`` of the NLP parameter vector."""
+    return np.concatenate([1.0 / mesh.h, mesh.b, mesh.gravity])
+
+
+def _qmul(p: Any, q: Any) -> list[Any]:
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return [
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    ]
+
+
+def _tangent(p: Any) -> list[Any]:
+    w, x, y, z = p
+    n2 = w * w + x * x + y * y + z * z
+    return [
+        2 * (x * z + w * y) / n2,
+        2 * (y * z - w * x) / n2,
+        (w * w - x * x - y * y + z * z) / n2,
+    ]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RodFunctions:
+    """CasADi functions of the segment NLP on one mesh (see module docstring)."""
+
+    n_segments: int
+    n: int
+    full: BufferedFunction
+    merit: BufferedFunction
+    band_index: tuple[Array, Array]
+    nlp: dict[str, Any]
+    _ipopt: list[Any]
+    _lock: threading.Lock
+
+    def ipopt(self) -> Any:
+        """The IPOPT solver of the same NLP, built on first use."""
+        with self._lock:
+            if not self._ipopt:
+                opts: dict[str, Any] = {
+                    "ipopt.print_level": 0,
+                    "print_time": False,
+                    "ipopt.sb": "yes",
+                    "ipopt.tol": 1e-10,
+                    "ipopt.max_iter": 300,
+                }
+                self._ipopt.append(ca.nlpsol("rod_ipopt", "ipopt", self.nlp, opts))
+            return self._ipopt[0]
+
+
+@lru_cache(maxsize=16)
+def rod_functions(n_segments: int) -> RodFunctions:
+    """Build (once per ``n_segments``) the CasADi functions of the 3D segment."""
+    n = 4 * (n_segments - 1)
+    x = ca.SX.sym("x", n)
+    lam = ca.SX.sym("lam", 3)
+    par = ca.SX.sym("par", _N_PAR + 3 * n_segments + 2)
+    gamma, pi_g, mu = par[12], par[11], par[13]
+    inv_h = [par[_N_PAR + k] for k in range(n_segments)]
+    b_w = [par[_N_PAR + n_segments + j] for j in range(n_segments + 1)]
+    g_w = [par[_N_PAR + 2 * n_segments + 1 + j] for j in range(n_segments + 1)]
+    quats = [[par[k] for k in range(4)]]
+    quats += [[x[4 * i + k] for k in range(4)] for i in range(n_segments - 1)]
+    quats.append([par[4 + k] for k in range(4)])
+    norms2 = [sum(c * c for c in q) for q in quats]
+    tangents = [_tangent(q) for q in quats]
+    energy = 0
+    for k in range(n_segments):
+        conj = [quats[k][0], -quats[k][1], -quats[k][2], -quats[k][3]]
+        r = _qmul(conj, quats[k + 1])
+        scale = 2.0 * inv_h[k] / (norms2[k] * norms2[k + 1])
+        energy += scale * (r[1] * r[1] + r[2] * r[2] + gamma * r[3] * r[3])
+    energy += pi_g * sum(g_w[j] * tangents[j][2] for j in range(n_segments + 1))
+    energy += 0.5 * mu * sum((norms2[i] - 1) ** 2 for i in range(1, n_segments))
+    chord = [
+        sum(b_w[j] * tangents[j][d] for j in range(n_segments + 1)) - par[8 + d] for d in range(3)
+    ]
+    c = ca.vertcat(*chord)
+    lagrangian = energy + ca.dot(lam, c)
+    grad = ca.gradient(energy, x)
+    hess = ca.tril(ca.hessian(lagrangian, x)[0])
+    rows, cols = hess.sparsity().get_triplet()
+    rows_a, cols_a = np.asarray(rows), np.asarray(cols)
+    if np.max(rows_a - cols_a) > 7:
+        raise RuntimeError("rod Hessian is not block-tridiagonal")
+    jac = ca.densify(ca.jacobian(c, x))
+    outputs = [energy, grad, hess.nz[:], c, jac]
+    full = BufferedFunction(ca.Function("rod_full", [x, lam, par], outputs))
+    merit = BufferedFunction(ca.Function("rod_merit", [x, par], [energy, c]))
+    nlp = {"x": x, "p": par, "f": energy, "g": c}
+    return RodFunctions(
+        n_segments, n, full, merit, (rows_a - cols_a, cols_a), nlp, [], threading.Lock()
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class RodSolution:
+    """Node quaternions ``quats`` ``(N+1, 4)`` (unit), end force ``lam`` ``(3,)``,
+    non-dimensional ``energy`` and the Newton (or IPOPT) record."""
+
+    quats: Array
+    lam: Array
+    energy: float
+    result: NewtonResult
+
+
+def _unit_chain(quats: Array) -> Array:
+    out = quats / np.linalg.norm(quats, axis=1, keepdims=True)
+    for i in range(1, out.shape[0]):
+        if out[i] @ out[i - 1] < 0:
+            out[i] = -out[i]
+    return out
+
+
+def solve_rod_segment(
+    quats: Array,
+    chord: Array,
+    pi_g: float,
+    gamma: float,
+    grading: float,
+    lam: Array | None = None,
+    options: NewtonOptions = DEFAULT_NEWTON,
+    ipopt_fallback: bool = True,
+) -> RodSolution:
+    """Clamped–clamped 3D segment from initial node quaternions ``quats`` ``(N+1, 4)``.
+
+    The first and last rows are the clamped frames; ``chord`` ``(3,)`` is the end position
+    relative to the start in units of L. Newton's method first; if it fails, IPOPT on the
+    same NLP from the same start. Failure is reported in ``result``.
+    """
+    n_seg = quats.shape[0] - 1
+    fns = rod_functions(n_seg)
+    mesh = make_mesh(n_seg, grading)
+    quats = _unit_chain(np.asarray(quats, dtype=float))
+    mu = 1.0 / float(np.min(mesh.h))
+    par = np.concatenate([quats[0], quats[-1], chord, [pi_g, gamma, mu], mesh_parameters(mesh)])
+    bi, bj = fns.band_index
+    n = fns.n
+
+    def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
+        f, g, hnz, c, jac = fns.full(x, lm, par)
+        band = np.zeros((8, n))
+        band[bi, bj] = hnz
+        return float(f[0]), g, band, c, jac
+
+    def merit(x: Array) -> tuple[float, Array]:
+        f, c = fns.merit(x, par)
+        return float(f[0]), c
+
+    x0 = quats[1:-1].ravel()
+    lam0 = np.zeros(3) if lam is None else np.asarray(lam, dtype=float)
+    res = newton_kkt(evaluate, merit, x0, lam0, options)
+    if not res.converged and ipopt_fallback:
+        log.debug("rod Newton failed (%s); trying IPOPT", res.message)
+        res = _ipopt(fns, evaluate, x0, lam0, par, res.iterations)
+    out = quats.copy()
+    out[1:-1] = res.x.reshape(-1, 4)
+    out = _unit_chain(out)
+    f, _ = merit(out[1:-1].ravel())
+    return RodSolution(out, res.lam, f, res)
+
+
+def _ipopt(
+    fns: RodFunctions, evaluate: Any, x0: Array, lam0: Array, par: Array, newton_iter: int
+) -> NewtonResult:
+    solver = fns.ipopt()
+    sol = solver(x0=x0, p=par, lam_g0=lam0)
+    stats = solver.stats()
+    x = np.asarray(sol["x"]).ravel()
+    lam = np.asarray(sol["lam_g"]).ravel()
+    iters = newton_iter + int(stats.get("iter_count", 0))
+    if not stats.get("success", False):
+        return NewtonResult(x, lam, False, iters, None, f"IPOPT: {stats.get('return_status')}")
+    _, _, band, _, jac = evaluate(x, lam)
+    try:
+        stable = reduced_negative_count(band, jac) == 0
+    except np.linalg.LinAlgError:
+        stable = None
+    return NewtonResult(x, lam, True, iters, stable, "converged (IPOPT)")

@@ -1,0 +1,146 @@
+"""Unit quaternions and material frames, vectorised over leading axes.
+
+Quaternions are ``(w, x, y, z)`` arrays of shape ``(..., 4)``. The rotation ``R(q)`` maps the
+body frame onto the world frame; its columns are the material directors ``d1, d2, d3 = t``
+of a cable cross-section (SPEC §1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+VERTICAL_TOL = 1e-9
+"""Below this horizontal tangent norm the roll reference switches from +z to +x (SPEC §1)."""
+
+
+def quat_multiply(p: Array, q: Array) -> Array:
+    """Hamilton product ``p ⊗ q`` of quaternions of shape ``(..., 4)``."""
+    pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
+    qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.empty(np.broadcast_shapes(p.shape, q.shape))
+    out[..., 0] = pw * qw - px * qx - py * qy - pz * qz
+    out[..., 1] = pw * qx + px * qw + py * qz - pz * qy
+    out[..., 2] = pw * qy - px * qz + py * qw + pz * qx
+    out[..., 3] = pw * qz + px * qy - py * qx + pz * qw
+    return out
+
+
+def quat_conjugate(q: Array) -> Array:
+    """Conjugate (inverse for unit quaternions), shape ``(..., 4)``."""
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def quat_about_z(angle: float) -> Array:
+    """Unit quaternion of a rotation by ``angle`` [rad] about the world z axis, shape ``(4,)``."""
+    return np.array([np.cos(angle / 2), 0.0, 0.0, np.sin(angle / 2)])
+
+
+def frames_from_quats(q: Array) -> Array:
+    """Rotation matrices ``(..., 3, 3)`` (columns d1, d2, t) of unit quaternions ``(..., 4)``."""
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    r = np.empty(q.shape[:-1] + (3, 3))
+    r[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    r[..., 0, 1] = 2 * (x * y - w * z)
+    r[..., 0, 2] = 2 * (x * z + w * y)
+    r[..., 1, 0] = 2 * (x * y + w * z)
+    r[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    r[..., 1, 2] = 2 * (y * z - w * x)
+    r[..., 2, 0] = 2 * (x * z - w * y)
+    r[..., 2, 1] = 2 * (y * z + w * x)
+    r[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return r
+
+
+def tangents_from_quats(q: Array) -> Array:
+    """Third directors ``t = R(q) e3`` of quaternions ``(..., 4)``, shape ``(..., 3)``."""
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.empty(q.shape[:-1] + (3,))
+    out[..., 0] = 2 * (x * z + w * y)
+    out[..., 1] = 2 * (y * z - w * x)
+    out[..., 2] = 1 - 2 * (x * x + y * y)
+    return out
+
+
+def quats_from_frames(r: Array) -> Array:
+    """Unit quaternions ``(..., 4)`` with ``w >= 0`` of rotation matrices ``(..., 3, 3)``.
+
+    Shepperd's method: the largest of the four candidate pivots is used, so the map is
+    accurate for every rotation.
+    """
+    r = np.asarray(r, dtype=float)
+    flat = r.reshape(-1, 3, 3)
+    out = np.empty((flat.shape[0], 4))
+    tr = np.trace(flat, axis1=1, axis2=2)
+    diag = np.stack([tr, flat[:, 0, 0], flat[:, 1, 1], flat[:, 2, 2]], axis=1)
+    pivot = np.argmax(diag, axis=1)
+    for k, m in enumerate(flat):
+        if pivot[k] == 0:
+            s = 2.0 * np.sqrt(max(1.0 + tr[k], 0.0))
+            out[k] = [
+                s / 4,
+                (m[2, 1] - m[1, 2]) / s,
+                (m[0, 2] - m[2, 0]) / s,
+                (m[1, 0] - m[0, 1]) / s,
+            ]
+        elif pivot[k] == 1:
+            s = 2.0 * np.sqrt(max(1.0 + m[0, 0] - m[1, 1] - m[2, 2], 0.0))
+            out[k] = [
+                (m[2, 1] - m[1, 2]) / s,
+                s / 4,
+                (m[0, 1] + m[1, 0]) / s,
+                (m[0, 2] + m[2, 0]) / s,
+            ]
+        elif pivot[k] == 2:
+            s = 2.0 * np.sqrt(max(1.0 + m[1, 1] - m[0, 0] - m[2, 2], 0.0))
+            out[k] = [
+                (m[0, 2] - m[2, 0]) / s,
+                (m[0, 1] + m[1, 0]) / s,
+                s / 4,
+                (m[1, 2] + m[2, 1]) / s,
+            ]
+        else:
+            s = 2.0 * np.sqrt(max(1.0 + m[2, 2] - m[0, 0] - m[1, 1], 0.0))
+            out[k] = [
+                (m[1, 0] - m[0, 1]) / s,
+                (m[0, 2] + m[2, 0]) / s,
+                (m[1, 2] + m[2, 1]) / s,
+                s / 4,
+            ]
+    out *= np.where(out[:, :1] < 0, -1.0, 1.0)
+    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    return out.reshape(r.shape[:-2] + (4,))
+
+
+def roll_reference(t: Array) -> Array:
+    """Zero-roll director of unit tangents ``t`` ``(..., 3)``: the projection of +z onto the
+    plane normal to ``t``, or of +x where ``t`` is vertical (SPEC §1). Shape ``(..., 3)``."""
+    t = np.asarray(t, dtype=float)
+    ez = np.broadcast_to(np.array([0.0, 0.0, 1.0]), t.shape)
+    ex = np.broadcast_to(np.array([1.0, 0.0, 0.0]), t.shape)
+    vertical = np.hypot(t[..., 0], t[..., 1]) < VERTICAL_TOL
+    axis = np.where(vertical[..., None], ex, ez)
+    e = axis - np.sum(axis * t, axis=-1, keepdims=True) * t
+    return e / np.linalg.norm(e, axis=-1, keepdims=True)
+
+
+def frames_from_tangent_roll(t: Array, roll: Array | float) -> Array:
+    """Material frames ``(..., 3, 3)`` (columns d1, d2, t) of unit tangents ``(..., 3)`` and
+    rolls [rad]: ``d1 = cos(roll) e + sin(roll) t × e`` with ``e`` the roll reference."""
+    t = np.asarray(t, dtype=float)
+    e = roll_reference(t)
+    c = np.cos(roll)[..., None] if np.ndim(roll) else np.cos(roll)
+    s = np.sin(roll)[..., None] if np.ndim(roll) else np.sin(roll)
+    d1 = c * e + s * np.cross(t, e)
+    d2 = np.cross(t, d1)
+    return np.stack([d1, d2, t], axis=-1)
+
+
+def roll_of_frames(r: Array) -> Array:
+    """Roll angles [rad] in ``(-π, π]`` of material frames ``(..., 3, 3)`` (SPEC §1)."""
+    t = r[..., :, 2]
+    d1 = r[..., :, 0]
+    e = roll_reference(t)
+    return np.arctan2(np.sum(d1 * np.cross(t, e), axis=-1), np.sum(d1 * e, axis=-1))
