@@ -21,7 +21,8 @@ from PIL import Image
 from domain.checks import Violation
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
-from domain.render import (
+from domain.render import state_figure
+from domain.render_scene import (
     CABLE_COLORS,
     DPI,
     MARKER_STYLES,
@@ -29,7 +30,6 @@ from domain.render import (
     TAUT_COLOR,
     scene_bounds,
     scene_of,
-    state_figure,
 )
 from domain.state import State
 

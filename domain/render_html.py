@@ -16,7 +16,7 @@ import numpy as np
 import plotly.graph_objects as go
 
 from domain.model import Problem
-from domain.render import MARKER_STYLES, Bounds, Scene, scene_bounds, scene_of
+from domain.render_scene import MARKER_STYLES, Bounds, Scene, scene_bounds, scene_of
 from domain.state import State
 
 PLOTLY_SYMBOLS = {"^": "cross", "s": "square", "x": "x", "D": "diamond"}

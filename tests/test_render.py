@@ -29,9 +29,10 @@ from domain import (
 from domain.checks import Violation
 from domain.errors import read_document
 from domain.problem_io import problem_from_data
-from domain.render import SLACK_COLOR, TAUT_COLOR, draw_state, render, render_png, scene_of
+from domain.render import draw_state, render, render_png
 from domain.render_gif import plan_titles, render_gif
 from domain.render_html import render_html, scene_traces
+from domain.render_scene import SLACK_COLOR, TAUT_COLOR, scene_of
 from domain.shapes import BC, CableShape, Piece
 from domain.state import ManipulatorState, State
 from geometry import Pose
