@@ -10,7 +10,7 @@ change is not solved again (memo keyed on the exact poses).
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,10 +38,13 @@ class BC:
 class Piece:
     """Cable arc lengths [a, b] covered by ``shape`` (None when no shape could be solved).
 
-    Cable arc length s maps to shape arc length ``offset + (s - a)``, or ``offset + (b - s)``
-    when ``reversed`` (the hanging end before the first BC is solved from that BC backwards).
-    ``taut`` marks a clamped–clamped piece that violates the taut rule; ``chord`` is its
-    end-to-end distance [m]. Without a shape, positions are the straight chord (for pictures).
+    Cable arc length s maps to shape arc length ``origin + s``, or ``origin - s`` when
+    ``reversed`` (the hanging end before the first BC is solved from that BC backwards). A
+    piece may cover only part of its shape: after a grasp splits a piece, both halves are
+    restrictions of the shape they were cut from (the shape does not change, SPEC §4).
+    ``taut`` marks a piece that breaks the taut rule or has no equilibrium; ``chord`` is the
+    end-to-end distance [m] of a clamped–clamped piece. Without a shape, positions are the
+    straight chord (for pictures).
     """
 
     a: float
@@ -49,23 +52,34 @@ class Piece:
     shape: Shape | None
     start: Pose
     end: Pose | None
-    offset: float = 0.0
+    origin: float | None = None
     reversed: bool = False
     taut: bool = False
     chord: float = 0.0
     reason: str = ""
 
     @property
+    def zero(self) -> float:
+        """The shape arc length of the piece's own start (``origin`` defaults to a full piece)."""
+        if self.origin is not None:
+            return self.origin
+        return self.b if self.reversed else -self.a
+
+    @property
     def is_full(self) -> bool:
         """True when the piece is its shape's whole arc (usable as a warm start)."""
-        return (
-            self.shape is not None
-            and self.offset == 0.0
-            and (abs(self.shape.rod.length - (self.b - self.a)) < 1e-12)
-        )
+        if self.shape is None or abs(self.shape.rod.length - (self.b - self.a)) > 1e-12:
+            return False
+        return abs(self.local(np.array([self.b if self.reversed else self.a]))[0]) < 1e-12
 
     def local(self, s: np.ndarray) -> np.ndarray:
-        return self.offset + ((self.b - s) if self.reversed else (s - self.a))
+        """Shape arc lengths of cable arc lengths ``s``."""
+        return self.zero - s if self.reversed else self.zero + s
+
+    def restricted(self, a: float, b: float, start: Pose, end: Pose | None) -> Piece:
+        """The part [a, b] of this piece (same shape), held by ``start`` and ``end``."""
+        chord = 0.0 if end is None else float(np.linalg.norm(end.position - start.position))
+        return Piece(a, b, self.shape, start, end, self.zero, self.reversed, chord=chord)
 
     def points(self, s: np.ndarray) -> np.ndarray:
         """Positions (n, 3) [m] at cable arc lengths ``s`` (n,) within [a, b]."""
@@ -132,94 +146,128 @@ class Mechanics:
     """Solves cable shapes for one problem, with memo, similarity cache and counters.
 
     Mutable on purpose: it is the cache of a planning or validation run. ``solves`` counts
-    calls into the geometry solvers, ``memo_hits`` pieces reused unchanged.
+    calls into the geometry solvers, ``memo_hits`` pieces reused without a solve.
+
+    Which equilibrium a cable is in depends on how it got there, so reuse is history-aware:
+    a piece whose end poses did not change since the previous state is kept; a piece inside
+    a previous piece whose poses at both ends are unchanged (a grasp split it) is the
+    restriction of that shape; anything else is solved warm from the previous piece on the
+    same interval, memoised on the end poses *and* that warm start.
     """
 
     problem: Problem
     cache: ShapeCache = field(default_factory=ShapeCache)
     solves: int = 0
     memo_hits: int = 0
-    _memo: dict[tuple[object, ...], Piece] = field(default_factory=dict)
+    _memo: dict[tuple[object, ...], tuple[Piece, Shape | None]] = field(default_factory=dict)
 
     def cable_shape(
         self, cable: Cable, bcs: tuple[BC, ...], previous: CableShape | None = None
     ) -> CableShape:
         """The shape of ``cable`` held by ``bcs`` (sorted by s, at least one).
 
-        ``previous`` supplies warm starts for pieces with the same arc-length interval.
+        ``previous`` is the cable's shape in the state this one follows from.
         """
-        guesses = {}
-        if previous is not None:
-            guesses = {(p.a, p.b): p.shape for p in previous.pieces if p.is_full}
+        old = previous.pieces if previous is not None else ()
+        spans: list[tuple[float, float, Pose, Pose | None, bool]] = []
+        if bcs[0].s > 0.0:
+            spans.append((0.0, bcs[0].s, bcs[0].pose, None, True))
+        spans += [(u.s, v.s, u.pose, v.pose, False) for u, v in zip(bcs, bcs[1:], strict=False)]
+        if bcs[-1].s < cable.length:
+            spans.append((bcs[-1].s, cable.length, bcs[-1].pose, None, False))
         pieces = []
-        first = bcs[0]
-        if first.s > 0.0:
-            pieces.append(self._hanging(cable, 0.0, first.s, first.pose, True, guesses))
-        for left, right in zip(bcs, bcs[1:], strict=False):
-            pieces.append(self._segment(cable, left, right, guesses))
-        last = bcs[-1]
-        if last.s < cable.length:
-            pieces.append(self._hanging(cable, last.s, cable.length, last.pose, False, guesses))
+        for a, b, left, right, backwards in spans:
+            piece = self._reuse(old, a, b, left, right, backwards)
+            if piece is None:
+                full = {(p.a, p.b): p.shape for p in old if p.is_full}
+                guess = full.get((a, b))
+                if right is not None:
+                    piece = self._segment(cable, a, b, left, right, guess)
+                else:
+                    piece = self._hanging(cable, a, b, left, backwards, guess)
+            pieces.append(piece)
         return CableShape(cable.id, cable.length, tuple(pieces))
 
+    def _reuse(
+        self,
+        old: tuple[Piece, ...],
+        a: float,
+        b: float,
+        left: Pose,
+        right: Pose | None,
+        backwards: bool,
+    ) -> Piece | None:
+        """The previous piece on [a, b], or the restriction of one covering it, when its poses
+        at the held ends are unchanged (any sub-arc of an equilibrium is one); else None.
+
+        For a segment (``right`` set) ``left``/``right`` are the poses at a and b; for a
+        hanging span ``left`` is the pose of its one BC (at b when ``backwards``, else at a),
+        and the covering piece must hang free at the same end."""
+        for p in old:
+            if p.shape is None or p.a > a + 1e-12 or p.b < b - 1e-12:
+                continue
+            if right is None and not (p.end is None and p.reversed == backwards):
+                continue
+            start = left.reversed() if backwards else left
+            if p.a == a and p.b == b:
+                # same interval: the stored BC poses tell, no shape evaluation needed
+                if _same_pose(p.start, start) and (
+                    right is None or (p.end is not None and _same_pose(p.end, right))
+                ):
+                    self.memo_hits += 1
+                    return p
+                continue
+            held = [(b, left)] if backwards else [(a, left)]
+            if right is not None:
+                held.append((b, right))
+            if not all(_same_pose(p.pose(s), pose) for s, pose in held):
+                continue
+            self.memo_hits += 1
+            piece = p.restricted(a, b, start, right)
+            ratio = self.problem.tolerances.taut_ratio
+            if right is not None and piece.chord >= ratio * (b - a):
+                reason = f"chord {piece.chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
+                piece = replace(piece, taut=True, reason=reason)
+            return piece
+        return None
+
     def _segment(
-        self, cable: Cable, left: BC, right: BC, guesses: dict[tuple[float, float], Shape | None]
+        self, cable: Cable, a: float, b: float, left: Pose, right: Pose, guess: Shape | None
     ) -> Piece:
-        key = ("seg", cable.id, left.s, right.s, _pose_key(left.pose), _pose_key(right.pose))
+        key = ("seg", cable.id, a, b, _pose_key(left), _pose_key(right), id(guess))
         hit = self._memo.get(key)
         if hit is not None:
             self.memo_hits += 1
-            return hit
-        arc = right.s - left.s
-        chord = float(np.linalg.norm(right.pose.position - left.pose.position))
+            return hit[0]
+        chord = float(np.linalg.norm(right.position - left.position))
         ratio = self.problem.tolerances.taut_ratio
         shape = None
         reason = ""
-        if chord >= ratio * arc:
-            reason = f"chord {chord:.3f} m >= {ratio} x arc {arc:.3f} m"
+        if chord >= ratio * (b - a):
+            reason = f"chord {chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
         else:
             self.solves += 1
-            shape = solve_segment(
-                left.pose,
-                right.pose,
-                cable.rod(arc),
-                guesses.get((left.s, right.s)),
-                cache=self.cache,
-            )
-            if not shape.success:
-                reason = f"{shape.reason}: {shape.message}" if shape.message else shape.reason
-                log.debug("segment %s [%.3f, %.3f] failed: %s", cable.id, left.s, right.s, reason)
-                shape = None
-        piece = Piece(
-            left.s,
-            right.s,
-            shape,
-            left.pose,
-            right.pose,
-            taut=shape is None,
-            chord=chord,
-            reason=reason,
-        )
-        self._memo[key] = piece
+            solved = solve_segment(left, right, cable.rod(b - a), guess, cache=self.cache)
+            if solved.success:
+                shape = solved
+            else:
+                reason = f"{solved.reason}: {solved.message}" if solved.message else solved.reason
+                log.debug("segment %s [%.3f, %.3f] failed: %s", cable.id, a, b, reason)
+        piece = Piece(a, b, shape, left, right, taut=shape is None, chord=chord, reason=reason)
+        self._memo[key] = (piece, guess)  # the guess is kept alive so its id stays unique
         return piece
 
     def _hanging(
-        self,
-        cable: Cable,
-        a: float,
-        b: float,
-        pose: Pose,
-        backwards: bool,
-        guesses: dict[tuple[float, float], Shape | None],
+        self, cable: Cable, a: float, b: float, pose: Pose, backwards: bool, guess: Shape | None
     ) -> Piece:
-        key = ("hang", cable.id, a, b, backwards, _pose_key(pose))
+        key = ("hang", cable.id, a, b, backwards, _pose_key(pose), id(guess))
         hit = self._memo.get(key)
         if hit is not None:
             self.memo_hits += 1
-            return hit
+            return hit[0]
         self.solves += 1
         start = pose.reversed() if backwards else pose
-        solved = solve_hanging(start, cable.rod(b - a), guesses.get((a, b)), cache=self.cache)
+        solved = solve_hanging(start, cable.rod(b - a), guess, cache=self.cache)
         shape: Shape | None = solved
         reason = ""
         if not solved.success:
@@ -228,8 +276,16 @@ class Mechanics:
         piece = Piece(
             a, b, shape, start, None, reversed=backwards, taut=shape is None, reason=reason
         )
-        self._memo[key] = piece
+        self._memo[key] = (piece, guess)
         return piece
+
+
+def _same_pose(p: Pose, q: Pose, tol: float = 1e-9) -> bool:
+    """Equal position and material frame (rolls are compared through the frames)."""
+    return bool(
+        np.allclose(p.position, q.position, atol=tol, rtol=0)
+        and np.allclose(p.frame, q.frame, atol=1e-7, rtol=0)
+    )
 
 
 def _pose_key(pose: Pose) -> tuple[float, ...]:

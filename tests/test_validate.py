@@ -20,9 +20,11 @@ from domain import (
     load_problem,
     validate_plan,
 )
-from domain.actions import interpolate_pose
+from domain.actions import apply_set, interpolate_pose
 from domain.plan import Action
 from domain.problem_io import problem_from_data
+from domain.shapes import Mechanics
+from domain.state import initial_state
 from domain.validate import Report
 from geometry import Pose
 
@@ -75,8 +77,17 @@ def test_grasp_does_not_change_the_shape(problem: Any) -> None:
     assert non_goal(report) == []
     s = np.linspace(0, 3, 31)
     before, held = report.states[0].shapes["c1"], report.states[1].shapes["c1"]
-    assert np.allclose(before.points(s), held.points(s), atol=2e-3)
+    assert np.allclose(before.points(s), held.points(s), atol=1e-12, rtol=0)
+    assert [(p.a, p.b) for p in held.pieces] == [(0.0, 0.8), (0.8, 3.0)]
     assert np.allclose(report.states[1].manipulators["m1"].pose.position, before.point(0.8))
+
+
+def test_grasp_costs_no_shape_solve(problem: Any) -> None:
+    mech = Mechanics(problem)
+    state = initial_state(problem, mech)
+    solves = mech.solves
+    out = apply_set(problem, mech, state, (GraspCable("m1", "c1", "c1g2"),))
+    assert out.state is not None and mech.solves == solves
 
 
 def test_reposition_moves_the_held_point(problem: Any) -> None:
