@@ -1,0 +1,220 @@
+"""The planner memory of paper §V: the system state S with the partial plan P that reaches it.
+
+Every action the planner emits goes through :func:`simulate`, which applies it with
+:func:`domain.actions.apply_set` and checks it with :func:`domain.checks.state_violations`,
+exactly as :func:`domain.validate.validate_plan` replays a plan. A :class:`Memory` is
+immutable, so backtracking is keeping the old one.
+"""
+
+from __future__ import annotations
+
+import logging
+import random
+import time
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+
+from domain.actions import apply_set
+from domain.checks import Violation, state_violations
+from domain.model import Problem
+from domain.plan import Action, ActionSet
+from domain.shapes import Mechanics
+from domain.state import State, initial_state
+from tamp.planner import PlannerConfig
+
+log = logging.getLogger("tamp.heuristic")
+
+
+@dataclass(frozen=True, slots=True)
+class Memory:
+    """System state S (paper eq. 8) and the action sets P (eq. 9) that reach it.
+
+    ``single_steps`` and ``repositions`` count the resolutions of each kind in P.
+    """
+
+    state: State
+    sets: tuple[ActionSet, ...] = ()
+    single_steps: int = 0
+    repositions: int = 0
+
+    def free(self) -> tuple[str, ...]:
+        """Ids of the manipulators that hold nothing, in problem order."""
+        return tuple(self.state.free_manipulators())
+
+    def holders(self) -> dict[str, tuple[str, str]]:
+        """Manipulator id → (cable id, grip id) for every occupied manipulator."""
+        return {m.id: m.holding for m in self.state.manipulators.values() if m.holding}
+
+    def counted(self, single_steps: int = 0, repositions: int = 0) -> Memory:
+        """This memory with the resolution counters raised."""
+        return replace(
+            self,
+            single_steps=self.single_steps + single_steps,
+            repositions=self.repositions + repositions,
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Attempt:
+    """The result of one of the paper's algorithms: the new memory, or None with the reason
+    it failed (the caller's memory is then unchanged: backtracking is free)."""
+
+    memory: Memory | None
+    reason: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """A pending transition: a set of grasps (paper's set k−1) and a set of moves (set k).
+
+    ``AlignReferencePoint`` puts its grasp in ``grasps`` and its clamp in ``moves``
+    (paper §III-D); single-step resolutions and repositions add to both.
+    """
+
+    grasps: tuple[Action, ...] = ()
+    moves: tuple[Action, ...] = ()
+
+    def plus(self, grasps: Iterable[Action] = (), moves: Iterable[Action] = ()) -> Step:
+        """This step with more actions."""
+        return Step(self.grasps + tuple(grasps), self.moves + tuple(moves))
+
+    def sets(self) -> tuple[ActionSet, ...]:
+        """The one or two action sets of the step (no empty set)."""
+        return tuple(s for s in (self.grasps, self.moves) if s)
+
+
+@dataclass(frozen=True, slots=True)
+class Trial:
+    """The outcome of simulating action sets from a memory.
+
+    ``memory`` is None when a precondition failed (then ``violations`` lists them).
+    ``violations`` holds every geometric violation after any of the sets; ``last`` the ones
+    of the final state only.
+    """
+
+    memory: Memory | None
+    violations: tuple[Violation, ...] = ()
+    last: tuple[Violation, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        """True when every precondition held and no state broke a rule."""
+        return self.memory is not None and not self.violations
+
+    def taut_links(self) -> tuple[str, ...]:
+        """Ids of the interlinks taut in the final state."""
+        return tuple(v.ids[0] for v in self.last if v.kind == "interlink")
+
+    def other_faults(self) -> tuple[Violation, ...]:
+        """Violations that are not taut interlinks (taut cables, reach, instability…)."""
+        return tuple(v for v in self.violations if v.kind != "interlink")
+
+
+@dataclass
+class Context:
+    """What a planning run shares: problem, shape oracle, options, clock, trace, counters.
+
+    Mutable on purpose, like :class:`domain.shapes.Mechanics`: it is the run's bookkeeping.
+    """
+
+    problem: Problem
+    mech: Mechanics
+    config: PlannerConfig
+    rng: random.Random
+    deadline: float
+    trace: list[str] = field(default_factory=list)
+    counters: Counter[str] = field(default_factory=Counter)
+    depth: int = 0
+
+    @classmethod
+    def create(cls, problem: Problem, config: PlannerConfig) -> Context:
+        return cls(
+            problem=problem,
+            mech=Mechanics(problem),
+            config=config,
+            rng=random.Random(config.seed),
+            deadline=time.perf_counter() + config.time_limit_s,
+        )
+
+    def note(self, message: str) -> None:
+        """Record one planner decision (logged at INFO, kept when tracing)."""
+        line = "  " * self.depth + message
+        log.info("%s", line)
+        if self.config.trace:
+            self.trace.append(line)
+
+    def out_of_time(self) -> bool:
+        return time.perf_counter() > self.deadline
+
+    def time_reason(self) -> str:
+        return f"time limit of {self.config.time_limit_s:g} s reached"
+
+
+@dataclass
+class Replay:
+    """The committed plan replayed exactly as :func:`domain.validate.validate_plan` does it:
+    a fresh :class:`Mechanics` that sees only the committed sets, in order, from the initial
+    state. Shapes depend on the solver's history (warm starts, similarity cache), so a step
+    accepted in planner memory is accepted for good only if its replay is valid too.
+    """
+
+    problem: Problem
+    mech: Mechanics
+    state: State
+
+    @classmethod
+    def create(cls, problem: Problem) -> Replay:
+        mech = Mechanics(problem)
+        return cls(problem, mech, initial_state(problem, mech))
+
+    def commit(self, before: Memory, after: Memory) -> tuple[Memory | None, str]:
+        """Replay the sets ``after`` adds to ``before`` (whose state must be this replay's).
+        Returns ``after`` with the replayed state, or None with the violations found."""
+        state = self.state
+        for k in range(len(before.sets), len(after.sets)):
+            out = apply_set(self.problem, self.mech, state, after.sets[k], k)
+            if out.state is None:
+                return None, describe(out.violations)
+            state = out.state
+            broken = state_violations(self.problem, state, k)
+            if broken:
+                return None, describe(broken)
+        self.state = state
+        return replace(after, state=state), ""
+
+
+def simulate(ctx: Context, memory: Memory, sets: Iterable[ActionSet]) -> Trial:
+    """Apply ``sets`` one after the other from ``memory`` and check every resulting state.
+
+    Returns the :class:`Trial`; its memory has the sets appended even when a state breaks a
+    rule (the planner inspects such states), and is None only if a precondition fails.
+    """
+    state: State = memory.state
+    done = list(memory.sets)
+    found: list[Violation] = []
+    last: list[Violation] = []
+    for actions in sets:
+        ctx.counters["simulated_sets"] += 1
+        out = apply_set(ctx.problem, ctx.mech, state, actions, len(done))
+        if out.state is None:
+            return Trial(None, out.violations, out.violations)
+        state = out.state
+        done.append(tuple(actions))
+        last = state_violations(ctx.problem, state, len(done) - 1)
+        found += last
+    return Trial(replace(memory, state=state, sets=tuple(done)), tuple(found), tuple(last))
+
+
+def describe(violations: Iterable[Violation], limit: int = 3) -> str:
+    """A short human summary of violations: 'l2 taut (0.41 >= 0.40 m); …'."""
+    parts = []
+    for v in violations:
+        if v.kind == "interlink":
+            parts.append(
+                f"{v.ids[0]} taut ({v.values['distance']:.3f} m >= {v.values['limit']:.3f} m)"
+            )
+        else:
+            parts.append(v.message)
+    extra = f" (+{len(parts) - limit} more)" if len(parts) > limit else ""
+    return "; ".join(parts[:limit]) + extra

@@ -1,0 +1,93 @@
+"""The heuristic planner of paper §V as a registered planner: ``plan_heuristic``.
+
+It aligns the goal's reference points in order with Algorithm 1 from the initial state.
+Every alignment accepted at the top level is replayed exactly as the validator replays a
+plan (a fresh shape oracle that sees only the committed sets), so every plan it returns is
+valid; sets that cannot interact are merged when the merged plan validates too.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from domain.checks import state_violations
+from domain.model import Problem
+from domain.plan import Plan
+from domain.validate import end_violations, validate_plan
+from tamp.heuristic.align_list import align_reference_point_list
+from tamp.heuristic.compact import compact_sets
+from tamp.heuristic.memory import Context, Memory, Replay, describe
+from tamp.planner import PlannerConfig, PlanResult
+
+
+def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
+    """Plan ``problem`` with the paper's heuristic planner (Algorithms 1–5).
+
+    Returns a :class:`PlanResult` with a valid plan, or with plan None and the reason:
+    every reference point left failed (with what was tried), the time limit, or an initial
+    state that already breaks a rule.
+    """
+    t0 = time.perf_counter()
+    ctx = Context.create(problem, config)
+    replay = Replay.create(problem)
+    memory = Memory(replay.state)
+    refs = [(g.cable, g.reference) for g in problem.goal]
+    ctx.note(
+        f"plan {problem.name}: align {len(refs)} reference points "
+        f"with {len(problem.manipulators)} manipulators"
+    )
+    broken = state_violations(problem, memory.state)
+    if broken:
+        reason = f"the initial state breaks a rule: {describe(broken)}"
+        return _result(ctx, None, reason, t0, memory, replay)
+    result = align_reference_point_list(ctx, memory, memory.free(), (), refs, replay)
+    if result.memory is None:
+        ctx.note(f"no plan: {result.reason}")
+        return _result(ctx, None, result.reason, t0, memory, replay)
+    final = result.memory
+    sets = final.sets
+    if config.compact:
+        merged = compact_sets(sets)
+        if len(merged) < len(sets):
+            if validate_plan(problem, Plan(problem.name, merged)).valid:
+                ctx.note(f"merged {len(sets)} action sets into {len(merged)}")
+                sets = merged
+            else:
+                ctx.note("merging action sets breaks the plan: kept unmerged")
+    broken = end_violations(problem, final.state)
+    if broken:
+        reason = f"internal error: the plan ends with {describe(broken)}"
+        return _result(ctx, None, reason, t0, final, replay)
+    plan = Plan(problem.name, sets)
+    ctx.note(f"plan found: {len(plan.action_sets)} action sets, {plan.n_actions} actions")
+    return _result(ctx, plan, "", t0, final, replay)
+
+
+def _result(
+    ctx: Context,
+    plan: Plan | None,
+    reason: str,
+    t0: float,
+    memory: Memory,
+    replay: Replay,
+) -> PlanResult:
+    replayed = replay.mech
+    stats: dict[str, Any] = {
+        "planner": "heuristic",
+        "success": plan is not None,
+        "time_s": round(time.perf_counter() - t0, 4),
+        "shape_solves": ctx.mech.solves + replayed.solves,
+        "cache_hits": ctx.mech.memo_hits + replayed.memo_hits,
+        "action_sets": len(plan.action_sets) if plan else 0,
+        "actions": plan.n_actions if plan else 0,
+        "resolutions": {
+            "single_step": memory.single_steps if plan else 0,
+            "reposition": memory.repositions if plan else 0,
+        },
+        "seed": ctx.config.seed,
+        **{k: v for k, v in sorted(ctx.counters.items())},
+    }
+    if plan is not None:
+        plan = Plan(plan.problem, plan.action_sets, stats)
+    return PlanResult(plan, plan is not None, reason, stats, tuple(ctx.trace))
