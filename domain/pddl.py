@@ -1,0 +1,57 @@
+"""PDDL export of the symbolic domain (``dlotamp pddl PROBLEM -o DIR``) through UP's writer.
+
+The files stand alone: pure STRIPS with typing, every geometric certificate written as a
+static fact, so Fast Downward, pyperplan or any PDDL validator read them without dlotamp.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable
+from pathlib import Path
+
+from unified_planning.io import PDDLWriter
+
+from domain.errors import InputError
+from domain.model import Problem
+from domain.symbolic import build_up_problem, candidate_certificates
+from domain.symbolic_facts import Certificate, GeometricOracle
+
+log = logging.getLogger(__name__)
+
+
+def certified_facts(
+    problem: Problem, oracle: GeometricOracle | None = None
+) -> tuple[Certificate, ...]:
+    """Every candidate certificate of ``problem`` that the oracle certifies (eager streams).
+
+    Costs one representative replay per geometric candidate (memoised in ``oracle``).
+    """
+    oracle = oracle if oracle is not None else GeometricOracle(problem)
+    return tuple(c for c in candidate_certificates(problem) if oracle.certify(c).holds)
+
+
+def write_pddl(
+    problem: Problem,
+    directory: str | Path,
+    facts: Iterable[Certificate] | None = None,
+    oracle: GeometricOracle | None = None,
+) -> tuple[Path, Path]:
+    """Write ``directory/domain.pddl`` and ``directory/problem.pddl`` for ``problem``.
+
+    ``facts`` are the certified facts to write; by default every candidate is evaluated by
+    the oracle (:func:`certified_facts`). Returns (domain path, problem path). Raises
+    :class:`InputError` when the directory cannot be created or written.
+    """
+    out = Path(directory)
+    chosen = tuple(facts) if facts is not None else certified_facts(problem, oracle)
+    writer = PDDLWriter(build_up_problem(problem, chosen))
+    domain_path, problem_path = out / "domain.pddl", out / "problem.pddl"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        domain_path.write_text(writer.get_domain())
+        problem_path.write_text(writer.get_problem())
+    except OSError as exc:
+        raise InputError(str(out), "", f"cannot write PDDL: {exc.strerror or exc}") from exc
+    log.info("wrote %s and %s with %d certified facts", domain_path, problem_path, len(chosen))
+    return domain_path, problem_path

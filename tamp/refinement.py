@@ -1,0 +1,302 @@
+"""Counterexample-guided refinement: plan symbolically, certify, validate, learn, replan.
+
+The loop of PDDLStream's focused algorithm with the plan validator as the final judge:
+
+1. build the unified-planning model with every candidate certificate not yet refuted
+   (optimistic: geometric facts are assumed until the oracle has been asked);
+2. a symbolic engine returns a sequential plan, or none (→ "no plan", with the reason);
+3. the oracle certifies the facts that plan relies on; a false one is refuted, go to 1;
+4. the plan becomes action sets (:func:`to_action_sets`) and :func:`validate_plan` replays it;
+   valid → done; otherwise the certificates of the first failing set are refuted *in the
+   plan's real context* (a certificate is judged from the initial state plus its premises,
+   the plan may reach that step another way), go to 1.
+
+Every round refutes at least one fact, so the loop ends; it is also bounded by
+``max_rounds`` and the time limit, and the rounds are reported in the stats.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from domain.model import Problem
+from domain.plan import (
+    Action,
+    ClampCable,
+    GraspCable,
+    Plan,
+    ReleaseManipulator,
+    RepositionManipulator,
+)
+from domain.symbolic import Step, build_up_problem, candidate_certificates
+from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
+from domain.validate import validate_plan
+from tamp.planner import PlannerConfig, PlanResult
+
+log = logging.getLogger(__name__)
+
+MAX_ROUNDS = 60
+"""Default bound on refinement rounds."""
+
+
+@dataclass(frozen=True, slots=True)
+class SymbolicAnswer:
+    """What an engine says about one model: the steps, or None and why not."""
+
+    steps: tuple[Step, ...] | None
+    reason: str = ""
+
+
+Engine = Callable[[Any, float], SymbolicAnswer]
+"""(unified-planning problem, timeout [s]) → :class:`SymbolicAnswer`."""
+
+
+@dataclass(frozen=True, slots=True)
+class RefinementOptions:
+    """Options of the refinement loop.
+
+    ``max_rounds``: bound on symbolic planning calls. ``eager``: certify every candidate fact
+    before the first round (as ``dlotamp pddl`` does) instead of only the facts plans use.
+    """
+
+    max_rounds: int = MAX_ROUNDS
+    eager: bool = False
+
+    def __post_init__(self) -> None:
+        if self.max_rounds < 1:
+            raise ValueError(f"max_rounds must be >= 1, got {self.max_rounds}")
+
+
+@dataclass(frozen=True, slots=True)
+class ActionSets:
+    """A plan's action sets and, for each set, the symbolic steps it came from."""
+
+    sets: tuple[tuple[Action, ...], ...]
+    origin: tuple[tuple[Step, ...], ...]
+
+
+def to_action_sets(steps: tuple[Step, ...], oracle: GeometricOracle) -> ActionSets | str:
+    """Turn a sequential symbolic plan into action sets, or say why it cannot be done.
+
+    Geometric steps (clamps, lifts) each start a set, except that ``clamp_second`` and
+    ``clamp_lifting`` join the set their partner opened. A grasp or a release changes no
+    shape, so it joins the previous set when that set neither involves its manipulator nor
+    moves its cable (the grasp then takes the pose the cable had before that set, which is
+    the pose it keeps). Lift targets are the oracle's lift poses.
+    """
+    sets: list[list[Action]] = []
+    origin: list[list[Step]] = []
+    moved: list[set[str]] = []
+    for step in steps:
+        action = _primitive(step, oracle)
+        if isinstance(action, str):
+            return action
+        op = step.operator
+        neutral = op in ("grasp", "release")
+        joins = op in ("clamp_second", "clamp_lifting")
+        if sets and (joins or (neutral and _independent(sets[-1], moved[-1], step))):
+            sets[-1].append(action)
+            origin[-1].append(step)
+        else:
+            sets.append([action])
+            origin.append([step])
+            moved.append(set())
+        if not neutral:
+            moved[-1].add(step["c"])
+    return ActionSets(tuple(map(tuple, sets)), tuple(map(tuple, origin)))
+
+
+def _independent(actions: list[Action], moved: set[str], step: Step) -> bool:
+    return step["c"] not in moved and all(a.manipulator != step["m"] for a in actions)
+
+
+def _primitive(step: Step, oracle: GeometricOracle) -> Action | str:
+    op = step.operator
+    if op == "grasp":
+        return GraspCable(step["m"], step["c"], step["g"])
+    if op == "release":
+        return ReleaseManipulator(step["m"])
+    if op in ("reposition", "reposition_start"):
+        pose = oracle.lift_pose(step["g"])
+        if pose is None:
+            return f"grip {step['g']} has no lift pose"
+        return RepositionManipulator(step["m"], pose)
+    return ClampCable(step["m"], step["c"], step["k"])
+
+
+@dataclass
+class _Run:
+    """The mutable bookkeeping of one refinement run (counters for the stats).
+
+    ``refuted``: facts excluded from the model; ``in_context``: those the validator refuted
+    in a plan's real context (they stay refuted when the context phase re-admits the others).
+    """
+
+    refuted: dict[Certificate, str] = field(default_factory=dict)
+    in_context: set[Certificate] = field(default_factory=set)
+    context_phase: bool = False
+    trace: list[str] = field(default_factory=list)
+    rounds: int = 0
+    symbolic_s: float = 0.0
+    model_s: float = 0.0
+    validate_s: float = 0.0
+
+    def refute(self, cert: Certificate, why: str) -> None:
+        self.refuted[cert] = why
+        self.trace.append(f"  refuted {cert}: {why}")
+
+
+def refine(
+    problem: Problem,
+    engine: Engine,
+    name: str,
+    config: PlannerConfig,
+    options: RefinementOptions | None = None,
+) -> PlanResult:
+    """Plan ``problem`` with the symbolic ``engine`` and geometric refinement.
+
+    Returns a :class:`PlanResult` whose plan passed :func:`validate_plan`, or a failure whose
+    reason names what was refuted and how many rounds ran. Never raises for planning failure.
+    """
+    opts = options if options is not None else RefinementOptions()
+    t0 = time.perf_counter()
+    oracle = GeometricOracle(problem)
+    run = _Run()
+    candidates = candidate_certificates(problem)
+    if opts.eager:
+        for cert in candidates:
+            verdict = oracle.certify(cert)
+            if not verdict.holds:
+                run.refuted[cert] = verdict.reason
+    else:
+        for cert in candidates:
+            if cert.stream not in GEOMETRIC:
+                verdict = oracle.certify(cert)
+                if not verdict.holds:
+                    run.refuted[cert] = verdict.reason
+    reason = ""
+    plan: Plan | None = None
+    while plan is None:
+        if run.rounds >= opts.max_rounds:
+            reason = f"no valid plan within {opts.max_rounds} refinement rounds"
+            break
+        remaining = config.time_limit_s - (time.perf_counter() - t0)
+        if remaining <= 0:
+            reason = f"time limit of {config.time_limit_s:g} s reached"
+            break
+        run.rounds += 1
+        facts = [c for c in candidates if c not in run.refuted]
+        tm = time.perf_counter()
+        model = build_up_problem(problem, facts)
+        ts = time.perf_counter()
+        # before the context phase a round gets a quarter of the budget: an engine that cannot
+        # prove the optimistic model unsolvable (pyperplan) must leave time for that phase
+        answer = engine(model, remaining if run.context_phase else remaining / 4)
+        run.model_s += ts - tm
+        run.symbolic_s += time.perf_counter() - ts
+        if answer.steps is None:
+            if _enter_context_phase(run, answer.reason):
+                continue
+            if answer.reason.startswith("time limit"):
+                reason = f"time limit of {config.time_limit_s:g} s reached in round {run.rounds}"
+            else:
+                reason = f"{name} found no symbolic plan with {len(facts)} facts: {answer.reason}"
+            break
+        run.trace.append(f"round {run.rounds}: {len(answer.steps)} steps from {len(facts)} facts")
+        before = len(run.refuted)
+        plan, failure = _check(problem, oracle, answer.steps, run)
+        if plan is None and len(run.refuted) == before:
+            reason = f"abstraction gap, nothing left to refute: {failure}"
+            break
+    stats = _stats(name, oracle, run, time.perf_counter() - t0, len(candidates))
+    if plan is None:
+        if run.refuted:
+            reason += f" (refuted {len(run.refuted)} facts in {run.rounds} rounds)"
+        log.info("%s: no plan: %s", name, reason)
+        return PlanResult(None, False, reason, stats, tuple(run.trace) if config.trace else ())
+    stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
+    plan = Plan(plan.problem, plan.action_sets, dict(stats))
+    return PlanResult(plan, True, "", stats, tuple(run.trace) if config.trace else ())
+
+
+def _enter_context_phase(run: _Run, why: str) -> bool:
+    """Re-admit the geometric facts refuted only from the representative state (their real
+    context in a plan may differ); True if that changes the model."""
+    if run.context_phase:
+        return False
+    readmit = [c for c in run.refuted if c.stream in GEOMETRIC and c not in run.in_context]
+    if not readmit:
+        return False
+    run.context_phase = True
+    for cert in readmit:
+        del run.refuted[cert]
+    run.trace.append(
+        f"context phase after '{why}': {len(readmit)} facts re-admitted, judged in context only"
+    )
+    return True
+
+
+def _check(
+    problem: Problem, oracle: GeometricOracle, steps: tuple[Step, ...], run: _Run
+) -> tuple[Plan | None, str]:
+    """Certify and validate one symbolic plan: (the plan, '') if valid, else (None, why), with
+    the facts to blame refuted in ``run``."""
+    used = sorted({c for s in steps for c in s.certificates})
+    judged = [c for c in used if not (run.context_phase and c.stream in GEOMETRIC)]
+    false = [(c, oracle.certify(c)) for c in judged]
+    false = [(c, v) for c, v in false if not v.holds]
+    for cert, verdict in false:
+        run.refute(cert, verdict.reason)
+    if false:
+        return None, f"{len(false)} facts of the plan are false"
+    converted = to_action_sets(steps, oracle)
+    if isinstance(converted, str):
+        for cert in used:
+            run.refute(cert, converted)
+        return None, converted
+    plan = Plan(problem.name, converted.sets)
+    tv = time.perf_counter()
+    report = validate_plan(problem, plan, mechanics=oracle.mech)
+    run.validate_s += time.perf_counter() - tv
+    if report.valid:
+        run.trace.append(f"  valid: {len(plan.action_sets)} action sets")
+        return plan, ""
+    first = min(v.step for v in report.violations if v.step is not None)
+    bad = [v for v in report.violations if v.step == first]
+    blamed = {c for s in converted.origin[first] for c in s.certificates}
+    if any(v.kind != "reach" and v.kind != "precondition" for v in bad):
+        blamed = {c for c in blamed if c.stream in GEOMETRIC} or blamed
+    why = f"set {first} of the plan: {bad[0].message}"
+    if not blamed:
+        # only an abstraction gap can break a set that relies on no certificate
+        for s in converted.origin[first]:
+            run.trace.append(f"  uncertified step {s} failed")
+        blamed = {c for s in steps for c in s.certificates if c.stream in GEOMETRIC}
+    for cert in sorted(blamed):
+        if cert not in run.refuted:
+            run.refute(cert, why)
+            run.in_context.add(cert)
+    return None, why
+
+
+def _stats(
+    name: str, oracle: GeometricOracle, run: _Run, elapsed: float, n_candidates: int
+) -> dict[str, Any]:
+    return {
+        "planner": name,
+        "time_s": round(elapsed, 4),
+        "rounds": run.rounds,
+        "candidate_facts": n_candidates,
+        "refuted_facts": len(run.refuted),
+        "oracle_calls": oracle.calls,
+        "oracle_hits": oracle.hits,
+        "shape_solves": oracle.mech.solves,
+        "shape_memo_hits": oracle.mech.memo_hits,
+        "model_s": round(run.model_s, 4),
+        "symbolic_s": round(run.symbolic_s, 4),
+        "validate_s": round(run.validate_s, 4),
+    }

@@ -1,0 +1,110 @@
+"""Symbolic planners through unified-planning's ``OneshotPlanner``: Fast Downward, pyperplan.
+
+``plan_fd`` and ``plan_pyperplan`` are registered in :data:`tamp.planner.PLANNERS`. Each
+plans the STRIPS model of :mod:`domain.symbolic` with its engine and refines it against the
+geometry (:mod:`tamp.refinement`). Both engines ship as Python packages (``up-fast-downward``,
+``up-pyperplan``); nothing is downloaded at run time.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+from typing import Any
+
+from unified_planning.engines import PlanGenerationResultStatus
+
+from domain.model import Problem
+from domain.symbolic import steps_of
+from tamp.planner import PlannerConfig, PlanResult
+from tamp.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
+
+log = logging.getLogger(__name__)
+
+ENGINES: dict[str, str] = {"fd": "fast-downward", "pyperplan": "pyperplan"}
+"""dlotamp planner name → unified-planning engine name."""
+
+_SOLVED = (
+    PlanGenerationResultStatus.SOLVED_SATISFICING,
+    PlanGenerationResultStatus.SOLVED_OPTIMALLY,
+)
+
+
+def up_engine(engine_name: str) -> Engine:
+    """An :data:`tamp.refinement.Engine` that solves a model with UP engine ``engine_name``.
+
+    Engine errors (a crash, an unsupported model) are answers with a reason, not exceptions.
+    Engines that ignore UP's timeout (pyperplan) run in a forked child process that is
+    terminated at the timeout.
+    """
+
+    def solve(model: Any, timeout: float) -> SymbolicAnswer:
+        if engine_name in _NO_TIMEOUT:
+            return _in_child(engine_name, model, timeout)
+        return _solve(engine_name, model, timeout)
+
+    return solve
+
+
+_NO_TIMEOUT = frozenset({"pyperplan"})
+
+
+def _solve(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswer:
+    try:
+        with model.environment.factory.OneshotPlanner(name=engine_name) as planner:
+            result = planner.solve(model, timeout=timeout)
+    except Exception as exc:  # an engine failure is a planning failure, never a crash
+        log.warning("%s failed: %s", engine_name, exc)
+        return SymbolicAnswer(None, f"{engine_name} failed: {exc}")
+    if result.status in _SOLVED and result.plan is not None:
+        return SymbolicAnswer(steps_of(result.plan))
+    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "))
+
+
+def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+
+    def work() -> None:
+        send.send(_solve(engine_name, model, None))
+
+    child = ctx.Process(target=work, daemon=True)
+    child.start()
+    try:
+        if receive.poll(timeout):
+            answer: SymbolicAnswer = receive.recv()
+            return answer
+        return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached")
+    except EOFError:
+        return SymbolicAnswer(None, f"{engine_name} exited without an answer")
+    finally:
+        if child.is_alive():
+            child.terminate()
+        child.join()
+
+
+def plan_symbolic(
+    problem: Problem,
+    name: str,
+    config: PlannerConfig | None = None,
+    options: RefinementOptions | None = None,
+) -> PlanResult:
+    """Plan ``problem`` with the symbolic planner ``name`` ('fd' or 'pyperplan').
+
+    Returns a :class:`PlanResult`: a plan that passed the validator, or a failure with the
+    reason and the refinement rounds in ``stats``. ValueError for an unknown ``name``.
+    """
+    if name not in ENGINES:
+        raise ValueError(f"unknown symbolic planner {name!r}; known: {', '.join(ENGINES)}")
+    cfg = config if config is not None else PlannerConfig()
+    return refine(problem, up_engine(ENGINES[name]), name, cfg, options)
+
+
+def plan_fd(problem: Problem, config: PlannerConfig) -> PlanResult:
+    """Plan with Fast Downward (LAMA-first through UP) and geometric refinement."""
+    return plan_symbolic(problem, "fd", config)
+
+
+def plan_pyperplan(problem: Problem, config: PlannerConfig) -> PlanResult:
+    """Plan with pyperplan (greedy best-first search, hFF, through UP) and refinement."""
+    return plan_symbolic(problem, "pyperplan", config)
