@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -167,6 +168,7 @@ def main() -> None:
     args = parser.parse_args()
     cases = make_cases(args.cases, args.seed)
     rng = np.random.default_rng(args.seed + 1)
+    load_start = os.getloadavg()[0]
     for c in cases[:4]:  # build the CasADi functions and warm the caches of numpy/scipy
         solve_segment(c.start, c.end, c.rod)
     rows: dict[str, dict[str, list[float]]] = {}
@@ -218,7 +220,8 @@ def main() -> None:
             cnt[5] += ok_bvp and dev < 0.01 * case.rod.length
             if ok_bvp:
                 bvp_dev.append(dev)
-    print(f"shape solver benchmark: {len(cases)} cases, seed {args.seed}")
+    load = f"load average {load_start:.2f} -> {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs"
+    print(f"shape solver benchmark: {len(cases)} cases, seed {args.seed}; {load}")
     print(f"{'set':<8}{'solver':<24}{'success':>10} {'med ms':>9} {'p90 ms':>9}")
     for label in ("planar", "3D"):
         n, ok, stable, warm_ok, hits, bvp_ok, n_planar = counts[label]

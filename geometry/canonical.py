@@ -10,7 +10,9 @@ of the xz-plane.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -54,13 +56,19 @@ def canonicalize(start: Pose, end: Pose | None, rod: RodParams) -> Canonical:
     if chord_w is not None:
         cands.insert(0, chord_w)
     angle = _heading(*cands)
-    rot = quat_about_z(-angle)
-    q0 = quat_multiply(rot, start.quaternion)
-    q1 = None if end is None else quat_multiply(rot, end.quaternion)
+    q0 = _turned_about_z(start.quaternion, -angle)
+    q1 = None if end is None else _turned_about_z(end.quaternion, -angle)
     chord = None if chord_w is None else rotate_z(chord_w, -angle)
     return Canonical(
         angle, q0, q1, chord, rod.gravity_number, rod.torsion_ratio, start.position, rod.length
     )
+
+
+def _turned_about_z(q: Array, angle: float) -> Array:
+    """``quat_about_z(angle) ⊗ q`` for one quaternion ``(4,)``, in scalar arithmetic."""
+    c, s = math.cos(angle / 2), math.sin(angle / 2)
+    w, x, y, z = (float(v) for v in q)
+    return np.array([c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w])
 
 
 def rotate_z(v: Array, angle: float) -> Array:
@@ -81,15 +89,14 @@ def quats_rotate_z(q: Array, angle: float) -> Array:
 class CanonicalSolution:
     """A solution in canonical form (the unit the cache stores).
 
-    ``s`` ``(N+1,)`` nodes on [0, 1]; ``quats`` ``(N+1, 4)`` canonical frames; ``positions``
-    ``(N+1, 3)`` from the start in units of L; ``energy`` in units of EI/L with heights from
-    the start; ``lam`` the end-force multipliers; ``twist`` total twist [rad]; ``theta`` the
-    planar node angles when ``planar``.
+    ``s`` ``(N+1,)`` nodes on [0, 1]; ``energy`` in units of EI/L with heights from the
+    start; ``lam`` the end-force multipliers; ``twist`` total twist [rad]; ``theta`` the
+    planar node angles when ``planar``; ``nodes`` computes, on first use of :attr:`quats`
+    or :attr:`positions`, the canonical frames ``(N+1, 4)`` and the positions ``(N+1, 3)``
+    from the start in units of L (a planar solution needs only its angles until then).
     """
 
     s: Array
-    quats: Array
-    positions: Array
     energy: float
     lam: Array
     converged: bool
@@ -98,7 +105,24 @@ class CanonicalSolution:
     message: str
     planar: bool
     twist: float
+    nodes: Callable[[], tuple[Array, Array]]
     theta: Array | None = None
+    _cached: list[tuple[Array, Array]] = field(default_factory=list, init=False, repr=False)
+
+    def _values(self) -> tuple[Array, Array]:
+        if not self._cached:
+            self._cached.append(self.nodes())
+        return self._cached[0]
+
+    @property
+    def quats(self) -> Array:
+        """Canonical node frames ``(N+1, 4)``."""
+        return self._values()[0]
+
+    @property
+    def positions(self) -> Array:
+        """Node positions ``(N+1, 3)`` from the start, in units of L."""
+        return self._values()[1]
 
 
 def total_twist(quats: Array) -> float:

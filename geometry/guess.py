@@ -10,6 +10,8 @@ only an initial iterate: Newton's method makes it an equilibrium.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from geometry.mesh import Mesh
@@ -20,7 +22,8 @@ _U = np.linspace(0.0, 1.0, _SAMPLES)
 _BASIS = np.stack(
     [3 * (1 - _U) ** 2 * _U, 3 * (1 - _U) * _U**2, _U**3, 16 * _U**2 * (1 - _U) ** 2], axis=1
 )
-_BISECTIONS = 22
+_MAX_ROOT_STEPS = 60
+_LENGTH_TOL = 1e-12
 
 
 def _bump_direction(chord: Array, t0: Array, t1: Array) -> Array:
@@ -34,18 +37,34 @@ def _bump_direction(chord: Array, t0: Array, t1: Array) -> Array:
 
 
 def _length(points: Array) -> float:
-    d = np.diff(points, axis=0)
-    return float(np.sum(np.sqrt(np.einsum("ij,ij->i", d, d))))
+    d = points[1:] - points[:-1]
+    return float(np.sqrt(np.einsum("ij,ij->i", d, d)).sum())
 
 
-def _bisect_unit_length(curve: object, lo: float, hi: float) -> float:
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        if _length(curve(mid)) > 1.0:  # type: ignore[operator]
-            hi = mid
+def _unit_length_parameter(curve: Callable[[float], Array], lo: float, hi: float) -> float:
+    """The parameter in ``[lo, hi]`` at which ``curve`` has unit length, for a bracket with
+    the curve shorter at ``lo`` and longer at ``hi``: the Illinois variant of regula falsi
+    (a handful of length evaluations where bisection needs two dozen), kept bracketed."""
+    f_lo, f_hi = _length(curve(lo)) - 1.0, _length(curve(hi)) - 1.0
+    if f_lo >= 0.0 or f_hi <= 0.0:
+        return lo if abs(f_lo) <= abs(f_hi) else hi
+    mid, side = lo, 0
+    for _ in range(_MAX_ROOT_STEPS):
+        mid = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        f_mid = _length(curve(mid)) - 1.0
+        if abs(f_mid) <= _LENGTH_TOL or hi - lo <= _LENGTH_TOL * hi:
+            break
+        if f_mid > 0.0:
+            hi, f_hi = mid, f_mid
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
         else:
-            lo = mid
-    return 0.5 * (lo + hi)
+            lo, f_lo = mid, f_mid
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+    return mid
 
 
 def guess_tangents(t0: Array, t1: Array, chord: Array, mesh: Mesh) -> Array:
@@ -60,14 +79,14 @@ def guess_tangents(t0: Array, t1: Array, chord: Array, mesh: Mesh) -> Array:
         return _BASIS[:, :3] @ np.stack([k * t0, chord - k * t1, chord])
 
     if _length(with_handle(handle)) > 1.0:
-        handle = _bisect_unit_length(with_handle, 0.0, handle)
+        handle = _unit_length_parameter(with_handle, 0.0, handle)
         pts = with_handle(handle)
     else:
         base = with_handle(handle)
         hi = 1.0
         while _length(base + hi * bump_shape) < 1.0:
             hi *= 2.0
-        bump = _bisect_unit_length(lambda d: base + d * bump_shape, 0.0, hi)
+        bump = _unit_length_parameter(lambda d: base + d * bump_shape, 0.0, hi)
         pts = base + bump * bump_shape
     seg = np.sqrt(np.einsum("ij,ij->i", np.diff(pts, axis=0), np.diff(pts, axis=0)))
     arc = np.concatenate([[0.0], np.cumsum(seg)])

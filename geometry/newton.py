@@ -19,6 +19,7 @@ Globalisation: backtracking on the ℓ1 merit ``f + ν‖c‖₁``.
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
@@ -71,7 +72,11 @@ class NewtonResult:
 
 
 class _Factor:
-    """Banded factorisation of ``H`` (LAPACK Cholesky when positive definite, else LU)."""
+    """Banded factorisation of ``H`` (LAPACK Cholesky when positive definite, else LU).
+
+    The LU of an indefinite ``H`` is computed on first need (:meth:`factor_lu`): when the
+    inertia count alone rejects ``H``, the shift is raised without it.
+    """
 
     def __init__(self, hband: Array) -> None:
         self.hband = hband
@@ -81,8 +86,12 @@ class _Factor:
         chol, info = lapack.dpbtrf(hband, lower=1)
         if info == 0:
             self.chol = chol
+
+    def factor_lu(self) -> None:
+        """LU-factor an indefinite ``H``; raises ``LinAlgError`` when it is singular."""
+        if self.chol is not None or self.lu is not None:
             return
-        bw, n = self.bw, hband.shape[1]
+        hband, bw, n = self.hband, self.bw, self.hband.shape[1]
         full = np.zeros((3 * bw + 1, n))
         full[2 * bw :] = hband
         for k in range(1, bw + 1):
@@ -100,6 +109,7 @@ class _Factor:
         if self.chol is not None:
             x, info = lapack.dpbtrs(self.chol, rhs, lower=1)
         else:
+            self.factor_lu()
             assert self.lu is not None
             x, info = lapack.dgbtrs(self.lu[0], self.bw, self.bw, rhs, self.lu[1])
         if info != 0:
@@ -162,6 +172,23 @@ def _reduced_negative_count(fac: _Factor, jac: Array) -> tuple[int, Array | None
     return neg_h + _positive_count(jac @ y) - m, y
 
 
+def _small_solve(a: Array, b: Array) -> Array:
+    """``a⁻¹ b`` for the small ``(m, m)`` Schur complement (closed form for ``m = 2``,
+    where LAPACK's call overhead dominates). Raises ``LinAlgError`` when singular."""
+    if a.shape[0] == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        if not det or not np.isfinite(det):
+            raise np.linalg.LinAlgError("singular 2 x 2 system")
+        inv = np.array([[a[1, 1], -a[0, 1]], [-a[1, 0], a[0, 0]]]) / det
+        return inv @ b
+    return np.asarray(np.linalg.solve(a, b), dtype=np.float64)
+
+
+def _finite(*arrays: Array) -> bool:
+    """All entries finite (a NaN or ±inf anywhere makes the sum non-finite)."""
+    return all(math.isfinite(float(a.sum())) for a in arrays)
+
+
 def _positive_count(s: Array) -> int:
     """Positive eigenvalues of a small symmetric matrix (closed form up to 2 × 2)."""
     if s.shape[0] == 1:
@@ -180,7 +207,7 @@ def _factor_with_inertia(
     """Factor ``H + δI`` with the smallest tried ``δ >= 0`` making the reduced Hessian
     positive definite; ``None`` if no shift works."""
     shift = 0.0
-    scale = max(1.0, float(np.max(np.abs(hband[0]))))
+    scale = 0.0
     for _ in range(40):
         hs = hband
         if shift:
@@ -191,13 +218,20 @@ def _factor_with_inertia(
             if fac.positive_definite:
                 return fac, None, shift
             if not options.inertia_control:
+                fac.factor_lu()
                 return fac, None, shift
             neg, y_j = _reduced_negative_count(fac, jac)
+            if neg == 0:
+                fac.factor_lu()
         except (np.linalg.LinAlgError, ValueError):
             neg, y_j = 1, None
         if neg == 0:
             return fac, y_j, shift
-        shift = options.first_shift * scale if shift == 0.0 else shift * 8.0
+        if shift == 0.0:
+            scale = max(1.0, float(np.max(np.abs(hband[0]))))
+            shift = options.first_shift * scale
+        else:
+            shift *= 8.0
     return None
 
 
@@ -220,9 +254,10 @@ def newton_kkt(
     m = lam.size
     nu = 1.0
     radius = options.max_step
+    debug = log.isEnabledFor(logging.DEBUG)
     for it in range(1, options.max_iter + 1):
         f, g, hband, c, jac = evaluate(x, lam)
-        if not (np.isfinite(f) and np.all(np.isfinite(g)) and np.all(np.isfinite(hband))):
+        if not (np.isfinite(f) and _finite(g, hband)):
             return NewtonResult(x, lam, False, it, None, "non-finite energy or derivatives")
         factored = _factor_with_inertia(hband, jac, options)
         if factored is None:
@@ -239,7 +274,7 @@ def newton_kkt(
                 y_g = fac.solve(g)
             if m:
                 assert y_j is not None
-                lam_new = np.linalg.solve(jac @ y_j, c - jac @ y_g)
+                lam_new = _small_solve(jac @ y_j, c - jac @ y_g)
                 dx = -(y_g + y_j @ lam_new)
             else:
                 lam_new = lam
@@ -249,13 +284,14 @@ def newton_kkt(
         step = float(np.max(np.abs(dx))) if dx.size else 0.0
         if not np.isfinite(step):
             return NewtonResult(x, lam, False, it, None, "non-finite Newton step")
-        log.debug(
-            "newton it %d: step %.2e shift %.1e |c| %.1e",
-            it,
-            step,
-            shift,
-            np.max(np.abs(c), initial=0.0),
-        )
+        if debug:
+            log.debug(
+                "newton it %d: step %.2e shift %.1e |c| %.1e",
+                it,
+                step,
+                shift,
+                np.max(np.abs(c), initial=0.0),
+            )
         capped = step > radius
         if capped:
             dx *= radius / step
@@ -286,7 +322,7 @@ def newton_kkt(
             if alpha == 1.0 and m and y_j is not None and np.isfinite(phi_try):
                 # second-order correction against the Maratos effect: restore c = 0 to
                 # second order along the range of Jᵀ with the same factorisation
-                x_soc = x_try - y_j @ np.linalg.solve(jac @ y_j, c_try)
+                x_soc = x_try - y_j @ _small_solve(jac @ y_j, c_try)
                 f_soc, c_soc = merit(x_soc)
                 phi_soc = f_soc + nu * float(np.sum(np.abs(c_soc)))
                 if np.isfinite(phi_soc) and phi_soc <= phi + 1e-4 * min(slope, 0.0):
@@ -295,7 +331,8 @@ def newton_kkt(
             alpha *= 0.5
             if alpha < 1e-8:
                 return NewtonResult(x, lam, False, it, None, "line search failed")
-        log.debug("newton it %d: alpha %.3g", it, alpha)
+        if debug:
+            log.debug("newton it %d: alpha %.3g", it, alpha)
         # the step cap is a trust radius: widen it while capped steps are accepted whole
         if alpha == 1.0 and capped:
             radius = min(4.0 * radius, 16.0)

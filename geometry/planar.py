@@ -79,27 +79,41 @@ def solve_planar_segment(
     L, in the (horizontal, z) coordinates of the plane; ``lam`` an initial multiplier guess.
     """
     theta = np.array(theta, dtype=float)
-    b = mesh.b
+    b, inv_h = mesh.b, 1.0 / mesh.h
+    weight = pi_g * mesh.gravity
+    b_in, w_in = b[1:-1], weight[1:-1]
+    template = _band(theta, mesh, np.zeros(theta.size), free_end=False)
+    chord2 = np.asarray(chord, dtype=float)
+    # the evaluation is inlined (one cos, one sin, no temporaries beyond need): the Newton
+    # iteration of a warm planar re-solve costs a few dozen numpy calls in total
+
+    def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
+        theta[1:-1] = x
+        cos, sin = np.cos(theta), np.sin(theta)
+        d = theta[1:] - theta[:-1]
+        dh = d * inv_h
+        f = 0.5 * float(d @ dh) + float(weight @ sin)
+        g = w_in * cos[1:-1] + dh[:-1] - dh[1:]
+        cos_in, sin_in = cos[1:-1], sin[1:-1]
+        band = template.copy()
+        band[0] -= (w_in + lm[1] * b_in) * sin_in + lm[0] * b_in * cos_in
+        c = np.array([b @ cos, b @ sin]) - chord2
+        jac = np.empty((2, x.size))
+        np.multiply(b_in, sin_in, out=jac[0])
+        jac[0] *= -1.0
+        np.multiply(b_in, cos_in, out=jac[1])
+        return f, g, band, c, jac
+
+    def merit(x: Array) -> tuple[float, Array]:
+        theta[1:-1] = x
+        cos, sin = np.cos(theta), np.sin(theta)
+        d = theta[1:] - theta[:-1]
+        f = 0.5 * float(d @ (d * inv_h)) + float(weight @ sin)
+        return f, np.array([b @ cos, b @ sin]) - chord2
 
     def full(x: Array) -> Array:
         theta[1:-1] = x
         return theta
-
-    def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
-        th = full(x)
-        cos, sin = np.cos(th), np.sin(th)
-        f = _energy(th, mesh, pi_g)
-        g = _gradient(th, mesh, pi_g)[1:-1]
-        extra = -pi_g * mesh.gravity * sin - lm[0] * b * cos - lm[1] * b * sin
-        band = _band(th, mesh, extra, free_end=False)
-        c = np.array([b @ cos - chord[0], b @ sin - chord[1]])
-        jac = np.stack([-b * sin, b * cos])[:, 1:-1]
-        return f, g, band, c, jac
-
-    def merit(x: Array) -> tuple[float, Array]:
-        th = full(x)
-        c = np.array([b @ np.cos(th) - chord[0], b @ np.sin(th) - chord[1]])
-        return _energy(th, mesh, pi_g), c
 
     lam0 = np.zeros(2) if lam is None else np.asarray(lam, dtype=float)
     res = newton_kkt(evaluate, merit, theta[1:-1].copy(), lam0, options)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geometry.rotations import Array, frames_from_tangent_roll, quats_from_frames
+from geometry.rotations import Array, frame_from_tangent_roll, quat_from_frame
 
 
 def _finite_vector(value: object, name: str) -> Array:
@@ -53,13 +53,13 @@ class Pose:
         tangent = tangent / norm
         position.setflags(write=False)
         tangent.setflags(write=False)
-        frame = frames_from_tangent_roll(tangent, roll)
+        frame = frame_from_tangent_roll(tangent, roll)
         frame.setflags(write=False)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "tangent", tangent)
         object.__setattr__(self, "roll", roll)
         object.__setattr__(self, "_frame", frame)
-        quat = quats_from_frames(frame)
+        quat = quat_from_frame(frame)
         quat.setflags(write=False)
         object.__setattr__(self, "_quat", quat)
 

@@ -48,9 +48,12 @@ _N_PAR = 14
 gravity weights (N+1)."""
 
 
+@lru_cache(maxsize=64)
 def mesh_parameters(mesh: Mesh) -> Array:
-    """The mesh part ``(3N+2,)`` of the NLP parameter vector."""
-    return np.concatenate([1.0 / mesh.h, mesh.b, mesh.gravity])
+    """The mesh part ``(3N+2,)`` of the NLP parameter vector (cached per mesh, read-only)."""
+    out = np.concatenate([1.0 / mesh.h, mesh.b, mesh.gravity])
+    out.setflags(write=False)
+    return out
 
 
 def _qmul(p: Any, q: Any) -> list[Any]:
@@ -74,6 +77,93 @@ def _tangent(p: Any) -> list[Any]:
     ]
 
 
+def _element_derivatives() -> ca.Function:
+    """Gradient (8) and lower-triangular Hessian (8 × 8) of one bending element.
+
+    Uses ``r₁² + r₂² = |p_a|²|p_b|² − r₀² − r₃²`` (the norm of a quaternion product), so the
+    element is a function of four quadratic forms instead of three squared vector parts:
+    about two thirds of the operations of differentiating the plain form, same values.
+    """
+    pa, pb = ca.SX.sym("pa", 4), ca.SX.sym("pb", 4)
+    inv_h, gamma = ca.SX.sym("inv_h"), ca.SX.sym("gamma")
+    w0, x0, y0, z0 = (pa[i] for i in range(4))
+    w1, x1, y1, z1 = (pb[i] for i in range(4))
+    r0 = w0 * w1 + x0 * x1 + y0 * y1 + z0 * z1
+    r3 = w0 * z1 - z0 * w1 - x0 * y1 + y0 * x1
+    energy = -2.0 * inv_h * (r0 * r0 - (gamma - 1.0) * r3 * r3) / (ca.dot(pa, pa) * ca.dot(pb, pb))
+    hess, grad = ca.hessian(energy, ca.vertcat(pa, pb))
+    return ca.Function("rod_element", [pa, pb, inv_h, gamma], ca.cse([grad, hess]))
+
+
+def _tangent_form(u: Any) -> Any:
+    """Symmetric ``A(u)`` ``(4, 4)`` with ``u · R(p) e₃ = pᵀ A(u) p`` for quaternions ``p``."""
+    ux, uy, uz = u[0], u[1], u[2]
+    return ca.blockcat([[uz, -uy, ux, 0], [-uy, -uz, 0, ux], [ux, 0, -uz, uy], [0, ux, uy, uz]])
+
+
+def _node_derivatives() -> ca.Function:
+    """Energy gradient (4) and Lagrangian Hessian (4 × 4) of the node terms: gravity
+    ``cg t_z``, end-position constraint ``force · t`` and the norm penalty.
+
+    In closed form: with ``t·u = a/s``, ``a = pᵀA(u)p``, ``s = |p|²``,
+    ``∇²(a/s) = 2A/s − 4(Ap pᵀ + p pᵀA)/s² − 2aI/s² + 8a ppᵀ/s³`` (fewer operations than
+    differentiating the tangent formula).
+    """
+    p, force = ca.SX.sym("p", 4), ca.SX.sym("force", 3)
+    cg, mu = ca.SX.sym("cg"), ca.SX.sym("mu")
+    s = ca.dot(p, p)
+    ez = ca.vertcat(p[0], -p[1], -p[2], p[3])
+    a_z = ca.dot(p, ez)
+    pen = mu * (s - 1.0)
+    grad = cg * (2.0 * ez / s - 2.0 * a_z * p / s**2) + 2.0 * pen * p
+    u = ca.vertcat(force[0], force[1], force[2] + cg)
+    amat = _tangent_form(u)
+    ap = amat @ p
+    a = ca.dot(p, ap)
+    ppt = p @ p.T
+    hess = (
+        2.0 * amat / s
+        - 4.0 * (ap @ p.T + p @ ap.T) / s**2
+        + (8.0 * a / s**3 + 4.0 * mu) * ppt
+        + (2.0 * pen - 2.0 * a / s**2) * ca.SX.eye(4)
+    )
+    return ca.Function("rod_node", [p, force, cg, mu], ca.cse([grad, hess]))
+
+
+def _assembled_derivatives(
+    quats: list[list[Any]], lam: Any, inv_h: list[Any], g_w: list[Any], b_w: list[Any], par: Any
+) -> tuple[Any, Any]:
+    """Energy gradient ``(n,)`` and the lower band ``(8, n)`` of the Lagrangian Hessian
+    (row-major, ``band[r, j] = H[j + r, j]``), assembled from element and node terms."""
+    n_seg = len(quats) - 1
+    n = 4 * (n_seg - 1)
+    element, node = _element_derivatives(), _node_derivatives()
+    grad: list[Any] = [0] * n
+    band: dict[tuple[int, int], Any] = {}
+
+    def add(idx: list[int | None], g: Any, h: Any) -> None:
+        for a, ia in enumerate(idx):
+            if ia is None:
+                continue
+            grad[ia] += g[a]
+            for b, ib in enumerate(idx):
+                if ib is not None and ib <= ia:
+                    band[ia - ib, ib] = band.get((ia - ib, ib), 0) + h[a, b]
+
+    def unknowns(i: int) -> list[int | None]:
+        return [4 * (i - 1) + k if 1 <= i <= n_seg - 1 else None for k in range(4)]
+
+    gamma, pi_g, mu = par[12], par[11], par[13]
+    for k in range(n_seg):
+        g, h = element(ca.vertcat(*quats[k]), ca.vertcat(*quats[k + 1]), inv_h[k], gamma)
+        add(unknowns(k) + unknowns(k + 1), g, h)
+    for i in range(1, n_seg):
+        g, h = node(ca.vertcat(*quats[i]), b_w[i] * lam, pi_g * g_w[i], mu)
+        add(unknowns(i), g, h)
+    flat = [band.get((r, j), 0) if j + r < n else 0 for r in range(8) for j in range(n)]
+    return ca.vertcat(*grad), ca.densify(ca.vertcat(*flat))
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class RodFunctions:
     """CasADi functions of the segment NLP on one mesh (see module docstring)."""
@@ -82,7 +172,6 @@ class RodFunctions:
     n: int
     full: BufferedFunction
     merit: BufferedFunction
-    band_index: tuple[Array, Array]
     nlp: dict[str, Any]
     _ipopt: list[Any]
     _lock: threading.Lock
@@ -130,21 +219,13 @@ def rod_functions(n_segments: int) -> RodFunctions:
         sum(b_w[j] * tangents[j][d] for j in range(n_segments + 1)) - par[8 + d] for d in range(3)
     ]
     c = ca.vertcat(*chord)
-    lagrangian = energy + ca.dot(lam, c)
-    grad = ca.gradient(energy, x)
-    hess = ca.tril(ca.hessian(lagrangian, x)[0])
-    rows, cols = hess.sparsity().get_triplet()
-    rows_a, cols_a = np.asarray(rows), np.asarray(cols)
-    if np.max(rows_a - cols_a) > 7:
-        raise RuntimeError("rod Hessian is not block-tridiagonal")
+    grad, band = _assembled_derivatives(quats, lam, inv_h, g_w, b_w, par)
     jac = ca.densify(ca.jacobian(c, x))
-    outputs = [energy, grad, hess.nz[:], c, jac]
+    outputs = ca.cse([energy, grad, band, c, jac])
     full = BufferedFunction(ca.Function("rod_full", [x, lam, par], outputs))
     merit = BufferedFunction(ca.Function("rod_merit", [x, par], [energy, c]))
     nlp = {"x": x, "p": par, "f": energy, "g": c}
-    return RodFunctions(
-        n_segments, n, full, merit, (rows_a - cols_a, cols_a), nlp, [], threading.Lock()
-    )
+    return RodFunctions(n_segments, n, full, merit, nlp, [], threading.Lock())
 
 
 @dataclass(frozen=True, slots=True)
@@ -159,10 +240,12 @@ class RodSolution:
 
 
 def _unit_chain(quats: Array) -> Array:
-    out = quats / np.linalg.norm(quats, axis=1, keepdims=True)
-    for i in range(1, out.shape[0]):
-        if out[i] @ out[i - 1] < 0:
-            out[i] = -out[i]
+    """Unit quaternions ``(N+1, 4)`` with the signs chosen so neighbours have dot >= 0."""
+    out = quats / np.sqrt(np.einsum("ij,ij->i", quats, quats))[:, None]
+    flips = np.einsum("ij,ij->i", out[1:], out[:-1]) < 0
+    if np.any(flips):
+        sign = np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0)
+        out[1:] *= sign[:, None]
     return out
 
 
@@ -188,14 +271,11 @@ def solve_rod_segment(
     quats = _unit_chain(np.asarray(quats, dtype=float))
     mu = 1.0 / float(np.min(mesh.h))
     par = np.concatenate([quats[0], quats[-1], chord, [pi_g, gamma, mu], mesh_parameters(mesh)])
-    bi, bj = fns.band_index
     n = fns.n
 
     def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
-        f, g, hnz, c, jac = fns.full(x, lm, par)
-        band = np.zeros((8, n))
-        band[bi, bj] = hnz
-        return float(f[0]), g, band, c, jac
+        f, g, band, c, jac = fns.full(x, lm, par)
+        return float(f[0]), g, band.reshape(8, n), c, jac
 
     def merit(x: Array) -> tuple[float, Array]:
         f, c = fns.merit(x, par)

@@ -7,6 +7,8 @@ of a cable cross-section (SPEC §1).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -144,3 +146,45 @@ def roll_of_frames(r: Array) -> Array:
     d1 = r[..., :, 0]
     e = roll_reference(t)
     return np.arctan2(np.sum(d1 * np.cross(t, e), axis=-1), np.sum(d1 * e, axis=-1))
+
+
+def frame_from_tangent_roll(t: Array, roll: float) -> Array:
+    """One material frame ``(3, 3)``: :func:`frames_from_tangent_roll` for a single unit
+    tangent ``(3,)`` in scalar arithmetic (a pose is built per request; the array version
+    costs about ten times more for one vector)."""
+    tx, ty, tz = (float(v) for v in t)
+    if math.hypot(tx, ty) < VERTICAL_TOL:
+        ex, ey, ez = 1.0 - tx * tx, -tx * ty, -tx * tz
+    else:
+        ex, ey, ez = -tz * tx, -tz * ty, 1.0 - tz * tz
+    norm = math.sqrt(ex * ex + ey * ey + ez * ez)
+    ex, ey, ez = ex / norm, ey / norm, ez / norm
+    c, s = math.cos(roll), math.sin(roll)
+    d1x = c * ex + s * (ty * ez - tz * ey)
+    d1y = c * ey + s * (tz * ex - tx * ez)
+    d1z = c * ez + s * (tx * ey - ty * ex)
+    d2x, d2y, d2z = ty * d1z - tz * d1y, tz * d1x - tx * d1z, tx * d1y - ty * d1x
+    return np.array([[d1x, d2x, tx], [d1y, d2y, ty], [d1z, d2z, tz]])
+
+
+def quat_from_frame(r: Array) -> Array:
+    """Unit quaternion ``(4,)`` with ``w >= 0`` of one rotation matrix ``(3, 3)``:
+    :func:`quats_from_frames` (Shepperd's method) in scalar arithmetic."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = r.tolist()
+    tr = m00 + m11 + m22
+    pivot = max(range(4), key=[tr, m00, m11, m22].__getitem__)
+    if pivot == 0:
+        s = 2.0 * math.sqrt(max(1.0 + tr, 0.0))
+        q = [s / 4, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
+    elif pivot == 1:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 0.0))
+        q = [(m21 - m12) / s, s / 4, (m01 + m10) / s, (m02 + m20) / s]
+    elif pivot == 2:
+        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 0.0))
+        q = [(m02 - m20) / s, (m01 + m10) / s, s / 4, (m12 + m21) / s]
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 0.0))
+        q = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, s / 4]
+    sign = -1.0 if q[0] < 0 else 1.0
+    norm = math.sqrt(sum(v * v for v in q))
+    return np.array([sign * v / norm for v in q])

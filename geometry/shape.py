@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -11,8 +12,22 @@ from geometry.rotations import Array, frames_from_quats, roll_of_frames, tangent
 
 REASONS = ("", "taut", "no equilibrium", "did not converge")
 
+NodeSource = Callable[[], tuple[Array, Array]]
+"""``() -> (node_positions (N+1, 3), node_quaternions (N+1, 4))``, evaluated on first use."""
 
-@dataclass(frozen=True, slots=True, eq=False)
+_DEFAULTS: dict[str, Any] = {
+    "reason": "",
+    "message": "",
+    "energy": float("nan"),
+    "stable": None,
+    "solve_time_s": 0.0,
+    "iterations": 0,
+    "warm": False,
+    "planar": False,
+    "hanging": False,
+}
+
+
 class Shape:
     """Equilibrium shape of a cable segment (clamped–clamped) or hanging end (clamped–free).
 
@@ -31,33 +46,145 @@ class Shape:
     requested end pose of a segment, the computed one of a hanging end. ``end_force`` ``(3,)``
     [N] is the force the segment exerts on its end support (the Lagrange multiplier of the
     end position; zero for a hanging end); warm starts reuse it.
+
+    Immutable. The node arrays (read-only) are computed on first use: a solve that is only
+    asked for ``success`` or ``energy`` does not pay for them. The solver builds shapes with
+    a ``source`` callable instead of the arrays; the values are the same either way.
     """
+
+    __slots__ = (
+        "rod",
+        "start",
+        "end",
+        "nodes",
+        "success",
+        "reason",
+        "message",
+        "energy",
+        "stable",
+        "solve_time_s",
+        "iterations",
+        "warm",
+        "planar",
+        "hanging",
+        "end_force",
+        "_source",
+        "_positions",
+        "_quats",
+        "_tangents",
+        "_canonical",
+    )
 
     rod: RodParams
     start: Pose
     end: Pose
     nodes: Array
-    node_positions: Array
-    node_quaternions: Array
     success: bool
-    reason: str = ""
-    message: str = ""
-    energy: float = float("nan")
-    stable: bool | None = None
-    solve_time_s: float = 0.0
-    iterations: int = 0
-    warm: bool = False
-    planar: bool = False
-    hanging: bool = False
-    end_force: Array = field(default_factory=lambda: np.zeros(3))
-    node_tangents: Array = field(init=False, repr=False)
+    reason: str
+    message: str
+    energy: float
+    stable: bool | None
+    solve_time_s: float
+    iterations: int
+    warm: bool
+    planar: bool
+    hanging: bool
+    end_force: Array
+    _source: NodeSource | None
+    _positions: Array | None
+    _quats: Array | None
+    _tangents: Array | None
+    _canonical: object
 
-    def __post_init__(self) -> None:
-        for arr in (self.nodes, self.node_positions, self.node_quaternions, self.end_force):
-            arr.setflags(write=False)
-        tang = tangents_from_quats(self.node_quaternions)
-        tang.setflags(write=False)
-        object.__setattr__(self, "node_tangents", tang)
+    def __init__(
+        self,
+        rod: RodParams,
+        start: Pose,
+        end: Pose,
+        nodes: Array,
+        node_positions: Array | None = None,
+        node_quaternions: Array | None = None,
+        success: bool = False,
+        *,
+        source: NodeSource | None = None,
+        canonical: object = None,
+        end_force: Array | None = None,
+        **scalars: Any,
+    ) -> None:
+        if (node_positions is None or node_quaternions is None) and source is None:
+            raise ValueError("Shape needs node_positions and node_quaternions, or a source")
+        unknown = set(scalars) - set(_DEFAULTS)
+        if unknown:
+            raise TypeError(f"unexpected Shape arguments: {sorted(unknown)}")
+        put = object.__setattr__
+        put(self, "rod", rod)
+        put(self, "start", start)
+        put(self, "end", end)
+        put(self, "nodes", _frozen(nodes))
+        put(self, "success", success)
+        for name, default in _DEFAULTS.items():
+            put(self, name, scalars.get(name, default))
+        put(self, "end_force", _frozen(np.zeros(3) if end_force is None else end_force))
+        put(self, "_source", source)
+        put(self, "_positions", None if node_positions is None else _frozen(node_positions))
+        put(self, "_quats", None if node_quaternions is None else _frozen(node_quaternions))
+        put(self, "_tangents", None)
+        put(self, "_canonical", canonical)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"Shape is immutable (cannot set {name!r})")
+
+    def __repr__(self) -> str:
+        state = "ok" if self.success else self.reason
+        return (
+            f"Shape({state}, L={self.rod.length:.6g}, nodes={self.nodes.size}, "
+            f"energy={self.energy:.6g}, stable={self.stable}, planar={self.planar})"
+        )
+
+    def replaced(self, **changes: Any) -> Shape:
+        """A copy with some scalar attributes changed (``warm``, ``solve_time_s``, …);
+        the node arrays (computed or not yet) are shared."""
+        out = object.__new__(Shape)
+        for name in Shape.__slots__:
+            object.__setattr__(out, name, getattr(self, name))
+        for name, value in changes.items():
+            if name not in _DEFAULTS:
+                raise TypeError(f"cannot replace Shape attribute {name!r}")
+            object.__setattr__(out, name, value)
+        return out
+
+    def _materialise(self) -> None:
+        if self._positions is None or self._quats is None:
+            assert self._source is not None
+            positions, quats = self._source()
+            object.__setattr__(self, "_quats", _frozen(quats))
+            object.__setattr__(self, "_positions", _frozen(positions))
+
+    @property
+    def node_positions(self) -> Array:
+        """Node positions ``(N+1, 3)`` [m]."""
+        if self._positions is None:
+            self._materialise()
+        assert self._positions is not None
+        return self._positions
+
+    @property
+    def node_quaternions(self) -> Array:
+        """Unit quaternions ``(N+1, 4)`` of the node material frames."""
+        if self._quats is None:
+            self._materialise()
+        assert self._quats is not None
+        return self._quats
+
+    @property
+    def node_tangents(self) -> Array:
+        """Unit tangents ``(N+1, 3)`` at the nodes."""
+        if self._tangents is None:
+            object.__setattr__(
+                self, "_tangents", _frozen(tangents_from_quats(self.node_quaternions))
+            )
+        assert self._tangents is not None
+        return self._tangents
 
     def _locate(self, s: object) -> tuple[Array, Array, Array]:
         arr = np.atleast_1d(np.asarray(s, dtype=float))
@@ -112,5 +239,11 @@ class Shape:
     @property
     def max_curvature(self) -> float:
         """Largest node-to-node curvature [1/m] of the discrete solution."""
-        dots = np.clip(np.sum(self.node_tangents[1:] * self.node_tangents[:-1], axis=1), -1, 1)
+        t = self.node_tangents
+        dots = np.clip(np.sum(t[1:] * t[:-1], axis=1), -1, 1)
         return float(np.max(np.arccos(dots) / np.diff(self.nodes)))
+
+
+def _frozen(arr: Array) -> Array:
+    arr.setflags(write=False)
+    return arr

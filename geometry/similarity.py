@@ -46,8 +46,9 @@ def _sign_fixed(q: np.ndarray) -> np.ndarray:
     return q if q[k] > 0 else -q
 
 
-def _quantise(values: np.ndarray, quantum: float) -> tuple[int, ...]:
-    return tuple(int(v) for v in np.round(values / quantum))
+def _quantise(values: np.ndarray, quantum: float | np.ndarray) -> bytes:
+    """The rounded multiples of ``quantum`` as one hashable value (int64 bytes)."""
+    return np.round(values / quantum).astype(np.int64).tobytes()
 
 
 class ShapeCache:
@@ -92,16 +93,12 @@ class ShapeCache:
         parts = [_sign_fixed(can.q0)]
         if can.q1 is not None and can.chord is not None:
             parts += [_sign_fixed(can.q1), can.chord]
+        parts.append(np.array([math.log(max(can.pi_g, 1e-300)), can.gamma]))
         vec = np.concatenate(parts)
-        log_pi = math.log(max(can.pi_g, 1e-300))
+        coarse_quanta = np.full(vec.size, self.resolution)
+        coarse_quanta[-2:] *= 4
         head = (kind, planar, options)
-        exact = head + _quantise(vec, EXACT) + _quantise(np.array([log_pi, can.gamma]), EXACT)
-        coarse = (
-            head
-            + _quantise(vec, self.resolution)
-            + _quantise(np.array([log_pi, can.gamma]), 4 * self.resolution)
-        )
-        return CacheKey(exact, coarse)
+        return CacheKey(head + (_quantise(vec, EXACT),), head + (_quantise(vec, coarse_quanta),))
 
     def lookup(
         self, key: CacheKey, guess: Shape | None, to_shape: Callable[[CanonicalSolution], Shape]

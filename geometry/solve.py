@@ -13,38 +13,34 @@ import logging
 import math
 import time
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 
-from geometry.canonical import (
-    Canonical,
-    CanonicalSolution,
-    canonicalize,
-    quats_rotate_z,
-    rotate_z,
-    total_twist,
-)
-from geometry.guess import guess_frames
+from geometry.canonical import Canonical, CanonicalSolution, canonicalize, total_twist
+from geometry.guess import guess_frames, guess_tangents
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
 from geometry.options import SolverOptions
 from geometry.planar import solve_planar_hanging, solve_planar_segment
 from geometry.pose import Pose, RodParams
 from geometry.rod3d import solve_rod_segment
-from geometry.rotations import (
-    Array,
-    frames_from_quats,
-    quat_multiply,
-    roll_of_frames,
-    tangents_from_quats,
-)
+from geometry.rotations import Array, tangents_from_quats
 from geometry.shape import Shape
 from geometry.similarity import ShapeCache
+from geometry.transfer import (
+    PlanarAngles,
+    guess_lam,
+    guess_quats,
+    guess_theta,
+    planar_angles,
+    planar_data,
+    taut_shape,
+    to_shape,
+)
 
 log = logging.getLogger(__name__)
 
-PLANAR_TOL = 1e-9
-"""Out-of-plane components (units of L, or of unit vectors) accepted by the planar path."""
 TAUT_EPS = 1e-9
 
 
@@ -88,21 +84,21 @@ def solve_segment(
     assert can.chord is not None
     chord_ratio = float(np.linalg.norm(can.chord))
     if chord_ratio >= 1.0 - TAUT_EPS:
-        return _taut_shape(start, end, rod, chord_ratio, time.perf_counter() - t_start)
-    planar = opts.planar and (guess is None or guess.planar) and _is_planar(can)
+        return taut_shape(start, end, rod, chord_ratio, time.perf_counter() - t_start)
+    angles = planar_data(can) if opts.planar and (guess is None or guess.planar) else None
     key = None
     if cache is not None:
-        key = cache.key("segment", can, planar, opts)
-        hit = cache.lookup(key, guess, lambda sol: _to_shape(sol, can, start, end, rod, 0.0))
+        key = cache.key("segment", can, angles is not None, opts)
+        hit = cache.lookup(key, guess, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
         if hit is not None:
-            return replace(hit, solve_time_s=time.perf_counter() - t_start)
+            return hit.replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
-            guess = cache.neighbour(key, lambda sol: _to_shape(sol, can, start, end, rod, 0.0))
-    sol = _solve_canonical_segment(can, guess, planar, opts)
+            guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
+    sol = _solve_canonical_segment(can, guess, angles, opts)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
-    shape = _to_shape(sol, can, start, end, rod, time.perf_counter() - t_start)
-    return replace(shape, warm=guess is not None)
+    elapsed = time.perf_counter() - t_start
+    return to_shape(sol, can, start, end, rod, elapsed, guess is not None)
 
 
 def solve_hanging(
@@ -127,64 +123,29 @@ def solve_hanging(
     key = None
     if cache is not None:
         key = cache.key("hanging", can, True, opts)
-        hit = cache.lookup(key, guess, lambda sol: _to_shape(sol, can, start, None, rod, 0.0))
+        hit = cache.lookup(key, guess, lambda sol: to_shape(sol, can, start, None, rod, 0.0))
         if hit is not None:
-            return replace(hit, solve_time_s=time.perf_counter() - t_start)
+            return hit.replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
-            guess = cache.neighbour(key, lambda sol: _to_shape(sol, can, start, None, rod, 0.0))
+            guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, None, rod, 0.0))
     sol = _solve_canonical_hanging(can, guess, opts)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
-    shape = _to_shape(sol, can, start, None, rod, time.perf_counter() - t_start)
-    return replace(shape, warm=guess is not None)
-
-
-def _planar_angles(q: Array) -> tuple[float, float] | None:
-    """``(θ, φ)`` of a canonical frame whose tangent lies in the xz-plane: θ the tangent
-    angle from +x towards +z, φ the director's angle from ``b = ŷ × t`` towards ``ŷ``."""
-    frame = frames_from_quats(q)
-    t, d1 = frame[:, 2], frame[:, 0]
-    if abs(t[1]) > PLANAR_TOL:
-        return None
-    b = np.array([t[2], 0.0, -t[0]])
-    return float(np.arctan2(t[2], t[0])), float(np.arctan2(d1[1], d1 @ b))
-
-
-def _is_planar(can: Canonical) -> bool:
-    assert can.chord is not None and can.q1 is not None
-    if abs(can.chord[1]) > PLANAR_TOL:
-        return False
-    a0, a1 = _planar_angles(can.q0), _planar_angles(can.q1)
-    if a0 is None or a1 is None:
-        return False
-    return abs(math.remainder(a0[1] - a1[1], 2 * math.pi)) < 1e-7
+    elapsed = time.perf_counter() - t_start
+    return to_shape(sol, can, start, None, rod, elapsed, guess is not None)
 
 
 def _planar_quats(theta: Array, q0: Array) -> Array:
+    """Frames ``(N+1, 4)``: ``q0`` turned about y by ``θ_i − θ_0`` (closed-form product)."""
     half = -0.5 * (theta - theta[0])
-    about_y = np.stack([np.cos(half), np.zeros_like(half), np.sin(half), np.zeros_like(half)], 1)
-    return quat_multiply(about_y, np.broadcast_to(q0, about_y.shape))
+    w, x, y, z = q0
+    return np.outer(np.cos(half), [w, x, y, z]) + np.outer(np.sin(half), [-y, z, w, -x])
 
 
-def _guess_quats(guess: Shape, can: Canonical, mesh: Mesh) -> Array:
-    nodes = guess.nodes / guess.rod.length
-    if nodes.size == mesh.s.size and np.allclose(nodes, mesh.s, rtol=0.0, atol=1e-12):
-        q = guess.node_quaternions
-    else:
-        q = guess.quaternions(np.clip(mesh.s * guess.rod.length, 0.0, guess.rod.length))
-    return quats_rotate_z(q, -can.angle)
-
-
-def _guess_lam(guess: Shape | None, can: Canonical) -> Array | None:
-    if guess is None or guess.hanging:
-        return None
-    scale = guess.rod.length**2 / guess.rod.bending_stiffness
-    return rotate_z(guess.end_force * scale, -can.angle)
-
-
-def _unwrapped_theta(quats: Array) -> Array:
-    t = tangents_from_quats(quats)
-    return np.unwrap(np.arctan2(t[:, 2], t[:, 0]))
+@lru_cache(maxsize=32)
+def _newton_options(opts: SolverOptions, planar: bool) -> NewtonOptions:
+    newton = opts.newton()
+    return replace(newton, max_iter=min(newton.max_iter, 30)) if planar else newton
 
 
 def _nearest(angle: float, target: float) -> float:
@@ -193,25 +154,28 @@ def _nearest(angle: float, target: float) -> float:
 
 
 def _solve_canonical_segment(
-    can: Canonical, guess: Shape | None, planar: bool, opts: SolverOptions
+    can: Canonical,
+    guess: Shape | None,
+    angles: PlanarAngles | None,
+    opts: SolverOptions,
 ) -> CanonicalSolution:
     assert can.chord is not None and can.q1 is not None
     grading = opts.grading_for(can.pi_g)
-    newton = opts.newton()
-    if planar:
+    newton = _newton_options(opts, False)
+    if angles is not None:
         mesh = make_mesh(opts.planar_segments, grading)
-        sol = _planar_segment(can, guess, mesh, replace(newton, max_iter=min(newton.max_iter, 30)))
+        sol = _planar_segment(can, guess, mesh, angles, _newton_options(opts, True))
         if sol.converged:
             return sol
         log.debug("planar segment failed (%s); trying the 3D rod", sol.message)
         guess = None
     mesh = make_mesh(opts.segments, grading)
     if guess is not None:
-        quats = _guess_quats(guess, can, mesh)
+        quats = guess_quats(guess, can, mesh)
         quats[0], quats[-1] = can.q0, can.q1
     else:
         quats = guess_frames(can.q0, can.q1, can.chord, mesh)
-    lam = _guess_lam(guess, can)
+    lam = guess_lam(guess, can)
     res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
     if not res.result.converged and guess is not None:
         quats = guess_frames(can.q0, can.q1, can.chord, mesh)
@@ -230,15 +194,15 @@ def _solve_canonical_segment(
             res = replace(
                 again,
                 result=replace(
-                    again.result, iterations=again.result.iterations + res.result.iterations
+                    again.result,
+                    iterations=again.result.iterations + res.result.iterations,
                 ),
             )
-    positions = mesh.cumulative @ tangents_from_quats(res.quats)
+    quats = res.quats
+    nodes = (quats, mesh.cumulative @ tangents_from_quats(quats))
     r = res.result
     return CanonicalSolution(
         mesh.s,
-        res.quats,
-        positions,
         res.energy,
         res.lam,
         r.converged,
@@ -246,25 +210,32 @@ def _solve_canonical_segment(
         r.iterations,
         r.message,
         False,
-        total_twist(res.quats),
+        total_twist(quats),
+        lambda: nodes,
     )
 
 
 def _planar_segment(
-    can: Canonical, guess: Shape | None, mesh: Mesh, newton: NewtonOptions
+    can: Canonical,
+    guess: Shape | None,
+    mesh: Mesh,
+    angles: PlanarAngles,
+    newton: NewtonOptions,
 ) -> CanonicalSolution:
     assert can.chord is not None and can.q1 is not None
-    a0, a1 = _planar_angles(can.q0), _planar_angles(can.q1)
-    assert a0 is not None and a1 is not None
+    a0, a1 = angles
     if guess is not None:
-        theta = _unwrapped_theta(_guess_quats(guess, can, mesh))
+        theta = guess_theta(guess, can, mesh)
     else:
-        theta = _unwrapped_theta(guess_frames(can.q0, can.q1, can.chord, mesh))
+        # tangents are all a planar guess needs (no frames to transport)
+        t0, t1 = tangents_from_quats(can.q0), tangents_from_quats(can.q1)
+        tang = guess_tangents(t0, t1, can.chord, mesh)
+        theta = np.unwrap(np.arctan2(tang[:, 2], tang[:, 0]))
     theta = theta - theta[0] + a0[0]
     theta[0] = a0[0]
     theta[-1] = _nearest(theta[-1], a1[0])
     chord2 = np.array([can.chord[0], can.chord[2]])
-    lam3 = _guess_lam(guess, can)
+    lam3 = guess_lam(guess, can)
     lam = None if lam3 is None else lam3[[0, 2]]
     sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
     if not sol.result.converged and guess is None:
@@ -285,12 +256,15 @@ def _planar_segment(
 def _planar_solution(
     theta: Array, lam: Array, energy: float, result: NewtonResult, q0: Array, mesh: Mesh
 ) -> CanonicalSolution:
-    t2 = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=1)
+    theta.setflags(write=False)
+
+    def nodes() -> tuple[Array, Array]:
+        t2 = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=1)
+        return _planar_quats(theta, q0), mesh.cumulative @ t2
+
     r = result
     return CanonicalSolution(
         mesh.s,
-        _planar_quats(theta, q0),
-        mesh.cumulative @ t2,
         energy,
         lam,
         r.converged,
@@ -299,6 +273,7 @@ def _planar_solution(
         r.message,
         True,
         0.0,
+        nodes,
         theta,
     )
 
@@ -308,82 +283,21 @@ def _solve_canonical_hanging(
 ) -> CanonicalSolution:
     grading = opts.grading_for(can.pi_g)
     mesh = make_mesh(opts.planar_segments, grading, clamped_end=False)
-    a0 = _planar_angles(can.q0)
+    a0 = planar_angles(can.q0)
     assert a0 is not None
     theta0 = a0[0]
     if guess is not None:
-        theta = _unwrapped_theta(_guess_quats(guess, can, mesh))
+        theta = guess_theta(guess, can, mesh)
         theta = theta - theta[0] + theta0
     else:
         rate = 3.0 * can.pi_g / (1.0 + can.pi_g) * max(1.0, can.pi_g ** (1 / 3))
         theta = theta0 + (-0.5 * np.pi - theta0) * (1.0 - np.exp(-rate * mesh.s))
         if abs(theta0 - 0.5 * np.pi) < 1e-6:
             theta = theta - 0.05 * np.sin(0.5 * np.pi * mesh.s)
-    newton = opts.newton()
+    newton = _newton_options(opts, False)
     sol = solve_planar_hanging(theta, can.pi_g, mesh, newton)
     if sol.result.converged and sol.result.stable is False and opts.retry_unstable:
         again = solve_planar_hanging(sol.theta - 0.1 * mesh.s, can.pi_g, mesh, newton)
         if again.result.converged and again.result.stable:
             sol = again
     return _planar_solution(sol.theta, sol.lam, sol.energy, sol.result, can.q0, mesh)
-
-
-def _to_shape(
-    sol: CanonicalSolution,
-    can: Canonical,
-    start: Pose,
-    end: Pose | None,
-    rod: RodParams,
-    elapsed: float,
-) -> Shape:
-    positions = can.origin + rod.length * rotate_z(sol.positions, can.angle)
-    quats = quats_rotate_z(sol.quats, can.angle)
-    hanging = end is None
-    if end is None:
-        frame = frames_from_quats(quats[-1])
-        end = Pose(positions[-1], frame[:, 2], float(roll_of_frames(frame)))
-    force = np.zeros(3)
-    if not hanging and sol.lam.size:
-        lam3 = sol.lam if sol.lam.size == 3 else np.array([sol.lam[0], 0.0, sol.lam[1]])
-        force = rod.bending_stiffness / rod.length**2 * rotate_z(lam3, can.angle)
-    energy = rod.bending_stiffness / rod.length * sol.energy
-    energy += rod.weight * rod.length * float(start.position[2])
-    reason = "" if sol.converged else "did not converge"
-    return Shape(
-        rod=rod,
-        start=start,
-        end=end,
-        nodes=rod.length * sol.s,
-        node_positions=positions,
-        node_quaternions=quats,
-        success=sol.converged,
-        reason=reason,
-        message=sol.message,
-        energy=energy,
-        stable=sol.stable,
-        solve_time_s=elapsed,
-        iterations=sol.iterations,
-        planar=sol.planar,
-        hanging=hanging,
-        end_force=force,
-    )
-
-
-def _taut_shape(start: Pose, end: Pose, rod: RodParams, ratio: float, elapsed: float) -> Shape:
-    s = np.linspace(0.0, 1.0, 3)
-    chord = end.position - start.position
-    direction = chord / np.linalg.norm(chord) if np.linalg.norm(chord) > 0 else start.tangent
-    positions = start.position + rod.length * s[:, None] * direction
-    quats = np.repeat(start.quaternion[None], 3, axis=0)
-    return Shape(
-        rod=rod,
-        start=start,
-        end=end,
-        nodes=rod.length * s,
-        node_positions=positions,
-        node_quaternions=quats,
-        success=False,
-        reason="taut",
-        message=f"chord/length = {ratio:.6g} >= 1: no inextensible equilibrium",
-        solve_time_s=elapsed,
-    )
