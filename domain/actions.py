@@ -33,6 +33,9 @@ STEP_LENGTH = 0.1
 """Largest BC displacement between two tracked sub-steps of a motion [m]."""
 STEP_ANGLE = 0.2
 """Largest BC rotation between two tracked sub-steps of a motion [rad]."""
+MAX_SUBSTEPS = 400
+"""Cap on the sub-steps of one set's motion (40 m at STEP_LENGTH: longer than any cable, so a
+motion that hits the cap has made something taut anyway)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,11 +201,10 @@ def apply_set(
             clamped[ref.id] = a.clamp
             mans[a.manipulator] = ManipulatorState(a.manipulator, target)
     n = max([substeps_for(m.start, m.end) for m in motions] + [1])
-    samples = (
-        {round(i * n / motion_samples) for i in range(1, motion_samples)}
-        if motion_samples
-        else set()
-    )
+    samples: set[int] = set()
+    if motion_samples > 1 and motions:
+        n = motion_samples * math.ceil(n / motion_samples)  # every sample on a tracked sub-step
+        samples = {i * n // motion_samples for i in range(1, motion_samples)}
     found: list[Violation] = []
     current = state
     for i in range(1, n + 1):
@@ -216,7 +218,11 @@ def apply_set(
         )
         if i in samples and i < n:
             found += [
-                replace(v, values={**v.values, "t": t})
+                replace(
+                    v,
+                    message=f"{v.message} (at t={t:.2f} of the motion)",
+                    values={**v.values, "t": t},
+                )
                 for v in state_violations(problem, current, step)
             ]
     return Outcome(current, tuple(found), n)
@@ -244,8 +250,15 @@ def substeps_for(start: Pose, end: Pose) -> int:
     """How many tracked sub-steps a BC motion from ``start`` to ``end`` needs."""
     dist = float(np.linalg.norm(end.position - start.position))
     angle = math.acos(float(np.clip(np.dot(start.tangent, end.tangent), -1.0, 1.0)))
-    roll = abs(end.roll - start.roll)
-    return max(1, math.ceil(dist / STEP_LENGTH), math.ceil(max(angle, roll) / STEP_ANGLE))
+    roll = abs(roll_change(start.roll, end.roll))
+    steps = max(1, math.ceil(dist / STEP_LENGTH), math.ceil(max(angle, roll) / STEP_ANGLE))
+    return min(steps, MAX_SUBSTEPS)
+
+
+def roll_change(start: float, end: float) -> float:
+    """The roll rotation from ``start`` to ``end`` [rad], wrapped to (−π, π]: a roll and the
+    same roll plus 2π are one material frame, so the motion takes the short way round."""
+    return math.pi - (math.pi - (end - start)) % (2 * math.pi)
 
 
 def interpolate_pose(start: Pose, end: Pose, t: float) -> Pose:
@@ -261,7 +274,7 @@ def interpolate_pose(start: Pose, end: Pose, t: float) -> Pose:
     axis = np.cross(a, b)
     if np.linalg.norm(axis) < 1e-9:
         if angle < 1e-9:
-            return Pose(position, a, (1 - t) * start.roll + t * end.roll)
+            return Pose(position, a, start.roll + t * roll_change(start.roll, end.roll))
         axis = np.cross(a, [0.0, 0.0, 1.0])
         if np.linalg.norm(axis) < 1e-9:
             axis = np.cross(a, [1.0, 0.0, 0.0])
@@ -269,4 +282,4 @@ def interpolate_pose(start: Pose, end: Pose, t: float) -> Pose:
     phi = t * angle
     # Rodrigues' rotation of a about axis (a is perpendicular to axis)
     tangent = math.cos(phi) * a + math.sin(phi) * np.cross(axis, a)
-    return Pose(position, tangent, (1 - t) * start.roll + t * end.roll)
+    return Pose(position, tangent, start.roll + t * roll_change(start.roll, end.roll))

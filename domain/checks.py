@@ -10,14 +10,18 @@ import numpy as np
 from domain.model import Problem
 from domain.state import State, interlink_status
 
+INITIAL = -1
+"""The ``step`` of a violation found in the initial state."""
+
 
 @dataclass(frozen=True, slots=True)
 class Violation:
     """One broken rule.
 
     ``kind``: 'precondition', 'taut', 'interlink', 'reach', 'goal', 'holding', 'unstable'.
-    ``step``: the action-set index (0-based), or None for the end of the plan / the initial
-    state. ``ids``: the problem ids involved. ``values``: the numbers behind the message.
+    ``step``: the action-set index (0-based), :data:`INITIAL` (−1) for the initial state, or
+    None for the end of the plan. ``ids``: the problem ids involved. ``values``: the numbers
+    behind the message.
     """
 
     kind: str
@@ -36,11 +40,11 @@ class Violation:
         }
 
     def __str__(self) -> str:
-        where = "end of plan" if self.step is None else f"set {self.step}"
+        where = {None: "end of plan", INITIAL: "initial state"}.get(self.step, f"set {self.step}")
         return f"{where}: {self.message}"
 
 
-def state_violations(problem: Problem, state: State, step: int | None = None) -> list[Violation]:
+def state_violations(problem: Problem, state: State, step: int | None = INITIAL) -> list[Violation]:
     """Every taut piece, taut interlink and out-of-reach manipulator of ``state``."""
     out: list[Violation] = []
     for cable in problem.cables:

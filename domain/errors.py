@@ -40,7 +40,9 @@ def from_validation_error(source: str, error: ValidationError) -> InputError:
     """The first error of a pydantic ``ValidationError`` as an :class:`InputError`."""
     errors = error.errors(include_url=False)
     first = errors[0]
-    loc = tuple(p for p in first["loc"] if not (isinstance(p, str) and p in _UNION_TAGS))
+    loc = tuple(first["loc"])
+    if len(loc) > 3 and loc[0] == "action_sets" and loc[3] in _UNION_TAGS:
+        loc = loc[:3] + loc[4:]  # pydantic names the union member: not a field of the file
     message = _MESSAGES.get(first["type"], first["msg"])
     if first["type"] not in ("missing", "extra_forbidden", "literal_error"):
         message = f"{message} (got {_show(first.get('input'))})"
@@ -96,9 +98,25 @@ def read_document(path: str | Path) -> Any:
     return data
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """A safe loader that refuses a key given twice in one mapping (instead of keeping the
+    last value silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def _load_yaml(source: str, text: str) -> Any:
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

@@ -107,6 +107,14 @@ class _Builder:
         by_id = {c.id: c for c in cables}
         interlinks = [self.interlink(i, link, by_id) for i, link in enumerate(p.interlinks)]
         goal = self.goal(p, by_id)
+        margin = tol.interlink_margin
+        for i, link in enumerate(interlinks):
+            if margin >= link.length:
+                raise self.fail(
+                    "tolerances.interlink_margin",
+                    f"{margin} leaves no usable length of interlinks[{i}] ({link.id}, "
+                    f"{link.length} m)",
+                )
         return Problem(
             name=p.name,
             tolerances=tol,

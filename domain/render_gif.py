@@ -18,7 +18,7 @@ from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from PIL import Image
 
-from domain.checks import Violation
+from domain.checks import INITIAL, Violation
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
 from domain.render import state_figure
@@ -110,7 +110,7 @@ def plan_titles(problem: Problem, plan: Plan, violations: Sequence[Violation]) -
     def during(step: int | None) -> list[Violation]:
         return [v for v in violations if v.step == step and v.kind not in _END_KINDS]
 
-    titles = [f"{problem.name} · step 0/{n} · initial state" + _summary(during(None))]
+    titles = [f"{problem.name} · step 0/{n} · initial state" + _summary(during(INITIAL))]
     for k, actions in enumerate(plan.action_sets):
         head = f"{problem.name} · step {k + 1}/{n} · set {k}: "
         head += ", ".join(action_label(a) for a in actions)
@@ -124,10 +124,12 @@ def _verdict(violations: Sequence[Violation]) -> str:
     """ "plan valid", or which sets broke a rule."""
     if not violations:
         return "✓ plan valid"
-    sets = sorted({v.step for v in violations if v.step is not None})
+    sets = sorted({v.step for v in violations if v.step is not None and v.step != INITIAL})
     where = [f"set {k}" for k in sets]
+    if any(v.step == INITIAL for v in violations):
+        where.insert(0, "initial state")
     if any(v.step is None for v in violations):
-        where.append("initial state / end")
+        where.append("end of plan")
     return f"✗ plan INVALID: {len(violations)} violations ({', '.join(where)})"
 
 

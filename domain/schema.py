@@ -17,20 +17,24 @@ from pydantic import BaseModel, ConfigDict, Field
 PROBLEM_FORMAT = "dlotamp-problem/1"
 PLAN_FORMAT = "dlotamp-plan/1"
 
-Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
-Positive = Annotated[float, Field(gt=0)]
-NonNegative = Annotated[float, Field(ge=0)]
+BOUND = 1.0e6
+"""Largest magnitude [SI units] of any number in a file: far beyond any real installation,
+small enough that squares and cubes of it stay finite."""
+Coordinate = Annotated[float, Field(ge=-BOUND, le=BOUND)]
+Vec3 = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
+Positive = Annotated[float, Field(gt=0, le=BOUND)]
+NonNegative = Annotated[float, Field(ge=0, le=BOUND)]
 Id = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_.\-]*$")]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class PoseIn(_Strict):
     position: Vec3
     tangent: Vec3
-    roll: float = 0.0
+    roll: Coordinate = 0.0
 
 
 class TolerancesIn(_Strict):
@@ -46,17 +50,17 @@ class ClampIn(_Strict):
 
 class GripIn(_Strict):
     id: Id
-    s: float
+    s: Coordinate
 
 
 class ReferenceIn(_Strict):
     id: Id
-    s: float
+    s: Coordinate
     clamp: Id
 
 
 class SupportIn(_Strict):
-    s: float
+    s: Coordinate
     pose: PoseIn
 
 
@@ -84,7 +88,7 @@ class ManipulatorIn(_Strict):
 
 class InterlinkEndIn(_Strict):
     cable: Id
-    s: float
+    s: Coordinate
 
 
 class InterlinkIn(_Strict):

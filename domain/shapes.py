@@ -209,10 +209,10 @@ class Mechanics:
             if right is None and not (p.end is None and p.reversed == backwards):
                 continue
             start = left.reversed() if backwards else left
-            if p.a == a and p.b == b:
-                # same interval: the stored BC poses tell, no shape evaluation needed
+            if p.a == a and p.b == b and (p.end is None) == (right is None):
+                # same interval and kind: the stored BC poses tell, no shape evaluation needed
                 if _same_pose(p.start, start) and (
-                    right is None or (p.end is not None and _same_pose(p.end, right))
+                    p.end is None or right is None or _same_pose(p.end, right)
                 ):
                     self.memo_hits += 1
                     return p

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from domain.actions import apply_set
-from domain.checks import Violation, state_violations
+from domain.checks import INITIAL, Violation, state_violations
 from domain.errors import InputError
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan
@@ -85,7 +85,7 @@ def validate_plan(
     solves0 = mech.solves
     state = initial_state(problem, mech)
     states = [state]
-    violations = [v for v in state_violations(problem, state, None)]
+    violations = state_violations(problem, state, INITIAL)
     substeps = 0
     for k, actions in enumerate(plan.action_sets):
         out = apply_set(problem, mech, state, actions, k, motion_samples)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -19,9 +20,31 @@ from domain.initial import check_initial_state
 from domain.model import Problem
 from domain.problem_io import problem_from_data
 from domain.state import interlink_status
+from tamp.planner import PLANNERS
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
-PLANNERS = ("heuristic", "fd", "pyperplan")
+
+
+def _positive_seconds(text: str) -> float:
+    """argparse type of --time-limit: a finite number of seconds > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    """argparse type of --motion-samples: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
 
 
 class _Parser(argparse.ArgumentParser):
@@ -186,7 +209,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             f"{r.shape_solves:>8}  {r.reason}"
         )
     if args.output:
-        Path(args.output).write_text(json.dumps([r.to_data() for r in rows], indent=1) + "\n")
+        results = {"format": "dlotamp-bench/1", "rows": [r.to_data() for r in rows]}
+        Path(args.output).write_text(json.dumps(results, indent=1) + "\n")
         print(f"wrote {args.output}")
     return EXIT_OK if all(r.success and r.valid for r in rows) else EXIT_NEGATIVE
 
@@ -205,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument(
         "--motion-samples",
-        type=int,
+        type=_count,
         default=0,
         metavar="N",
         help="also check N-1 states along each set's motion (default 0: end of set only)",
@@ -213,14 +237,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("plan", help="plan a problem and write the plan file")
     p.add_argument("problem")
-    p.add_argument("--planner", default="heuristic", choices=PLANNERS)
+    p.add_argument("--planner", default="heuristic", choices=sorted(PLANNERS))
     p.add_argument(
         "-o",
         "--output",
         metavar="PLAN.json",
         help="plan file to write (default out/<problem>.plan.json)",
     )
-    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--trace", action="store_true", help="print the planner's decisions")
     p.set_defaults(func=cmd_plan)
@@ -238,7 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("suites", nargs="+", metavar="SUITE")
     p.add_argument("--planners", default="heuristic", help="comma-separated planner names")
     p.add_argument("-o", "--output", metavar="RESULTS.json")
-    p.add_argument("--time-limit", type=float, default=60.0, metavar="S")
+    p.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=cmd_bench)
     return parser

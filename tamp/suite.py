@@ -14,6 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from domain import InputError, load_problem, validate_plan
+from domain.errors import read_document
+from domain.schema import PROBLEM_FORMAT
 from tamp.planner import PlannerConfig, plan
 
 log = logging.getLogger(__name__)
@@ -43,17 +45,24 @@ def suite_files(suites: list[str]) -> list[Path]:
     for suite in suites:
         path = Path(suite)
         if path.is_dir():
-            found = sorted(
-                p
-                for p in path.iterdir()
-                if p.suffix in (".yaml", ".yml", ".json") and ".plan" not in p.name
-            )
-            files += found
+            candidates = sorted(p for p in path.iterdir() if p.suffix in (".yaml", ".yml", ".json"))
+            files += [p for p in candidates if _is_problem_file(p)]
         elif path.is_file():
             files.append(path)
         else:
             raise InputError(suite, "", "no such problem file or suite directory")
     return files
+
+
+def _is_problem_file(path: Path) -> bool:
+    """False for files of another dlotamp format (plans, bench results) in a suite
+    directory; everything else is kept, so that loading a broken problem reports it."""
+    try:
+        data = read_document(path)
+    except InputError:
+        return True
+    fmt = data.get("format")
+    return not (isinstance(fmt, str) and fmt.startswith("dlotamp-") and fmt != PROBLEM_FORMAT)
 
 
 def run_suites(

@@ -121,3 +121,82 @@ def test_validate_malformed_json_is_bad_input(tmp_path: Path) -> None:
     path = tmp_path / "plan.json"
     path.write_text('{"format": "dlotamp-plan/1", ')
     assert_bad_input(run("validate", EXAMPLE, path), "plan.json", "not valid JSON")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "words"),
+    [
+        ("length: 3.0\n", "length: .inf\n", ("cables[0].length", "finite number")),
+        ("weight: 1.0\n", "weight: 1.0e+300\n", ("cables[0].weight", "less than or equal")),
+        ("name: two-cables\n", "name: two-cables\nname: again\n", ("duplicate key 'name'",)),
+        ("interlink_margin: 0.0", "interlink_margin: 0.5", ("tolerances.interlink_margin",)),
+        ("clamp: k2}", "clamp: 5}", ("cables[1].reference_points[0].clamp", "valid string")),
+    ],
+)
+def test_adversarial_problem_values_exit_2(
+    tmp_path: Path, old: str, new: str, words: tuple[str, ...]
+) -> None:
+    text = EXAMPLE.read_text()
+    assert old in text
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace(old, new, 1))
+    assert_bad_input(run("check", path), *words)
+
+
+@pytest.mark.parametrize("limit", ["-1", "0", "nan", "inf", "soon"])
+def test_bad_time_limit_exit_2(limit: str) -> None:
+    assert_bad_input(run("plan", EXAMPLE, "--time-limit", limit), "--time-limit")
+
+
+def test_negative_motion_samples_exit_2() -> None:
+    plan = PROBLEMS / "two_cables.plan.json"
+    assert_bad_input(run("validate", EXAMPLE, plan, "--motion-samples", "-3"), "must be >= 0")
+
+
+def test_huge_roll_in_a_plan_neither_hangs_nor_crashes(tmp_path: Path) -> None:
+    path = tmp_path / "roll.plan.json"
+    pose = '{"position": [1.0, -0.6, 1.5], "tangent": [1, 0, 0], "roll": 1000000.0}'
+    path.write_text(
+        '{"format": "dlotamp-plan/1", "problem": "two-cables", "action_sets": [[{"action": '
+        f'"reposition", "manipulator": "m1", "pose": {pose}}}]]}}'
+    )
+    proc = run("validate", EXAMPLE, path)
+    assert proc.returncode == 1, proc.stderr  # valid motion, goal unmet
+    assert "goal reference c1r1" in proc.stdout and "Traceback" not in proc.stderr
+
+
+def test_plan_exit_codes(tmp_path: Path) -> None:
+    out = tmp_path / "plan.json"
+    good = run("plan", EXAMPLE, "-o", out)
+    assert good.returncode == 0, good.stdout + good.stderr
+    assert "validator: valid" in good.stdout and out.exists()
+    assert run("validate", EXAMPLE, out).returncode == 0
+    none = run("plan", PROBLEMS / "infeasible.yaml", "--time-limit", "20")
+    assert none.returncode == 1, none.stdout + none.stderr
+    assert "no plan found for infeasible" in none.stdout and "manipulator" in none.stdout
+
+
+def test_render_and_pddl_commands(tmp_path: Path) -> None:
+    png = tmp_path / "figs" / "state.png"
+    proc = run("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_bad_input(
+        run("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "9"), "step"
+    )
+    proc = run("pddl", EXAMPLE, "-o", tmp_path / "pddl")
+    assert proc.returncode == 0, proc.stderr
+    assert "(:action" in (tmp_path / "pddl" / "domain.pddl").read_text()
+    assert "(:goal" in (tmp_path / "pddl" / "problem.pddl").read_text()
+
+
+def test_bench_skips_plans_and_results_in_a_suite(tmp_path: Path) -> None:
+    for name in ("two_cables.yaml", "two_cables.plan.json"):
+        (tmp_path / name).write_text((PROBLEMS / name).read_text())
+    results = tmp_path / "results.json"
+    first = run("bench", tmp_path, "-o", results)
+    assert first.returncode == 0, first.stdout + first.stderr
+    again = run("bench", tmp_path, "--planners", "heuristic")  # results.json is now beside
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert again.stdout.count("two-cables") == 1
+    assert_bad_input(run("bench", tmp_path, "--planners", "magic"), "unknown planner 'magic'")

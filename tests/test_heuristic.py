@@ -135,8 +135,16 @@ def test_lift_target_lifts_straight_up_to_the_goal_distance() -> None:
     assert target[0] == 0.0 and target[1] == 0.0 and target[2] > 0
     assert np.linalg.norm(t - target) == pytest.approx(0.4)
     far = lift_target(p, np.array([0.0, 1.0, 1.0]), 0.4)
-    assert far[2] == pytest.approx(1.0) and np.linalg.norm(far - [0.0, 1.0, 1.0]) == 0.4
+    assert far[2] == pytest.approx(1.0)
+    assert np.linalg.norm(far - [0.0, 1.0, 1.0]) == pytest.approx(0.4)
     np.testing.assert_array_equal(lift_target(p, np.array([0.0, 0.1, 0.0]), 0.4), p)
+
+
+def test_lift_target_lowers_to_a_partner_below() -> None:
+    p, t = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.3, 0.0])
+    target = lift_target(p, t, 0.4)
+    assert target[2] > t[2] and target[2] < p[2]  # stops above the partner, on p's side
+    assert np.linalg.norm(t - target) == pytest.approx(0.4)
 
 
 def test_compact_merges_only_disjoint_sets() -> None:

@@ -92,7 +92,9 @@ def lift_target(p: np.ndarray, t: np.ndarray, goal: float) -> np.ndarray:
         return p
     horizontal = float(np.hypot(d[0], d[1]))
     if horizontal < goal:
-        return p + np.array([0.0, 0.0, d[2] - math.sqrt(goal**2 - horizontal**2)])
+        # stop on p's side of t: below t when t is above, above t when t is below
+        rise = d[2] - math.copysign(math.sqrt(goal**2 - horizontal**2), d[2])
+        return p + np.array([0.0, 0.0, rise])
     toward = np.array([d[0], d[1], 0.0]) * (1.0 - goal / horizontal)
     return p + toward + np.array([0.0, 0.0, d[2]])
 
