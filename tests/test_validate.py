@@ -249,3 +249,50 @@ def test_interpolate_pose_ends_and_midpoint() -> None:
     assert mid.roll == pytest.approx(0.2)
     back = interpolate_pose(a, Pose([0, 0, 0], [-1, 0, 0]), 0.5)
     assert abs(float(np.dot(back.tangent, [1, 0, 0]))) < 1e-9
+
+
+def one_support(s: float) -> Any:
+    """c1 of the example held only at arc length ``s`` (the rest hangs), c2 as shipped."""
+    data = yaml.safe_load(EXAMPLE.read_text())
+    cable = data["cables"][0]
+    cable["supports"] = [{"s": s, "pose": {"position": [0.0, 0.0, 1.0], "tangent": [1, 0, 0]}}]
+    cable["grip_points"].append({"id": "c1g9", "s": 3.0 - s})
+    data["interlinks"] = []
+    return problem_from_data(data, "hanging.yaml")
+
+
+@pytest.mark.parametrize(("support", "grip"), [(0.0, "c1g9"), (3.0, "c1g9"), (3.0, "c1g2")])
+def test_grasp_on_hanging_pieces_keeps_the_shape(support: float, grip: str) -> None:
+    """Grasps at the free end and inside a backwards-solved hanging piece split it into
+    restrictions of the same shape: no solve, positions identical."""
+    problem = one_support(support)
+    mech = Mechanics(problem)
+    state = initial_state(problem, mech)
+    solves = mech.solves
+    out = apply_set(problem, mech, state, (GraspCable("m1", "c1", grip),))
+    assert out.state is not None and mech.solves == solves
+    s = np.linspace(0.0, 3.0, 61)
+    before, after = state.shapes["c1"].points(s), out.state.shapes["c1"].points(s)
+    assert np.allclose(before, after, atol=1e-12, rtol=0)
+    grip_s = problem.cable("c1").grip(grip).s
+    pose = out.state.manipulators["m1"].pose
+    assert np.allclose(pose.position, state.shapes["c1"].point(grip_s), atol=1e-12)
+
+
+def test_release_returns_to_the_shape_before_the_grasp(problem: Any) -> None:
+    r = check(problem, (GraspCable("m1", "c1", "c1g2"),), (ReleaseManipulator("m1"),))
+    s = np.linspace(0.0, 3.0, 31)
+    assert np.allclose(
+        r.states[0].shapes["c1"].points(s), r.states[2].shapes["c1"].points(s), atol=1e-6
+    )
+
+
+def test_a_full_turn_of_roll_is_no_motion(problem: Any) -> None:
+    grip = GraspCable("m1", "c1", "c1g2")
+    held = validate_plan(problem, Plan(problem.name, ((grip,),))).states[1]
+    pose = held.manipulators["m1"].pose
+    turned = Pose(pose.position, pose.tangent, pose.roll + 2 * np.pi)
+    r = check(problem, (grip,), (RepositionManipulator("m1", turned),))
+    assert r.stats["substeps"] == 2  # one for the grasp set, one for the no-op motion
+    s = np.linspace(0.0, 3.0, 31)
+    assert np.allclose(held.shapes["c1"].points(s), r.states[2].shapes["c1"].points(s), atol=1e-6)
