@@ -81,7 +81,15 @@ def plot_medians(medians: dict[str, float], planner: str, path: Path) -> None:
     ax.set_xlabel("median planning time [s]")
     ax.set_title(f"{planner} planner on the shipped scenarios")
     ax.axvline(2.0, color="#d62728", linestyle="--", linewidth=1)
-    ax.text(2.0, -0.6, " 2 s target (paper_3x2)", color="#d62728", fontsize=8, va="bottom")
+    ax.text(
+        2.0,
+        len(names) - 0.6,
+        "2 s target (paper_3x2) ",
+        color="#d62728",
+        fontsize=8,
+        ha="right",
+        va="bottom",
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
 
