@@ -75,17 +75,18 @@ def test_corresponding_cables_follow_fig3() -> None:
     state = after_alignment(ctx, memory, "c1", "c1r3").state
     (cc,) = corresponding_cables(ctx.problem, state, ["l3"], "c1")
     assert cc.cable == "c2" and cc.links == ("l3",)
-    # {r}: from the first reference left of l3 (c2r2, s=3) to the first right (c2r3, s=6.4),
-    # by eq. (14) priority |6.0 - r|: c2r3 (0.4 m) before c2r2 (3.0 m)
-    assert cc.refs == ("c2r3", "c2r2")
-    # {g}: between the support at s=4 (nothing closer left of l3) and slack l4 at s=6.8
-    assert cc.grips == ("c2g3", "c2g4", "c2g5")
+    # {r}: from the first reference left of l3 (c2r3, s=4.9) to the first right (c2r4,
+    # s=7.1); eq. (14) gives both |6.0 - r| = 1.1 m, ties by arc length
+    assert cc.refs == ("c2r3", "c2r4")
+    # {g}: strictly between the slack interlinks l4 (s=5.3) and l5 (s=6.7): only c2g4 on l3,
+    # not the grips c2g3, c2g5 of the references
+    assert cc.grips == ("c2g4",)
 
 
 def test_priority_is_eq14_sum_of_distances() -> None:
     problem = load_problem(PROBLEMS / "paper_3x2.yaml")
-    assert priority(problem, "c2", ["l3"], 6.4) == pytest.approx(0.4)
-    assert priority(problem, "c2", ["l3", "l4"], 6.4) == pytest.approx(0.4 + 0.4)
+    assert priority(problem, "c2", ["l3"], 4.9) == pytest.approx(1.1)
+    assert priority(problem, "c2", ["l3", "l4"], 4.9) == pytest.approx(1.1 + 0.4)
 
 
 def test_algorithm4_recurses_to_the_far_cable() -> None:
@@ -93,8 +94,9 @@ def test_algorithm4_recurses_to_the_far_cable() -> None:
     state = after_alignment(ctx, memory, "c1", "c1r3")
     ccs = corresponding_cables(ctx.problem, state.state, ["l3"], "c1")
     found = determine_ref_points_to_align(ctx, state, ccs, ())
-    # clamping c2r3 frees l3 but tears l4 to c3, which c3r3 then frees (paper's recursion)
-    assert found.refs == (("c2", "c2r3"), ("c3", "c3r3"))
+    # c2r3 alone leaves l3 taut and tears l4 to c3, which c3r2 frees (paper's recursion);
+    # c2r4 then frees l3 but tears l5, which c3r3 frees
+    assert found.refs == (("c2", "c2r3"), ("c3", "c3r2"), ("c2", "c2r4"), ("c3", "c3r3"))
     assert found.memory is not None
     assert not [v for v in simulate(ctx, found.memory, ()).last if v.kind == "interlink"]
 
@@ -180,16 +182,50 @@ def test_paper_scenario_shows_both_episodes(paper: tuple[object, PlanResult]) ->
     problem, result = paper
     assert result.plan is not None
     assert validate_plan(problem, result.plan).valid  # type: ignore[arg-type]
-    assert result.stats["resolutions"] == {"single_step": 3, "reposition": 1}
+    assert result.stats["resolutions"] == {"single_step": 2, "reposition": 1}
     trace = "\n".join(result.trace)
+    # episode 1: single-step alignment
     assert "align c1r1 with m1: makes l1 taut" in trace
     assert "single-step on c2: c2r1 resolves l1" in trace
-    assert "align c1r3 with m1: makes l3 taut" in trace
-    assert "single-step on c2: c2r3 leaves l4 taut" in trace
-    assert "before releasing m2, align {c2r3, c3r3} (Algorithm 4)" in trace
-    assert "repositioning c2: interlinks slack" in trace
-    moves = [a for s in result.plan.action_sets for a in s]
-    assert any(isinstance(a, RepositionManipulator) and a.manipulator == "m2" for a in moves)
+    # episode 2: no single step, reposition c2, Algorithm 4's list, then release m2
+    episode = trace[trace.index("align c1r3 with m1: makes l3 taut") :]
+    order = [
+        "single-step on c2: c2r3 leaves l3 taut",
+        "single-step on c2: c2r4 leaves l3 taut",
+        "reposition c2",
+        "before releasing m2, align {c2r3, c3r2, c2r4, c3r3} (Algorithm 4)",
+        "grasp c2 at c2g4 with m2",
+        "repositioning c2: interlinks slack",
+        "align c3r2 with m1 (grip c3g2): ok",
+        "align c3r3 with m1 (grip c3g3): ok",
+        "align c2r3 with m1 (grip c2g3): ok",
+        "align c2r4 with m1 (grip c2g5): ok",
+        "release m2: ok",
+    ]
+    positions = [episode.index(line) for line in order]
+    assert positions == sorted(positions)
+    assert "let go of c2 by clamping" not in trace
+    # the plan: m2 grasps c2g4 and is repositioned, m1 clamps the whole list while m2 holds,
+    # then m2 is released in a set of its own
+    sets = result.plan.action_sets
+    where = {
+        (type(a).__name__, a.manipulator, getattr(a, "clamp", getattr(a, "grip", ""))): k
+        for k, s in enumerate(sets)
+        for a in s
+    }
+    grasp = where[("GraspCable", "m2", "c2g4")]
+    moved = next(
+        k
+        for k, s in enumerate(sets)
+        if any(isinstance(a, RepositionManipulator) and a.manipulator == "m2" for a in s)
+    )
+    listed = [where[("ClampCable", "m1", k)] for k in ("kc3r2", "kc3r3", "kc2r3", "kc2r4")]
+    release = where[("ReleaseManipulator", "m2", "")]
+    assert grasp < moved < min(listed) and max(listed) < release
+    assert sets[release] == (ReleaseManipulator("m2"),)
+    # in between, m2 only repositions: it holds c2 until the release
+    between = [a for s in sets[grasp + 1 : release] for a in s if a.manipulator == "m2"]
+    assert len(between) == 1 and isinstance(between[0], RepositionManipulator)
 
 
 def test_shipped_paper_plan_file_is_valid() -> None:
