@@ -79,6 +79,11 @@ def test_check_non_yaml_bytes_exit_2(tmp_path: Path) -> None:
             ("interlinks[0]", "interlink l1 is taut in the initial state: 0.300 m >= 0.250 m"),
         ),
         ("[2.0, 0.0, 1.0]", "[2.95, 0.0, 1.0]", ("cables[0].supports", "taut")),
+        ("length: 3.0\n", "length: .inf\n", ("cables[0].length", "finite number")),
+        ("weight: 1.0\n", "weight: 1.0e+300\n", ("cables[0].weight", "less than or equal")),
+        ("name: two-cables\n", "name: two-cables\nname: again\n", ("duplicate key 'name'",)),
+        ("interlink_margin: 0.0", "interlink_margin: 0.5", ("tolerances.interlink_margin",)),
+        ("clamp: k2}", "clamp: 5}", ("cables[1].reference_points[0].clamp", "valid string")),
     ],
 )
 def test_check_rule_violations_exit_2(
@@ -121,26 +126,6 @@ def test_validate_malformed_json_is_bad_input(tmp_path: Path) -> None:
     path = tmp_path / "plan.json"
     path.write_text('{"format": "dlotamp-plan/1", ')
     assert_bad_input(run("validate", EXAMPLE, path), "plan.json", "not valid JSON")
-
-
-@pytest.mark.parametrize(
-    ("old", "new", "words"),
-    [
-        ("length: 3.0\n", "length: .inf\n", ("cables[0].length", "finite number")),
-        ("weight: 1.0\n", "weight: 1.0e+300\n", ("cables[0].weight", "less than or equal")),
-        ("name: two-cables\n", "name: two-cables\nname: again\n", ("duplicate key 'name'",)),
-        ("interlink_margin: 0.0", "interlink_margin: 0.5", ("tolerances.interlink_margin",)),
-        ("clamp: k2}", "clamp: 5}", ("cables[1].reference_points[0].clamp", "valid string")),
-    ],
-)
-def test_adversarial_problem_values_exit_2(
-    tmp_path: Path, old: str, new: str, words: tuple[str, ...]
-) -> None:
-    text = EXAMPLE.read_text()
-    assert old in text
-    path = tmp_path / "bad.yaml"
-    path.write_text(text.replace(old, new, 1))
-    assert_bad_input(run("check", path), *words)
 
 
 @pytest.mark.parametrize("limit", ["-1", "0", "nan", "inf", "soon"])
