@@ -3,11 +3,12 @@
 Types ``cable, manipulator, grip, reference, clamp_site`` (a clamp; the type is not
 named ``clamp`` so that it does not clash with the operator in UP's PDDL writer).
 Fluents ``free(m)``, ``holding(m, g)``, ``idle(c)`` (nobody holds c), ``resting(c)`` /
-``lifted(c)``, ``raised(g)``, ``open(g)``
+``lifted(c)``, ``raised(g)`` (at its lift pose), ``held_for(g, r)`` (at the control-law target
+of the set that aligned r), ``alone(c)``, ``assisting(m)`` (second holder), ``open(g)``
 (g may be grasped), ``clamped(r)`` / ``unclamped(r)``, and the set-protocol fluents
 ``steady``, ``pending(r)``, ``rising(g)``. Static facts ``grip_of(g, c)``, ``ref_of(r, c)``,
-``clamp_of(r, k)``, ``near(g, r)`` (from ``grip_to_reference``) and the oracle's certified
-facts (:mod:`domain.symbolic_facts`), one predicate per stream.
+``clamp_of(r, k)``, ``near(g, r)`` (from ``grip_to_reference``), ``flanks(g, r1, r2)`` and the
+oracle's certified facts (:mod:`domain.symbolic_facts`), one predicate per stream.
 
 Every operator is one action set of the plan, except that ``clamp_first`` / ``reposition_start``
 open a set that ``clamp_second`` / ``clamp_lifting`` close (``steady`` is false in between,
@@ -15,8 +16,9 @@ so nothing else can slip into the set). That keeps the domain pure STRIPS with t
 both Fast Downward and pyperplan read, while expressing the paper's two resolution macros:
 aligning two references in one step, and holding a neighbour lifted while aligning.
 
-Abstraction (see docs/symbolic-domain.md): at most one manipulator holds a cable; a held,
-unlifted grip keeps the cable's shape; a lifted grip sits at the oracle's lift pose; the
+Abstraction (see docs/symbolic-domain.md): at most one manipulator holds a cable (two while
+it is held at a control-law target); a held, unlifted grip keeps the cable's shape; a lifted
+grip sits at its lift pose or at the control-law target its certificate was judged with; the
 geometry after a set is judged by certificates computed from the initial state plus the
 certificate's premises, and the refinement loop of :mod:`tamp.refinement` refutes the ones
 the validator contradicts in the plan's real context.
@@ -26,123 +28,31 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 
 import unified_planning.model as upm
 from unified_planning.environment import Environment
 
 from domain.model import Problem
-from domain.symbolic_facts import Certificate, graspable_grips, near_grips, neighbours
+from domain.symbolic_facts import Certificate, flank_refs, graspable_grips, near_grips
+from domain.symbolic_steps import (
+    CERTIFICATE_SIGNATURES,
+    OPERATORS,
+    PARAMETER_TYPES,
+    Step,
+    candidate_certificates,
+    steps_of,
+)
 
-PARAMETER_TYPES: dict[str, str] = {
-    "m": "manipulator",
-    "m2": "manipulator",
-    "c": "cable",
-    "g": "grip",
-    "g2": "grip",
-    "r": "reference",
-    "r0": "reference",
-    "k": "clamp_site",
-}
-"""Operator parameter name → its type (every operator uses these names)."""
-
-CERTIFICATE_SIGNATURES: dict[str, tuple[str, ...]] = {
-    "reach_grip": ("manipulator", "grip"),
-    "reach_clamp": ("manipulator", "clamp_site"),
-    "reach_lift": ("manipulator", "grip"),
-    "safe": ("reference",),
-    "safe_pair": ("reference", "reference"),
-    "safe_after": ("reference", "reference"),
-    "safe_lift": ("grip",),
-    "safe_beside": ("reference", "grip"),
-}
-
-_CLAMP = ("m", "c", "g", "r", "k")
-OPERATORS: dict[str, tuple[str, ...]] = {
-    "grasp": ("m", "c", "g"),
-    "release": ("m", "c", "g"),
-    "clamp": _CLAMP,
-    "clamp_after": (*_CLAMP, "r0"),
-    "clamp_first": _CLAMP,
-    "clamp_second": (*_CLAMP, "r0"),
-    "reposition": ("m", "c", "g"),
-    "reposition_start": ("m", "c", "g"),
-    "clamp_lifting": (*_CLAMP, "g2"),
-    "clamp_beside": (*_CLAMP, "g2"),
-}
-"""Operator name → parameter names, in order."""
-
-
-@dataclass(frozen=True, slots=True)
-class Step:
-    """One step of a symbolic plan: operator ``operator`` with ``args`` (parameter → id)."""
-
-    operator: str
-    args: tuple[tuple[str, str], ...]
-
-    def __getitem__(self, name: str) -> str:
-        return dict(self.args)[name]
-
-    def __str__(self) -> str:
-        return f"{self.operator}({', '.join(v for _, v in self.args)})"
-
-    @property
-    def certificates(self) -> tuple[Certificate, ...]:
-        """The certified facts this step relies on (its geometric preconditions)."""
-        a = dict(self.args)
-        out = []
-        if self.operator == "grasp":
-            out.append(Certificate("reach_grip", (a["m"], a["g"])))
-        if "k" in a:
-            out.append(Certificate("reach_clamp", (a["m"], a["k"])))
-        if self.operator in ("reposition", "reposition_start"):
-            out.append(Certificate("reach_lift", (a["m"], a["g"])))
-        geometric = {
-            "clamp": lambda: Certificate("safe", (a["r"],)),
-            "clamp_after": lambda: Certificate("safe_after", (a["r"], a["r0"])),
-            "clamp_second": lambda: Certificate("safe_pair", tuple(sorted((a["r0"], a["r"])))),
-            "reposition": lambda: Certificate("safe_lift", (a["g"],)),
-            "clamp_lifting": lambda: Certificate("safe_beside", (a["r"], a["g2"])),
-            "clamp_beside": lambda: Certificate("safe_beside", (a["r"], a["g2"])),
-        }
-        if self.operator in geometric:
-            out.append(geometric[self.operator]())
-        return tuple(out)
-
-
-def candidate_certificates(problem: Problem) -> tuple[Certificate, ...]:
-    """Every certificate the domain may use for ``problem``, sorted.
-
-    Pairs, ``safe_after`` and ``safe_beside`` are generated only between a cable and its
-    interlinked neighbours (``safe_after`` also within one cable): those are the cables whose
-    interlinks an alignment can make taut.
-    """
-    out: set[Certificate] = set()
-    grips = {c.id: graspable_grips(c) for c in problem.cables}
-    for m in problem.manipulators:
-        for c in problem.cables:
-            for g in grips[c.id]:
-                out.add(Certificate("reach_grip", (m.id, g)))
-                out.add(Certificate("reach_lift", (m.id, g)))
-        for k in problem.clamps:
-            out.add(Certificate("reach_clamp", (m.id, k.id)))
-    for c in problem.cables:
-        around = neighbours(problem, c.id)
-        for g in grips[c.id]:
-            out.add(Certificate("safe_lift", (g,)))
-        for r in c.reference_points:
-            out.add(Certificate("safe", (r.id,)))
-            for other in c.reference_points:
-                if other.id != r.id:
-                    out.add(Certificate("safe_after", (r.id, other.id)))
-            for d_id in around:
-                d = problem.cable(d_id)
-                for r2 in d.reference_points:
-                    out.add(Certificate("safe_pair", tuple(sorted((r.id, r2.id)))))
-                    out.add(Certificate("safe_after", (r.id, r2.id)))
-                for g2 in grips[d_id]:
-                    out.add(Certificate("safe_beside", (r.id, g2)))
-    return tuple(sorted(out))
+__all__ = [
+    "CERTIFICATE_SIGNATURES",
+    "OPERATORS",
+    "PARAMETER_TYPES",
+    "Step",
+    "build_up_problem",
+    "candidate_certificates",
+    "steps_of",
+    "symbolic_environment",
+]
 
 
 def symbolic_environment() -> Environment:
@@ -192,6 +102,10 @@ def build_up_problem(
         "steady": fluent("steady"),
         "pending": fluent("pending", r="reference"),
         "rising": fluent("rising", g="grip"),
+        "held_for": fluent("held_for", g="grip", r="reference"),
+        "alone": fluent("alone", c="cable"),
+        "assisting": fluent("assisting", m="manipulator"),
+        "flanks": fluent("flanks", g="grip", r1="reference", r2="reference"),
         "grip_of": fluent("grip_of", g="grip", c="cable"),
         "ref_of": fluent("ref_of", r="reference", c="cable"),
         "clamp_of": fluent("clamp_of", r="reference", k="clamp_site"),
@@ -241,11 +155,15 @@ def _populate(
         init("free", m.id)
     for c in problem.cables:
         init("idle", c.id)
+        init("alone", c.id)
         init("resting", c.id)
         for g in c.grip_points:
             init("grip_of", g.id, c.id)
         for g_id in graspable_grips(c):
             init("open", g_id)
+            flanks = flank_refs(problem, c, g_id)
+            if flanks is not None:
+                init("flanks", g_id, *flanks)
         for r in c.reference_points:
             init("ref_of", r.id, c.id)
             init("clamp_of", r.id, r.clamp)
@@ -256,6 +174,8 @@ def _populate(
         init(cert.stream, *cert.args)
         if cert.stream == "safe_pair":
             init(cert.stream, *reversed(cert.args))
+        elif cert.stream == "safe_pair_after":
+            init(cert.stream, cert.args[1], cert.args[0], cert.args[2])
     for item in problem.goal:
         up.add_goal(fl["clamped"](objects[item.reference]))
     for m in problem.manipulators:
@@ -287,49 +207,70 @@ def _operator(
         a.add_effect(fl[f](*(p[n] for n in names)), value)
 
     pre("grip_of", "g", "c")
-    if name == "grasp":
+    if name in ("grasp", "grasp_held"):
         pre("free", "m")
-        pre("idle", "c")
         pre("open", "g")
         pre("steady")
         pre("reach_grip", "m", "g")
         eff("free", False, "m")
-        eff("idle", False, "c")
         eff("holding", True, "m", "g")
-    elif name == "release":
-        pre("holding", "m", "g")
-        pre("resting", "c")
-        pre("steady")
+        if name == "grasp":
+            pre("idle", "c")
+            eff("idle", False, "c")
+        else:  # a second holder for a cable held at a reposition target
+            pre("lifted", "c")
+            pre("alone", "c")
+            eff("alone", False, "c")
+            eff("assisting", True, "m")
+        return a
+    pre("holding", "m", "g")
+    if name not in ("reposition", "reposition_start"):
         eff("holding", False, "m", "g")
         eff("free", True, "m")
+    if name == "clamp_assist":
+        pre("assisting", "m")
+        eff("assisting", False, "m")
+        eff("alone", True, "c")
+    else:
+        pre("alone", "c")
+    if name in ("release", "release_held"):
+        pre("steady")
         eff("idle", True, "c")
+        if name == "release":
+            pre("resting", "c")
+        else:
+            pre("held_for", "g", "r0")
+            pre("flanks", "g", "r1", "r2")
+            pre("clamped", "r1")
+            pre("clamped", "r2")
+            pre("safe_release", "g", "r0")
+            eff("held_for", False, "g", "r0")
+            eff("resting", True, "c")
+            eff("lifted", False, "c")
     elif name in ("reposition", "reposition_start"):
-        pre("holding", "m", "g")
         pre("resting", "c")
         pre("steady")
         pre("reach_lift", "m", "g")
         if name == "reposition":
             pre("safe_lift", "g")
+            eff("raised", True, "g")  # at its lift pose: clamp_beside may align next to it
         else:
             eff("steady", False)
             eff("rising", True, "g")
         eff("resting", False, "c")
         eff("lifted", True, "c")
-        eff("raised", True, "g")
     else:
-        pre("holding", "m", "g")
         pre("ref_of", "r", "c")
         pre("near", "g", "r")
         pre("clamp_of", "r", "k")
         pre("unclamped", "r")
         pre("reach_clamp", "m", "k")
         _clamp_variant(name, pre, eff)
-        eff("holding", False, "m", "g")
-        eff("free", True, "m")
-        eff("idle", True, "c")
-        eff("resting", True, "c")
-        eff("lifted", False, "c")
-        eff("raised", False, "g")
+        if name != "clamp_assist":
+            eff("idle", True, "c")
+            eff("resting", True, "c")
+            eff("lifted", False, "c")
+            eff("raised", False, "g")
         eff("open", False, "g")
         eff("unclamped", False, "r")
         eff("clamped", True, "r")
@@ -338,8 +279,8 @@ def _operator(
 
 def _clamp_variant(name: str, pre: Callable[..., None], eff: Callable[..., None]) -> None:
     """The preconditions and effects that distinguish the clamp operators."""
-    if name in ("clamp", "clamp_after", "clamp_first", "clamp_beside"):
-        pre("steady")
+    if name not in ("clamp_second", "clamp_second_after", "clamp_lifting"):
+        pre("steady")  # the operators that close an open set are the only ones without it
     if name == "clamp":
         pre("safe", "r")
     elif name == "clamp_after":
@@ -353,21 +294,21 @@ def _clamp_variant(name: str, pre: Callable[..., None], eff: Callable[..., None]
         pre("safe_pair", "r0", "r")
         eff("pending", False, "r0")
         eff("steady", True)
+    elif name == "clamp_second_after":
+        pre("pending", "r0")
+        pre("clamped", "r1")
+        pre("safe_pair_after", "r0", "r", "r1")
+        eff("pending", False, "r0")
+        eff("steady", True)
     elif name == "clamp_lifting":
         pre("rising", "g2")
-        pre("safe_beside", "r", "g2")
+        pre("safe_lifting", "r", "g2")
         eff("rising", False, "g2")
+        eff("held_for", True, "g2", "r")
         eff("steady", True)
+    elif name in ("clamp_held", "clamp_assist"):
+        pre("held_for", "g2", "r0")
+        pre("safe_held", "r", "g2", "r0")
     elif name == "clamp_beside":
         pre("raised", "g2")
         pre("safe_beside", "r", "g2")
-
-
-def steps_of(up_plan: upm.Plan | object) -> tuple[Step, ...]:
-    """The :class:`Step` s of a unified-planning sequential plan of this domain."""
-    out = []
-    for ai in getattr(up_plan, "actions", ()):
-        name = ai.action.name
-        values = [str(v.object().name) for v in ai.actual_parameters]
-        out.append(Step(name, tuple(zip(OPERATORS[name], values, strict=True))))
-    return tuple(out)

@@ -14,12 +14,19 @@ The planner sees only certified facts; the geometry knows nothing of the planner
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from domain.actions import apply_set
 from domain.checks import state_violations
 from domain.model import Cable, Problem, ReferencePoint
-from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
+from domain.plan import (
+    ActionSet,
+    ClampCable,
+    GraspCable,
+    ReleaseManipulator,
+    RepositionManipulator,
+)
 from domain.shapes import BC, Mechanics
 from domain.state import State, initial_state, with_shapes
 from geometry import Pose
@@ -34,12 +41,37 @@ STREAMS: dict[str, str] = {
     "safe_pair": "(r1, r2): aligning r1 and r2 in one action set leaves the system valid",
     "safe_after": "(r, r0): aligning r once r0 is clamped leaves the system valid",
     "safe_lift": "(g): lifting grip g to its goal pose leaves the system valid",
-    "safe_beside": "(r, g): aligning r while grip g of a neighbour is lifted is valid",
+    "safe_pair_after": "(r1, r2, r0): aligning r1 and r2 in one set once r0 is clamped is valid",
+    "safe_beside": "(r, g): aligning r while grip g of a neighbour is at its lift pose is valid",
+    "safe_lifting": "(r, g): aligning r while repositioning grip g of a neighbour in the same "
+    "set to the reposition rule's target is valid",
+    "safe_held": "(r, g, r0): aligning r while g is held at its target beside r0 is valid",
+    "safe_release": "(g, r0): releasing g, held at its target beside r0, once the references "
+    "flanking g are clamped is valid",
 }
 """Stream name → what its certified fact states (the docs and the PDDL comments use this)."""
 
-GEOMETRIC = frozenset({"safe", "safe_pair", "safe_after", "safe_lift", "safe_beside"})
+GEOMETRIC = frozenset(
+    {
+        "safe",
+        "safe_pair",
+        "safe_after",
+        "safe_pair_after",
+        "safe_lift",
+        "safe_beside",
+        "safe_lifting",
+        "safe_held",
+        "safe_release",
+    }
+)
 """Streams that need shape solves (the others are cheap reach checks)."""
+
+
+RepositionRule = Callable[[Mechanics, State, tuple[ActionSet, ActionSet], str], Pose | None]
+"""How a step picks a reposition target: (shape oracle, the state before the step, its grasp
+set and its move set, the manipulator that lifts its grip during the move set) → the target
+pose of that manipulator, or None when the rule finds none. The planners supply one (the
+paper's control law, Algorithm 5); without it the target is the grip's lift pose."""
 
 
 @dataclass(frozen=True, slots=True, order=True)
@@ -81,6 +113,27 @@ def graspable_grips(cable: Cable) -> tuple[str, ...]:
     )
 
 
+def flank_refs(problem: Problem, cable: Cable, grip_id: str) -> tuple[str, str] | None:
+    """The goal references of ``cable`` nearest to grip ``grip_id`` on its left and right
+    without a support in between (once both are clamped, releasing the grip moves only the
+    cable between them): (left, right), one of them twice when the other side has none, or
+    None when neither side has one."""
+    s_g = cable.grip(grip_id).s
+    goal = {g.reference for g in problem.goal if g.cable == cable.id}
+    fixed = [sp.s for sp in cable.supports]
+    lo = max((s for s in fixed if s < s_g), default=-1.0)
+    hi = min((s for s in fixed if s > s_g), default=cable.length + 1.0)
+    refs = [r for r in cable.reference_points if r.id in goal and lo < r.s < hi]
+    left = max((r for r in refs if r.s < s_g), key=lambda r: r.s, default=None)
+    right = min((r for r in refs if r.s > s_g), key=lambda r: r.s, default=None)
+    if left is None and right is None:
+        return None
+    a = left if left is not None else right
+    b = right if right is not None else left
+    assert a is not None and b is not None
+    return a.id, b.id
+
+
 def neighbours(problem: Problem, cable_id: str) -> tuple[str, ...]:
     """Ids of the other cables that share an interlink with ``cable_id``, in problem order."""
     linked = {e.cable for link in problem.interlinks_of(cable_id) for e in link.ends}
@@ -93,16 +146,19 @@ class GeometricOracle:
 
     Mutable on purpose (it is the cache of a planning run), like :class:`Mechanics`.
     ``calls`` counts evaluations, ``hits`` answers served from the memo; ``mech`` holds the
-    shape solver's own counters.
+    shape solver's own counters. ``reposition`` is the :data:`RepositionRule` of
+    ``safe_lifting`` (default: the lift pose).
     """
 
     problem: Problem
+    reposition: RepositionRule | None = None
     mech: Mechanics = field(init=False)
     calls: int = 0
     hits: int = 0
     _memo: dict[Certificate, Verdict] = field(default_factory=dict)
     _states: dict[tuple[str, ...], State | str] = field(default_factory=dict)
     _lift: dict[str, Pose | None] = field(default_factory=dict)
+    _lifting: dict[tuple[str, str], Pose | None] = field(default_factory=dict)
     _initial: State | None = None
 
     def __post_init__(self) -> None:
@@ -139,6 +195,12 @@ class GeometricOracle:
         if grip_id not in self._lift:
             self._lift[grip_id] = self._goal_pose(grip_id)
         return self._lift[grip_id]
+
+    def lifting_pose(self, ref_id: str, grip_id: str) -> Pose | None:
+        """The reposition target of ``grip_id`` in the set that aligns ``ref_id`` (the target
+        ``safe_lifting(ref_id, grip_id)`` was judged with), or None when there is none."""
+        self._replay((("lifting", ref_id, grip_id),))
+        return self._lifting.get((ref_id, grip_id))
 
     def _goal_pose(self, grip_id: str) -> Pose | None:
         cable = self._cable_of_grip(grip_id)
@@ -182,8 +244,20 @@ class GeometricOracle:
             return self._final(("pair", *sorted(a)))
         if cert.stream == "safe_after":
             return self._final(("align", a[1]), ("align", a[0]))
+        if cert.stream == "safe_pair_after":
+            return self._final(("align", a[2]), ("pair", *sorted(a[:2])))
         if cert.stream == "safe_lift":
             return self._final(("reposition", a[0]))
+        if cert.stream == "safe_lifting":
+            return self._final(("lifting", a[0], a[1]))
+        if cert.stream == "safe_held":
+            return self._final(("lifting", a[2], a[1]), ("align", a[0]))
+        if cert.stream == "safe_release":
+            flanks = flank_refs(self.problem, self._cable_of_grip(a[0]), a[0])
+            if flanks is None:
+                return Verdict(False, f"no reference flanks {a[0]}")
+            aligned = tuple(("align", r) for r in dict.fromkeys(flanks))
+            return self._final(("lifting", a[1], a[0]), *aligned, ("release", a[0]))
         return self._final(("beside", a[0], a[1]))
 
     def _final(self, *path: tuple[str, ...]) -> Verdict:
@@ -222,8 +296,16 @@ class GeometricOracle:
     def _sets(self, state: State, step: tuple[str, ...]) -> tuple[ActionSet, ...] | str:
         """The representative action sets of one macro step in ``state``, or why none."""
         kind, *ids = step
-        refs = [i for i in ids if kind != "reposition" and not (kind == "beside" and i == ids[1])]
-        grips = [ids[0]] if kind == "reposition" else [ids[1]] if kind == "beside" else []
+        if kind == "release":
+            holders = [
+                m for m, ms in state.manipulators.items() if ms.holding and ms.holding[1] == ids[0]
+            ]
+            if not holders:
+                return f"nobody holds {ids[0]}"
+            return ((ReleaseManipulator(holders[0]),),)
+        lifts = kind in ("beside", "lifting")
+        refs = [i for i in ids if kind != "reposition" and not (lifts and i == ids[1])]
+        grips = [ids[0]] if kind == "reposition" else [ids[1]] if lifts else []
         free = [m for m in state.free_manipulators()]
         if len(free) < len(refs) + len(grips):
             return f"{kind} needs {len(refs) + len(grips)} free manipulators"
@@ -241,15 +323,30 @@ class GeometricOracle:
         for grip_id in grips:
             cable = self._cable_of_grip(grip_id)
             pose = self.lift_pose(grip_id)
-            if pose is None:
+            if pose is None and kind != "lifting":
                 return f"{cable.id} has no valid goal configuration to lift {grip_id} towards"
             choice = self._pick(state, free, cable, (grip_id,), None, pose)
             if choice is None:
                 return f"no free manipulator can lift {grip_id}"
             free.remove(choice[0])
             grasps.append(GraspCable(choice[0], cable.id, grip_id))
+            if kind == "lifting":
+                pose = self._lifting_target(state, (tuple(grasps), tuple(second)), choice[0])
+                self._lifting[(ids[0], grip_id)] = pose
+                if pose is None:
+                    return f"the reposition rule finds no target for {grip_id} beside {ids[0]}"
+            assert pose is not None
             second.append(RepositionManipulator(choice[0], pose))
         return (tuple(grasps), tuple(second))
+
+    def _lifting_target(
+        self, state: State, step: tuple[ActionSet, ActionSet], manipulator: str
+    ) -> Pose | None:
+        if self.reposition is None:
+            held = next(a for a in step[0] if a.manipulator == manipulator)
+            assert isinstance(held, GraspCable)
+            return self.lift_pose(held.grip)
+        return self.reposition(self.mech, state, step, manipulator)
 
     def _pick(
         self,

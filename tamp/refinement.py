@@ -2,8 +2,9 @@
 
 The loop of PDDLStream's focused algorithm with the plan validator as the final judge:
 
-1. build the unified-planning model with every candidate certificate not yet refuted
-   (optimistic: geometric facts are assumed until the oracle has been asked);
+0. by default the oracle judges every candidate certificate first (``eager``); otherwise
+   geometric facts are assumed (optimistic) until a plan uses them;
+1. build the unified-planning model with every candidate certificate not yet refuted;
 2. a symbolic engine returns a sequential plan, or none (→ "no plan", with the reason);
 3. the oracle certifies the facts that plan relies on; a false one is refuted, go to 1;
 4. the plan becomes action sets (:func:`to_action_sets`) and :func:`validate_plan` replays it;
@@ -36,6 +37,7 @@ from domain.symbolic import Step, build_up_problem, candidate_certificates
 from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
 from domain.validate import validate_plan
 from tamp.planner import PlannerConfig, PlanResult
+from tamp.symbolic_reposition import control_law_rule
 
 log = logging.getLogger(__name__)
 
@@ -59,12 +61,15 @@ Engine = Callable[[Any, float], SymbolicAnswer]
 class RefinementOptions:
     """Options of the refinement loop.
 
-    ``max_rounds``: bound on symbolic planning calls. ``eager``: certify every candidate fact
-    before the first round (as ``dlotamp pddl`` does) instead of only the facts plans use.
+    ``max_rounds``: bound on symbolic planning calls. ``eager`` (default): certify every
+    candidate fact before the first round (PDDLStream's incremental algorithm, as ``dlotamp
+    pddl`` does); ``eager=False`` certifies only the facts plans use (the focused algorithm:
+    fewer oracle calls, but one engine call per refuted fact, far slower on problems with
+    many false candidates).
     """
 
     max_rounds: int = MAX_ROUNDS
-    eager: bool = False
+    eager: bool = True
 
     def __post_init__(self) -> None:
         if self.max_rounds < 1:
@@ -82,22 +87,24 @@ class ActionSets:
 def to_action_sets(steps: tuple[Step, ...], oracle: GeometricOracle) -> ActionSets | str:
     """Turn a sequential symbolic plan into action sets, or say why it cannot be done.
 
-    Geometric steps (clamps, lifts) each start a set, except that ``clamp_second`` and
-    ``clamp_lifting`` join the set their partner opened. A grasp or a release changes no
-    shape, so it joins the previous set when that set neither involves its manipulator nor
-    moves its cable (the grasp then takes the pose the cable had before that set, which is
-    the pose it keeps). Lift targets are the oracle's lift poses.
+    Geometric steps (clamps, lifts) each start a set, except that ``clamp_second``,
+    ``clamp_second_after`` and ``clamp_lifting`` join the set their partner opened. A grasp or
+    a release changes no shape, so it joins the previous set when that set neither involves
+    its manipulator nor moves its cable (the grasp then takes the pose the cable had before
+    that set, which is the pose it keeps). A ``reposition`` goes to the grip's lift pose, a
+    ``reposition_start`` to the target ``safe_lifting`` of its partner was judged with.
     """
     sets: list[list[Action]] = []
     origin: list[list[Step]] = []
     moved: list[set[str]] = []
-    for step in steps:
-        action = _primitive(step, oracle)
+    for i, step in enumerate(steps):
+        partner = steps[i + 1] if i + 1 < len(steps) else None
+        action = _primitive(step, partner, oracle)
         if isinstance(action, str):
             return action
         op = step.operator
-        neutral = op in ("grasp", "release")
-        joins = op in ("clamp_second", "clamp_lifting")
+        neutral = op in ("grasp", "grasp_held", "release")
+        joins = op in ("clamp_second", "clamp_second_after", "clamp_lifting")
         if sets and (joins or (neutral and _independent(sets[-1], moved[-1], step))):
             sets[-1].append(action)
             origin[-1].append(step)
@@ -114,13 +121,20 @@ def _independent(actions: list[Action], moved: set[str], step: Step) -> bool:
     return step["c"] not in moved and all(a.manipulator != step["m"] for a in actions)
 
 
-def _primitive(step: Step, oracle: GeometricOracle) -> Action | str:
+def _primitive(step: Step, partner: Step | None, oracle: GeometricOracle) -> Action | str:
     op = step.operator
-    if op == "grasp":
+    if op in ("grasp", "grasp_held"):
         return GraspCable(step["m"], step["c"], step["g"])
-    if op == "release":
+    if op in ("release", "release_held"):
         return ReleaseManipulator(step["m"])
-    if op in ("reposition", "reposition_start"):
+    if op == "reposition_start":
+        if partner is None or partner.operator != "clamp_lifting":
+            return f"{step} is not followed by its clamp_lifting"
+        pose = oracle.lifting_pose(partner["r"], step["g"])
+        if pose is None:
+            return f"grip {step['g']} has no reposition target beside {partner['r']}"
+        return RepositionManipulator(step["m"], pose)
+    if op == "reposition":
         pose = oracle.lift_pose(step["g"])
         if pose is None:
             return f"grip {step['g']} has no lift pose"
@@ -164,7 +178,7 @@ def refine(
     """
     opts = options if options is not None else RefinementOptions()
     t0 = time.perf_counter()
-    oracle = GeometricOracle(problem)
+    oracle = GeometricOracle(problem, control_law_rule(problem, config))
     run = _Run()
     candidates = candidate_certificates(problem)
     if opts.eager:
@@ -172,6 +186,7 @@ def refine(
             verdict = oracle.certify(cert)
             if not verdict.holds:
                 run.refuted[cert] = verdict.reason
+        run.trace.append(f"eager: {len(run.refuted)} of {len(candidates)} candidates refuted")
     else:
         for cert in candidates:
             if cert.stream not in GEOMETRIC:

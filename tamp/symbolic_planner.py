@@ -4,18 +4,27 @@
 plans the STRIPS model of :mod:`domain.symbolic` with its engine and refines it against the
 geometry (:mod:`tamp.refinement`). Both engines ship as Python packages (``up-fast-downward``,
 ``up-pyperplan``); nothing is downloaded at run time.
+
+pyperplan ignores UP's timeout and grounds through hash-ordered sets, so its plans depend on
+the interpreter's string-hash seed. It runs on the model's PDDL text in a fresh interpreter
+(:mod:`tamp.engine_child`) started with ``PYTHONHASHSEED=0``, so it gives the same plans in
+every run, and that process is killed at the timeout.
 """
 
 from __future__ import annotations
 
+import json
 import logging
-import multiprocessing
+import os
+import subprocess
+import sys
 from typing import Any
 
 from unified_planning.engines import PlanGenerationResultStatus
+from unified_planning.io import PDDLWriter
 
 from domain.model import Problem
-from domain.symbolic import steps_of
+from domain.symbolic import OPERATORS, Step, steps_of
 from tamp.planner import PlannerConfig, PlanResult
 from tamp.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
 
@@ -62,25 +71,36 @@ def _solve(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswe
 
 
 def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
-    ctx = multiprocessing.get_context("fork")
-    receive, send = ctx.Pipe(duplex=False)
-
-    def work() -> None:
-        send.send(_solve(engine_name, model, None))
-
-    child = ctx.Process(target=work, daemon=True)
-    child.start()
+    writer = PDDLWriter(model)
+    request = {"engine": engine_name, "domain": writer.get_domain()}
+    request["problem"] = writer.get_problem()
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    with subprocess.Popen(
+        [sys.executable, "-m", "tamp.engine_child"],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        text=True,
+    ) as child:
+        try:
+            out, _ = child.communicate(json.dumps(request), timeout=timeout)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.communicate()
+            return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached")
     try:
-        if receive.poll(timeout):
-            answer: SymbolicAnswer = receive.recv()
-            return answer
-        return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached")
-    except EOFError:
+        answer = json.loads(out)
+    except json.JSONDecodeError:
         return SymbolicAnswer(None, f"{engine_name} exited without an answer")
-    finally:
-        if child.is_alive():
-            child.terminate()
-        child.join()
+    if "plan" not in answer:
+        return SymbolicAnswer(None, str(answer.get("reason", "no answer")))
+    steps = []
+    for action, args in answer["plan"]:
+        name = writer.get_item_named(action).name
+        values = [str(writer.get_item_named(v).name) for v in args]
+        steps.append(Step(name, tuple(zip(OPERATORS[name], values, strict=True))))
+    return SymbolicAnswer(tuple(steps))
 
 
 def plan_symbolic(

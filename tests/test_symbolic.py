@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from domain import load_problem, validate_plan
 from domain.model import Problem, Tolerances
-from domain.plan import ClampCable, GraspCable
+from domain.plan import ClampCable, GraspCable, RepositionManipulator
 from domain.symbolic import Step, build_up_problem, candidate_certificates
-from domain.symbolic_facts import Certificate, GeometricOracle, near_grips
+from domain.symbolic_facts import Certificate, GeometricOracle, flank_refs, near_grips
 from tamp.planner import PlannerConfig, plan
 from tamp.refinement import RefinementOptions, to_action_sets
 from tamp.symbolic_planner import plan_symbolic
+from tamp.symbolic_reposition import control_law_rule
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,6 +37,7 @@ def test_model_is_typed_strips_that_both_engines_accept(two_cables: Problem) -> 
     assert not kind.has_existential_conditions() and not kind.has_universal_conditions()
     names = {a.name for a in up.actions}
     assert {"grasp", "clamp", "reposition", "release", "clamp_second", "clamp_lifting"} <= names
+    assert {"clamp_second_after", "grasp_held", "clamp_assist", "release_held"} <= names
     assert {t.name for t in up.user_types} == {
         "cable",
         "manipulator",
@@ -102,7 +107,9 @@ def test_grasps_merge_and_the_pair_macro_shares_one_set(two_cables: Problem) -> 
 
 @pytest.mark.parametrize("engine", ["fd", "pyperplan"])
 def test_symbolic_planners_refine_to_a_valid_plan(two_cables: Problem, engine: str) -> None:
-    result = plan(two_cables, engine, PlannerConfig(trace=True))
+    # the focused (lazy) loop: facts are certified only when a plan uses them
+    lazy = RefinementOptions(eager=False)
+    result = plan_symbolic(two_cables, engine, PlannerConfig(trace=True), lazy)
     assert result.success and result.plan is not None, result.reason
     assert validate_plan(two_cables, result.plan).valid
     # aligning one midpoint alone tears l1: the first plan is refuted, the pair macro wins
@@ -114,11 +121,79 @@ def test_symbolic_planners_refine_to_a_valid_plan(two_cables: Problem, engine: s
     assert any("refuted safe(" in line for line in result.trace)
 
 
-def test_eager_certification_plans_in_one_round(two_cables: Problem) -> None:
-    result = plan_symbolic(two_cables, "fd", None, RefinementOptions(eager=True))
+def test_eager_certification_is_the_default_and_plans_in_one_round(two_cables: Problem) -> None:
+    result = plan(two_cables, "fd", PlannerConfig(trace=True))
     assert result.success and result.plan is not None
     assert result.stats["rounds"] == 1
+    assert result.stats["oracle_calls"] == result.stats["candidate_facts"]
+    assert result.trace[0].startswith("eager:")
     assert validate_plan(two_cables, result.plan).valid
+
+
+_RUN = """
+import warnings; warnings.simplefilter("ignore")
+from domain import load_problem
+from tamp.planner import PlannerConfig
+from tamp.refinement import RefinementOptions
+from tamp.symbolic_planner import plan_symbolic
+from tamp.symbolic_reposition import control_law_rule
+p = load_problem("problems/single_step.yaml")
+opts = RefinementOptions(max_rounds=4, eager=False)
+r = plan_symbolic(p, "pyperplan", PlannerConfig(trace=True), opts)
+print("\\n".join(r.trace))
+"""
+
+
+def test_pyperplan_rounds_do_not_depend_on_the_hash_seed() -> None:
+    # pyperplan grounds through hash-ordered sets: without a fixed seed in its process the
+    # rounds of single_step differ between interpreters (checked with seeds 1-4)
+    runs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _RUN],
+            cwd=ROOT,
+            env={**os.environ, "PYTHONHASHSEED": seed},
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        for seed in ("1", "2")
+    ]
+    traces = [run.communicate(timeout=120)[0] for run in runs]
+    assert "round 1:" in traces[0]
+    assert traces[0] == traces[1]
+
+
+def test_flanking_references_bound_a_release() -> None:
+    problem = load_problem(ROOT / "problems" / "three_cables.yaml")
+    c1 = problem.cable("c1")
+    assert flank_refs(problem, c1, "c1g2") == ("c1r1", "c1r3")
+    # nothing left of c1g1 but the support: the right neighbour bounds both sides
+    assert flank_refs(problem, c1, "c1g1") == ("c1r2", "c1r2")
+
+
+def test_lifting_targets_come_from_the_control_law() -> None:
+    # aligning c2r2 from rest tears l2 to c3; the paper's Algorithm 5 moves c3 at c3g2 so
+    # that the set is valid, and the symbolic plan's reposition goes to that pose
+    problem = load_problem(ROOT / "problems" / "three_cables.yaml")
+    oracle = GeometricOracle(problem, control_law_rule(problem, PlannerConfig()))
+    assert not oracle.certify(Certificate("safe", ("c2r2",))).holds
+    assert oracle.certify(Certificate("safe_lifting", ("c2r2", "c3g2"))).holds
+    target = oracle.lifting_pose("c2r2", "c3g2")
+    goal = oracle.lift_pose("c3g2")
+    assert target is not None and goal is not None
+    assert abs(target.position - goal.position).max() > 1e-3
+    steps = (
+        Step("grasp", (("m", "m1"), ("c", "c3"), ("g", "c3g2"))),
+        Step("grasp", (("m", "m2"), ("c", "c2"), ("g", "c2g2"))),
+        Step("reposition_start", (("m", "m1"), ("c", "c3"), ("g", "c3g2"))),
+        Step(
+            "clamp_lifting",
+            (("m", "m2"), ("c", "c2"), ("g", "c2g2"), ("r", "c2r2"), ("k", "k22"), ("g2", "c3g2")),
+        ),
+    )
+    converted = to_action_sets(steps, oracle)
+    assert not isinstance(converted, str)
+    assert converted.sets[1][0] == RepositionManipulator("m1", target)
+    assert Certificate("safe_lifting", ("c2r2", "c3g2")) in steps[3].certificates
 
 
 def test_no_plan_is_a_result_with_reason_and_rounds(two_cables: Problem) -> None:
@@ -131,13 +206,14 @@ def test_no_plan_is_a_result_with_reason_and_rounds(two_cables: Problem) -> None
 
 
 def test_round_bound_is_reported(two_cables: Problem) -> None:
-    result = plan_symbolic(two_cables, "pyperplan", None, RefinementOptions(max_rounds=1))
+    lazy = RefinementOptions(max_rounds=1, eager=False)
+    result = plan_symbolic(two_cables, "pyperplan", None, lazy)
     assert not result.success
     assert "1 refinement rounds" in result.reason and result.stats["rounds"] == 1
 
 
 def test_domain_never_imports_tamp() -> None:
-    for name in ("symbolic.py", "symbolic_facts.py", "pddl.py"):
+    for name in ("symbolic.py", "symbolic_steps.py", "symbolic_facts.py", "pddl.py"):
         tree = ast.parse((ROOT / "domain" / name).read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
@@ -147,11 +223,12 @@ def test_domain_never_imports_tamp() -> None:
 
 
 @pytest.mark.slow
-def test_fd_solves_three_cables_through_the_context_phase() -> None:
-    # every reference there tears an interlink when aligned from rest: only facts judged in
-    # the plan's real context (after the context phase) give a plan
+def test_fd_solves_three_cables_by_holding_a_cable_lifted() -> None:
+    # every reference there tears an interlink when aligned from rest: the plan holds a
+    # neighbour at its control-law target while references are aligned
     problem = load_problem(ROOT / "problems" / "three_cables.yaml")
     result = plan(problem, "fd", PlannerConfig(time_limit_s=240, trace=True))
     assert result.success and result.plan is not None, result.reason
     assert validate_plan(problem, result.plan).valid
-    assert any(line.startswith("context phase") for line in result.trace)
+    assert result.stats["rounds"] <= 10
+    assert any(isinstance(a, RepositionManipulator) for s in result.plan.action_sets for a in s)
