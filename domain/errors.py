@@ -56,6 +56,7 @@ _UNION_TAGS = {"grasp", "clamp", "reposition", "release"}
 _MESSAGES = {
     "missing": "required field is missing",
     "extra_forbidden": "unknown field",
+    "model_type": "expected a mapping of fields",
 }
 
 

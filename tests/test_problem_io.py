@@ -138,6 +138,8 @@ def test_example_loads_with_sorted_points_and_default_goal() -> None:
         ),
         ("cables.0.id", "", "cables[0].id", "at least 1 character"),
         ("name", 7, "name", "valid string"),
+        ("cables.0", 5, "cables[0]", "expected a mapping of fields (got 5)"),
+        ("clamps.0.pose", "up", "clamps[0].pose", "expected a mapping of fields"),
     ],
 )
 def test_bad_field_names_file_field_and_problem(
