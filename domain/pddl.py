@@ -14,7 +14,7 @@ from unified_planning.io import PDDLWriter
 
 from domain.errors import InputError
 from domain.model import Problem
-from domain.symbolic import build_up_problem, candidate_certificates
+from domain.symbolic import all_candidates, build_up_problem
 from domain.symbolic_facts import Certificate, GeometricOracle
 
 log = logging.getLogger(__name__)
@@ -25,10 +25,11 @@ def certified_facts(
 ) -> tuple[Certificate, ...]:
     """Every candidate certificate of ``problem`` that the oracle certifies (eager streams).
 
-    Costs one representative replay per geometric candidate (memoised in ``oracle``).
+    Costs one representative replay per geometric candidate (memoised in ``oracle``). The
+    reference chains come from the oracle's ``ref_list`` rule (none without one).
     """
     oracle = oracle if oracle is not None else GeometricOracle(problem)
-    return tuple(c for c in candidate_certificates(problem) if oracle.certify(c).holds)
+    return tuple(c for c in all_candidates(problem, oracle) if oracle.certify(c).holds)
 
 
 def write_pddl(

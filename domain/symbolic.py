@@ -4,7 +4,8 @@ Types ``cable, manipulator, grip, reference, clamp_site`` (a clamp; the type is 
 named ``clamp`` so that it does not clash with the operator in UP's PDDL writer).
 Fluents ``free(m)``, ``holding(m, g)``, ``idle(c)`` (nobody holds c), ``resting(c)`` /
 ``lifted(c)``, ``raised(g)`` (at its lift pose), ``held_for(g, r)`` (at the control-law target
-of the set that aligned r), ``alone(c)``, ``assisting(m)`` (second holder), ``open(g)``
+of the set that aligned r), ``chain_at(g, r)`` (g's reference chain has reached r),
+``alone(c)``, ``assisting(m)`` (second holder), ``open(g)``
 (g may be grasped), ``clamped(r)`` / ``unclamped(r)``, and the set-protocol fluents
 ``steady``, ``pending(r)``, ``rising(g)``. Static facts ``grip_of(g, c)``, ``ref_of(r, c)``,
 ``clamp_of(r, k)``, ``near(g, r)`` (from ``grip_to_reference``), ``flanks(g, r1, r2)`` and the
@@ -14,7 +15,10 @@ Every operator is one action set of the plan, except that ``clamp_first`` / ``re
 open a set that ``clamp_second`` / ``clamp_lifting`` close (``steady`` is false in between,
 so nothing else can slip into the set). That keeps the domain pure STRIPS with typing, which
 both Fast Downward and pyperplan read, while expressing the paper's two resolution macros:
-aligning two references in one step, and holding a neighbour lifted while aligning.
+aligning two references in one step, and holding a neighbour lifted while aligning. While
+a grip is held, its reference chain (``clamp_next`` / ``clamp_assist_next``, certified by
+``safe_next(g, r_prev, r)``, then ``release_listed``) aligns the paper's Algorithm-4 list in
+an order in which each step is judged after the earlier ones are clamped.
 
 Abstraction (see docs/symbolic-domain.md): at most one manipulator holds a cable (two while
 it is held at a control-law target); a held, unlifted grip keeps the cable's shape; a lifted
@@ -33,21 +37,24 @@ import unified_planning.model as upm
 from unified_planning.environment import Environment
 
 from domain.model import Problem
-from domain.symbolic_facts import Certificate, flank_refs, graspable_grips, near_grips
+from domain.symbolic_facts import Certificate
 from domain.symbolic_steps import (
     CERTIFICATE_SIGNATURES,
     OPERATORS,
     PARAMETER_TYPES,
     Step,
+    all_candidates,
     candidate_certificates,
     steps_of,
 )
+from domain.symbolic_topology import flank_refs, graspable_grips, near_grips
 
 __all__ = [
     "CERTIFICATE_SIGNATURES",
     "OPERATORS",
     "PARAMETER_TYPES",
     "Step",
+    "all_candidates",
     "build_up_problem",
     "candidate_certificates",
     "steps_of",
@@ -103,6 +110,7 @@ def build_up_problem(
         "pending": fluent("pending", r="reference"),
         "rising": fluent("rising", g="grip"),
         "held_for": fluent("held_for", g="grip", r="reference"),
+        "chain_at": fluent("chain_at", g="grip", r="reference"),
         "alone": fluent("alone", c="cable"),
         "assisting": fluent("assisting", m="manipulator"),
         "flanks": fluent("flanks", g="grip", r1="reference", r2="reference"),
@@ -227,17 +235,23 @@ def _operator(
     if name not in ("reposition", "reposition_start"):
         eff("holding", False, "m", "g")
         eff("free", True, "m")
-    if name == "clamp_assist":
+    if name in _ASSISTS:
         pre("assisting", "m")
         eff("assisting", False, "m")
         eff("alone", True, "c")
     else:
         pre("alone", "c")
-    if name in ("release", "release_held"):
+    if name in ("release", "release_held", "release_listed"):
         pre("steady")
         eff("idle", True, "c")
         if name == "release":
             pre("resting", "c")
+        elif name == "release_listed":  # the chain's certificate judges the release
+            pre("chain_at", "g", "r0")
+            pre("safe_done", "g", "r0")
+            eff("chain_at", False, "g", "r0")
+            eff("resting", True, "c")
+            eff("lifted", False, "c")
         else:
             pre("held_for", "g", "r0")
             pre("flanks", "g", "r1", "r2")
@@ -245,6 +259,7 @@ def _operator(
             pre("clamped", "r2")
             pre("safe_release", "g", "r0")
             eff("held_for", False, "g", "r0")
+            eff("chain_at", False, "g", "r0")
             eff("resting", True, "c")
             eff("lifted", False, "c")
     elif name in ("reposition", "reposition_start"):
@@ -266,7 +281,7 @@ def _operator(
         pre("unclamped", "r")
         pre("reach_clamp", "m", "k")
         _clamp_variant(name, pre, eff)
-        if name != "clamp_assist":
+        if name not in _ASSISTS:
             eff("idle", True, "c")
             eff("resting", True, "c")
             eff("lifted", False, "c")
@@ -275,6 +290,10 @@ def _operator(
         eff("unclamped", False, "r")
         eff("clamped", True, "r")
     return a
+
+
+_ASSISTS = ("clamp_assist", "clamp_assist_next")
+"""Clamp operators of a second holder of a held cable (the first keeps holding it)."""
 
 
 def _clamp_variant(name: str, pre: Callable[..., None], eff: Callable[..., None]) -> None:
@@ -305,10 +324,17 @@ def _clamp_variant(name: str, pre: Callable[..., None], eff: Callable[..., None]
         pre("safe_lifting", "r", "g2")
         eff("rising", False, "g2")
         eff("held_for", True, "g2", "r")
+        eff("chain_at", True, "g2", "r")
         eff("steady", True)
     elif name in ("clamp_held", "clamp_assist"):
         pre("held_for", "g2", "r0")
         pre("safe_held", "r", "g2", "r0")
+    elif name in ("clamp_next", "clamp_assist_next"):  # the next step of g2's chain
+        pre("chain_at", "g2", "r0")
+        pre("safe_next", "g2", "r0", "r")
+        eff("chain_at", False, "g2", "r0")
+        eff("chain_at", True, "g2", "r")
+        eff("held_for", False, "g2", "r0")  # from now on only the chain goes on
     elif name == "clamp_beside":
         pre("raised", "g2")
         pre("safe_beside", "r", "g2")

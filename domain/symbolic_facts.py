@@ -29,6 +29,7 @@ from domain.plan import (
 )
 from domain.shapes import BC, Mechanics
 from domain.state import State, initial_state, with_shapes
+from domain.symbolic_topology import flank_refs, near_grips, neighbours
 from geometry import Pose
 
 log = logging.getLogger(__name__)
@@ -48,6 +49,9 @@ STREAMS: dict[str, str] = {
     "safe_held": "(r, g, r0): aligning r while g is held at its target beside r0 is valid",
     "safe_release": "(g, r0): releasing g, held at its target beside r0, once the references "
     "flanking g are clamped is valid",
+    "safe_next": "(g, r0, r): aligning r right after r0 in the reference chain of g, held at "
+    "its target, with every earlier step of the chain clamped, is valid",
+    "safe_done": "(g, r): releasing g once its reference chain up to r is clamped is valid",
 }
 """Stream name → what its certified fact states (the docs and the PDDL comments use this)."""
 
@@ -62,6 +66,8 @@ GEOMETRIC = frozenset(
         "safe_lifting",
         "safe_held",
         "safe_release",
+        "safe_next",
+        "safe_done",
     }
 )
 """Streams that need shape solves (the others are cheap reach checks)."""
@@ -72,6 +78,11 @@ RepositionRule = Callable[[Mechanics, State, tuple[ActionSet, ActionSet], str], 
 set and its move set, the manipulator that lifts its grip during the move set) → the target
 pose of that manipulator, or None when the rule finds none. The planners supply one (the
 paper's control law, Algorithm 5); without it the target is the grip's lift pose."""
+
+ListRule = Callable[[Mechanics, State, tuple[ActionSet, ActionSet], str], tuple[str, ...] | None]
+"""Which references to align while a grip is held at its target: (shape oracle, the state
+before the lifting step, its grasp set and its move set, the lifting manipulator) → reference
+ids (the paper's Algorithm 4 list), or None. Without it there are no reference chains."""
 
 
 @dataclass(frozen=True, slots=True, order=True)
@@ -93,53 +104,6 @@ class Verdict:
     reason: str = ""
 
 
-def near_grips(problem: Problem, cable: Cable, ref: ReferencePoint) -> tuple[str, ...]:
-    """Ids of the grips of ``cable`` that may clamp ``ref`` (|s_g − s_r| ≤ grip_to_reference).
-
-    A grip that coincides with the reference is the only one kept: once the reference is
-    clamped such a grip is fixed by the clamp, and making it the only clamping grip lets the
-    symbolic domain forbid grasping it again without conditional effects.
-    """
-    tol = problem.tolerances.grip_to_reference + 1e-12
-    near = [g for g in cable.grip_points if abs(g.s - ref.s) <= tol]
-    at = [g for g in near if abs(g.s - ref.s) < 1e-9]
-    return tuple(g.id for g in (at[:1] if at else near))
-
-
-def graspable_grips(cable: Cable) -> tuple[str, ...]:
-    """Ids of the grips of ``cable`` that no support fixes (the others can never be grasped)."""
-    return tuple(
-        g.id for g in cable.grip_points if all(abs(sp.s - g.s) >= 1e-9 for sp in cable.supports)
-    )
-
-
-def flank_refs(problem: Problem, cable: Cable, grip_id: str) -> tuple[str, str] | None:
-    """The goal references of ``cable`` nearest to grip ``grip_id`` on its left and right
-    without a support in between (once both are clamped, releasing the grip moves only the
-    cable between them): (left, right), one of them twice when the other side has none, or
-    None when neither side has one."""
-    s_g = cable.grip(grip_id).s
-    goal = {g.reference for g in problem.goal if g.cable == cable.id}
-    fixed = [sp.s for sp in cable.supports]
-    lo = max((s for s in fixed if s < s_g), default=-1.0)
-    hi = min((s for s in fixed if s > s_g), default=cable.length + 1.0)
-    refs = [r for r in cable.reference_points if r.id in goal and lo < r.s < hi]
-    left = max((r for r in refs if r.s < s_g), key=lambda r: r.s, default=None)
-    right = min((r for r in refs if r.s > s_g), key=lambda r: r.s, default=None)
-    if left is None and right is None:
-        return None
-    a = left if left is not None else right
-    b = right if right is not None else left
-    assert a is not None and b is not None
-    return a.id, b.id
-
-
-def neighbours(problem: Problem, cable_id: str) -> tuple[str, ...]:
-    """Ids of the other cables that share an interlink with ``cable_id``, in problem order."""
-    linked = {e.cable for link in problem.interlinks_of(cable_id) for e in link.ends}
-    return tuple(c.id for c in problem.cables if c.id in linked and c.id != cable_id)
-
-
 @dataclass
 class GeometricOracle:
     """Evaluates certificates for one problem; memoised on the certificate, counted.
@@ -147,11 +111,13 @@ class GeometricOracle:
     Mutable on purpose (it is the cache of a planning run), like :class:`Mechanics`.
     ``calls`` counts evaluations, ``hits`` answers served from the memo; ``mech`` holds the
     shape solver's own counters. ``reposition`` is the :data:`RepositionRule` of
-    ``safe_lifting`` (default: the lift pose).
+    ``safe_lifting`` (default: the lift pose); ``ref_list`` the :data:`ListRule` of the
+    reference chains (default: none).
     """
 
     problem: Problem
     reposition: RepositionRule | None = None
+    ref_list: ListRule | None = None
     mech: Mechanics = field(init=False)
     calls: int = 0
     hits: int = 0
@@ -160,6 +126,10 @@ class GeometricOracle:
     _lift: dict[str, Pose | None] = field(default_factory=dict)
     _lifting: dict[tuple[str, str], Pose | None] = field(default_factory=dict)
     _initial: State | None = None
+    _steps: dict[tuple[str, str], tuple[State, tuple[ActionSet, ActionSet], str]] = field(
+        default_factory=dict
+    )
+    _chains: dict[str, dict[tuple[str, str], tuple[str, ...]]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.mech = Mechanics(self.problem)
@@ -201,6 +171,57 @@ class GeometricOracle:
         ``safe_lifting(ref_id, grip_id)`` was judged with), or None when there is none."""
         self._replay((("lifting", ref_id, grip_id),))
         return self._lifting.get((ref_id, grip_id))
+
+    def chain(self, ref_id: str, grip_id: str) -> tuple[str, ...]:
+        """The reference chain of the lifting step that aligns ``ref_id`` while ``grip_id`` is
+        repositioned: the references of the :data:`ListRule`'s list, in the order that lets
+        each be aligned once the earlier ones are clamped (a reference that fails goes to the
+        end; one failing again with no success in between ends the chain, as in Algorithm 1).
+        Empty when there is no rule, the lifting step is invalid or the list is empty."""
+        lifting: tuple[tuple[str, ...], ...] = (("lifting", ref_id, grip_id),)
+        if self.ref_list is None or not self._final(*lifting).holds:
+            return ()
+        before, step, manipulator = self._steps[(ref_id, grip_id)]
+        queue = list(self.ref_list(self.mech, before, step, manipulator) or ())
+        path, done, failed = lifting, [], set[str]()
+        while queue and queue[0] not in failed:
+            r = queue.pop(0)
+            if self._final(*path, ("align", r)).holds:
+                path, failed = (*path, ("align", r)), set()
+                done.append(r)
+            else:
+                failed.add(r)
+                queue.append(r)
+        return tuple(done)
+
+    def chain_certificates(self, grip_id: str) -> tuple[Certificate, ...]:
+        """The candidate ``safe_next`` / ``safe_done`` facts of the chains of ``grip_id``, one
+        chain per reference of a neighbouring cable that may be aligned while lifting it."""
+        index = self._chain_index(grip_id)
+        out = [Certificate("safe_next", (grip_id, *key)) for key in index if key[1]]
+        out += [Certificate("safe_done", (grip_id, key[0])) for key in index if not key[1]]
+        return tuple(sorted(out))
+
+    def _chain_index(self, grip_id: str) -> dict[tuple[str, str], tuple[str, ...]]:
+        """(previous reference, next reference) → the chain's references up to the previous
+        one, led by the lifting reference; (last reference, '') → the whole chain. A pair met
+        in two chains keeps the first (by lifting reference id), so a fact has one meaning."""
+        if grip_id not in self._chains:
+            cable = self._cable_of_grip(grip_id)
+            index: dict[tuple[str, str], tuple[str, ...]] = {}
+            lifting_refs = sorted(
+                r.id
+                for d in neighbours(self.problem, cable.id)
+                for r in self.problem.cable(d).reference_points
+            )
+            for r0 in lifting_refs:
+                seq = (r0, *self.chain(r0, grip_id))
+                if len(seq) > 1:
+                    for i in range(1, len(seq)):
+                        index.setdefault((seq[i - 1], seq[i]), seq[:i])
+                    index.setdefault((seq[-1], ""), seq)
+            self._chains[grip_id] = index
+        return self._chains[grip_id]
 
     def _goal_pose(self, grip_id: str) -> Pose | None:
         cable = self._cable_of_grip(grip_id)
@@ -258,6 +279,13 @@ class GeometricOracle:
                 return Verdict(False, f"no reference flanks {a[0]}")
             aligned = tuple(("align", r) for r in dict.fromkeys(flanks))
             return self._final(("lifting", a[1], a[0]), *aligned, ("release", a[0]))
+        if cert.stream in ("safe_next", "safe_done"):
+            key = (a[1], a[2] if len(a) > 2 else "")
+            seq = self._chain_index(a[0]).get(key)
+            if seq is None:
+                return Verdict(False, f"no reference chain of {a[0]} has {', '.join(a[1:])}")
+            path = (("lifting", seq[0], a[0]), *(("align", r) for r in seq[1:]))
+            return self._final(*path, ("align", a[2]) if len(a) > 2 else ("release", a[0]))
         return self._final(("beside", a[0], a[1]))
 
     def _final(self, *path: tuple[str, ...]) -> Verdict:
@@ -331,6 +359,7 @@ class GeometricOracle:
             free.remove(choice[0])
             grasps.append(GraspCable(choice[0], cable.id, grip_id))
             if kind == "lifting":
+                self._steps[(ids[0], grip_id)] = (state, (tuple(grasps), tuple(second)), choice[0])
                 pose = self._lifting_target(state, (tuple(grasps), tuple(second)), choice[0])
                 self._lifting[(ids[0], grip_id)] = pose
                 if pose is None:

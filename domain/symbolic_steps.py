@@ -2,7 +2,8 @@
 
 :data:`OPERATORS` names every operator of :mod:`domain.symbolic` with its parameters, a
 :class:`Step` is one operator of a plan with the certified facts it relies on, and
-:func:`candidate_certificates` lists every fact the model of a problem may use.
+:func:`candidate_certificates` lists every fact the model of a problem may use
+(:func:`all_candidates` adds the reference chains, which need the oracle).
 """
 
 from __future__ import annotations
@@ -12,7 +13,8 @@ from dataclasses import dataclass
 import unified_planning.model as upm
 
 from domain.model import Problem
-from domain.symbolic_facts import Certificate, flank_refs, graspable_grips, neighbours
+from domain.symbolic_facts import Certificate, GeometricOracle
+from domain.symbolic_topology import flank_refs, graspable_grips, neighbours
 
 PARAMETER_TYPES: dict[str, str] = {
     "m": "manipulator",
@@ -41,6 +43,8 @@ CERTIFICATE_SIGNATURES: dict[str, tuple[str, ...]] = {
     "safe_lifting": ("reference", "grip"),
     "safe_held": ("reference", "grip", "reference"),
     "safe_release": ("grip", "reference"),
+    "safe_next": ("grip", "reference", "reference"),
+    "safe_done": ("grip", "reference"),
 }
 
 _CLAMP = ("m", "c", "g", "r", "k")
@@ -60,6 +64,9 @@ OPERATORS: dict[str, tuple[str, ...]] = {
     "grasp_held": ("m", "c", "g"),
     "clamp_assist": (*_CLAMP, "g2", "r0"),
     "release_held": ("m", "c", "g", "r0", "r1", "r2"),
+    "clamp_next": (*_CLAMP, "g2", "r0"),
+    "clamp_assist_next": (*_CLAMP, "g2", "r0"),
+    "release_listed": ("m", "c", "g", "r0"),
 }
 """Operator name → parameter names, in order."""
 
@@ -101,6 +108,9 @@ class Step:
             "clamp_held": lambda: Certificate("safe_held", (a["r"], a["g2"], a["r0"])),
             "clamp_assist": lambda: Certificate("safe_held", (a["r"], a["g2"], a["r0"])),
             "release_held": lambda: Certificate("safe_release", (a["g"], a["r0"])),
+            "clamp_next": lambda: Certificate("safe_next", (a["g2"], a["r0"], a["r"])),
+            "clamp_assist_next": lambda: Certificate("safe_next", (a["g2"], a["r0"], a["r"])),
+            "release_listed": lambda: Certificate("safe_done", (a["g"], a["r0"])),
         }
         if self.operator in geometric:
             out.append(geometric[self.operator]())
@@ -152,6 +162,19 @@ def candidate_certificates(problem: Problem) -> tuple[Certificate, ...]:
                     out.add(Certificate("safe_lifting", (r.id, g2)))
                     out.update(_held_certificates(problem, r.id, d_id, g2))
     return tuple(sorted(out))
+
+
+def all_candidates(problem: Problem, oracle: GeometricOracle) -> tuple[Certificate, ...]:
+    """:func:`candidate_certificates` plus the reference-chain facts of every grip that may
+    be lifted beside a neighbour (:meth:`GeometricOracle.chain_certificates`), sorted.
+
+    The chains need the oracle (they are ordered by replaying them); computing them costs
+    the lifting replays and one replay per chain step, memoised in ``oracle``.
+    """
+    base = candidate_certificates(problem)
+    grips = sorted({c.args[1] for c in base if c.stream == "safe_lifting"})
+    chained = {c for g in grips for c in oracle.chain_certificates(g)}
+    return tuple(sorted({*base, *chained}))
 
 
 def _held_certificates(problem: Problem, r0: str, cable_id: str, grip: str) -> set[Certificate]:

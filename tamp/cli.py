@@ -170,9 +170,19 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_pddl(args: argparse.Namespace) -> int:
     """Write the symbolic domain and problem as PDDL."""
     from domain.pddl import write_pddl
+    from domain.symbolic_facts import GeometricOracle
+    from tamp.planner import PlannerConfig
+    from tamp.symbolic_reposition import control_law_rule, ref_list_rule
 
     problem = load_problem(args.problem)
-    for path in write_pddl(problem, Path(args.output)):
+    # the same oracle as --planner fd: reposition targets and reference chains from the
+    # heuristic planner's Algorithms 4 and 5, so the files hold the facts FD needs
+    config = PlannerConfig()
+    oracle = GeometricOracle(
+        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
+    )
+    print(f"certifying the geometric facts of {problem.name} ...", file=sys.stderr)
+    for path in write_pddl(problem, Path(args.output), oracle=oracle):
         print(f"wrote {path}")
     return EXIT_OK
 

@@ -33,11 +33,11 @@ from domain.plan import (
     ReleaseManipulator,
     RepositionManipulator,
 )
-from domain.symbolic import Step, build_up_problem, candidate_certificates
+from domain.symbolic import Step, all_candidates, build_up_problem
 from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
 from domain.validate import validate_plan
 from tamp.planner import PlannerConfig, PlanResult
-from tamp.symbolic_reposition import control_law_rule
+from tamp.symbolic_reposition import control_law_rule, ref_list_rule
 
 log = logging.getLogger(__name__)
 
@@ -125,7 +125,7 @@ def _primitive(step: Step, partner: Step | None, oracle: GeometricOracle) -> Act
     op = step.operator
     if op in ("grasp", "grasp_held"):
         return GraspCable(step["m"], step["c"], step["g"])
-    if op in ("release", "release_held"):
+    if op in ("release", "release_held", "release_listed"):
         return ReleaseManipulator(step["m"])
     if op == "reposition_start":
         if partner is None or partner.operator != "clamp_lifting":
@@ -178,9 +178,11 @@ def refine(
     """
     opts = options if options is not None else RefinementOptions()
     t0 = time.perf_counter()
-    oracle = GeometricOracle(problem, control_law_rule(problem, config))
+    oracle = GeometricOracle(
+        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
+    )
     run = _Run()
-    candidates = candidate_certificates(problem)
+    candidates = all_candidates(problem, oracle)
     if opts.eager:
         for cert in candidates:
             verdict = oracle.certify(cert)

@@ -4,7 +4,10 @@ The symbolic domain's ``safe_lifting(r, g)`` certifies "aligning r while a neigh
 is repositioned in the same set is valid"; the continuous target of that reposition is what
 the paper's Algorithm 5 (:func:`tamp.heuristic.geometric.compute_geometric_resolution`)
 computes for the same step, so the symbolic planners reuse it through
-:func:`control_law_rule` instead of re-deriving a target.
+:func:`control_law_rule` instead of re-deriving a target. Likewise the references to align
+while the grip is held there are Algorithm 4's list
+(:func:`tamp.heuristic.ref_points.determine_ref_points_to_align`), given by
+:func:`ref_list_rule`; the oracle orders them into the chain of ``safe_next`` facts.
 """
 
 from __future__ import annotations
@@ -16,11 +19,12 @@ from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable
 from domain.shapes import Mechanics
 from domain.state import State
-from domain.symbolic_facts import RepositionRule
+from domain.symbolic_facts import ListRule, RepositionRule
 from geometry import Pose
 from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cables
 from tamp.heuristic.geometric import compute_geometric_resolution
 from tamp.heuristic.memory import Context, Memory, Step, simulate
+from tamp.heuristic.ref_points import determine_ref_points_to_align
 from tamp.planner import PlannerConfig
 
 
@@ -42,13 +46,7 @@ def control_law_rule(problem: Problem, config: PlannerConfig) -> RepositionRule:
         if not isinstance(held, GraspCable):
             return None
         lifted = held.cable
-        ctx = Context(
-            problem,
-            mech,
-            config,
-            random.Random(config.seed),
-            time.perf_counter() + config.time_limit_s,
-        )
+        ctx = _context(problem, mech, config)
         memory = Memory(state)
         after = simulate(ctx, memory, (grasps, moves))
         if after.memory is None:
@@ -69,3 +67,51 @@ def control_law_rule(problem: Problem, config: PlannerConfig) -> RepositionRule:
         return attempt.memory.state.manipulators[manipulator].pose
 
     return rule
+
+
+def ref_list_rule(problem: Problem, config: PlannerConfig) -> ListRule:
+    """A :data:`domain.symbolic_facts.ListRule` that runs paper Algorithm 4.
+
+    For a step (grasps, moves) in which ``manipulator`` grasps a grip of a neighbouring cable
+    to lift it, the rule simulates the step without that grasp (as the heuristic planner
+    does before it repositions) and returns the reference ids Algorithm 4 lists for the
+    lifted cable's taut interlinks: () when the step leaves none of them taut, None when
+    Algorithm 4 finds no list.
+    """
+
+    def rule(
+        mech: Mechanics, state: State, step: tuple[ActionSet, ActionSet], manipulator: str
+    ) -> tuple[str, ...] | None:
+        grasps, moves = step
+        held = next((a for a in grasps if a.manipulator == manipulator), None)
+        if not isinstance(held, GraspCable):
+            return None
+        ctx = _context(problem, mech, config)
+        others = tuple(a for a in grasps if a.manipulator != manipulator)
+        after = simulate(ctx, Memory(state), (others, moves))
+        if after.memory is None:
+            return None
+        taut = after.taut_links()
+        clamping = sorted({a.cable for a in moves if isinstance(a, ClampCable)})
+        found = [
+            cc
+            for cable in clamping
+            for cc in corresponding_cables(problem, after.memory.state, taut, cable)
+            if cc.cable == held.cable
+        ]
+        if not found:
+            return ()
+        listed = determine_ref_points_to_align(ctx, after.memory, found[:1], ())
+        return None if listed.refs is None else tuple(r for _, r in listed.refs)
+
+    return rule
+
+
+def _context(problem: Problem, mech: Mechanics, config: PlannerConfig) -> Context:
+    return Context(
+        problem,
+        mech,
+        config,
+        random.Random(config.seed),
+        time.perf_counter() + config.time_limit_s,
+    )

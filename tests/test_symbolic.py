@@ -15,11 +15,12 @@ from domain import load_problem, validate_plan
 from domain.model import Problem, Tolerances
 from domain.plan import ClampCable, GraspCable, RepositionManipulator
 from domain.symbolic import Step, build_up_problem, candidate_certificates
-from domain.symbolic_facts import Certificate, GeometricOracle, flank_refs, near_grips
+from domain.symbolic_facts import Certificate, GeometricOracle
+from domain.symbolic_topology import flank_refs, near_grips
 from tamp.planner import PlannerConfig, plan
 from tamp.refinement import RefinementOptions, to_action_sets
 from tamp.symbolic_planner import plan_symbolic
-from tamp.symbolic_reposition import control_law_rule
+from tamp.symbolic_reposition import control_law_rule, ref_list_rule
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,6 +39,7 @@ def test_model_is_typed_strips_that_both_engines_accept(two_cables: Problem) -> 
     names = {a.name for a in up.actions}
     assert {"grasp", "clamp", "reposition", "release", "clamp_second", "clamp_lifting"} <= names
     assert {"clamp_second_after", "grasp_held", "clamp_assist", "release_held"} <= names
+    assert {"clamp_next", "clamp_assist_next", "release_listed"} <= names
     assert {t.name for t in up.user_types} == {
         "cable",
         "manipulator",
@@ -213,7 +215,8 @@ def test_round_bound_is_reported(two_cables: Problem) -> None:
 
 
 def test_domain_never_imports_tamp() -> None:
-    for name in ("symbolic.py", "symbolic_steps.py", "symbolic_facts.py", "pddl.py"):
+    names = ("symbolic.py", "symbolic_steps.py", "symbolic_facts.py", "symbolic_topology.py")
+    for name in (*names, "pddl.py"):
         tree = ast.parse((ROOT / "domain" / name).read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
@@ -232,3 +235,38 @@ def test_fd_solves_three_cables_by_holding_a_cable_lifted() -> None:
     assert validate_plan(problem, result.plan).valid
     assert result.stats["rounds"] <= 10
     assert any(isinstance(a, RepositionManipulator) for s in result.plan.action_sets for a in s)
+
+
+@pytest.fixture(scope="module")
+def paper() -> Problem:
+    return load_problem(ROOT / "problems" / "paper_3x2.yaml")
+
+
+def test_reference_chain_orders_algorithm_4_list_so_each_step_is_valid(paper: Problem) -> None:
+    # paper_3x2 episode 2: c2 held at c2g4 while c1r3 is aligned; Algorithm 4 lists
+    # {c2r3, c3r2, c2r4, c3r3}, but c2r3 (c2r4) tears l4 (l5) until c3r2 (c3r3) is clamped
+    config = PlannerConfig()
+    oracle = GeometricOracle(paper, control_law_rule(paper, config), ref_list_rule(paper, config))
+    chain = oracle.chain("c1r3", "c2g4")
+    assert chain == ("c3r2", "c3r3", "c2r3", "c2r4")
+    certs = oracle.chain_certificates("c2g4")
+    steps = zip(("c1r3", *chain), chain, strict=False)
+    assert {Certificate("safe_next", ("c2g4", a, b)) for a, b in steps} <= set(certs)
+    assert Certificate("safe_done", ("c2g4", "c2r4")) in certs
+    for cert in certs:
+        assert oracle.certify(cert).holds, cert
+    # judged from the lifting set alone, the same step is refuted: l4 taut
+    held = oracle.certify(Certificate("safe_held", ("c2r3", "c2g4", "c1r3")))
+    assert not held.holds and "l4" in held.reason
+    assert not oracle.certify(Certificate("safe_next", ("c2g4", "c1r3", "c2r3"))).holds
+    # without a list rule there are no chains
+    assert GeometricOracle(paper).chain_certificates("c2g4") == ()
+
+
+@pytest.mark.slow
+def test_fd_solves_the_paper_scenario_with_a_reference_chain(paper: Problem) -> None:
+    result = plan(paper, "fd", PlannerConfig(time_limit_s=60))
+    assert result.success and result.plan is not None, result.reason
+    assert validate_plan(paper, result.plan).valid
+    assert result.stats["rounds"] == 1
+    assert len(result.plan.action_sets) == 17
