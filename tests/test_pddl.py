@@ -177,3 +177,31 @@ def test_unwritable_directory_is_bad_input(two_cables: Problem, tmp_path: Path) 
     blocker.write_text("")
     with pytest.raises(InputError, match="cannot write PDDL"):
         write_pddl(two_cables, blocker / "sub", facts=())
+
+
+@pytest.mark.slow
+def test_cli_pddl_of_the_paper_scenario_stands_alone(tmp_path: Path) -> None:
+    """`dlotamp pddl` certifies with the planner's oracle (reposition targets and reference
+    chains), so Fast Downward and pyperplan solve the written files with no help."""
+    root = Path(__file__).parents[1]
+    out = tmp_path / "pddl"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "tamp",
+            "pddl",
+            str(root / "problems" / "paper_3x2.yaml"),
+            "-o",
+            str(out),
+        ],
+        cwd=root,
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    domain, problem = out / "domain.pddl", out / "problem.pddl"
+    for lines in (_fd_plan(domain, problem, tmp_path), _pyperplan_plan(domain, problem)):
+        assert len(lines) >= 20  # 23 steps: 17 action sets of the paper scenario
+        assert any(ln.startswith("release_listed") for ln in lines)
+        assert _pyperplan_validates(domain, problem, lines)
