@@ -176,10 +176,12 @@ class Mechanics:
         if bcs[-1].s < cable.length:
             spans.append((bcs[-1].s, cable.length, bcs[-1].pose, None, False))
         pieces = []
+        full: dict[tuple[float, float], Shape | None] | None = None
         for a, b, left, right, backwards in spans:
             piece = self._reuse(old, a, b, left, right, backwards)
             if piece is None:
-                full = {(p.a, p.b): p.shape for p in old if p.is_full}
+                if full is None:
+                    full = {(p.a, p.b): p.shape for p in old if p.is_full}
                 guess = full.get((a, b))
                 if right is not None:
                     piece = self._segment(cable, a, b, left, right, guess)
@@ -281,11 +283,12 @@ class Mechanics:
 
 
 def _same_pose(p: Pose, q: Pose, tol: float = 1e-9) -> bool:
-    """Equal position and material frame (rolls are compared through the frames)."""
-    return bool(
-        np.allclose(p.position, q.position, atol=tol, rtol=0)
-        and np.allclose(p.frame, q.frame, atol=1e-7, rtol=0)
-    )
+    """Equal position (within ``tol`` m) and material frame (within 1e-7; rolls are compared
+    through the frames). Scalar comparisons first: this is the hottest call of a replay."""
+    a, b = p.position, q.position
+    if abs(a[0] - b[0]) > tol or abs(a[1] - b[1]) > tol or abs(a[2] - b[2]) > tol:
+        return False
+    return bool(np.abs(p.frame - q.frame).max() <= 1e-7)
 
 
 def _pose_key(pose: Pose) -> tuple[float, ...]:

@@ -95,6 +95,9 @@ def with_shapes(
     """A state with every cable's shape solved for ``bcs`` (warm-started from ``previous``)."""
     shapes = {}
     for cable in problem.cables:
+        if previous is not None and previous.bcs.get(cable.id) == bcs[cable.id]:
+            shapes[cable.id] = previous.shapes[cable.id]  # held exactly as before: unchanged
+            continue
         prev = previous.shapes.get(cable.id) if previous is not None else None
         shapes[cable.id] = mech.cable_shape(cable, bcs[cable.id], prev)
     return State(bcs=bcs, manipulators=manipulators, clamped=clamped, shapes=shapes)

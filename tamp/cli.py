@@ -15,10 +15,8 @@ from pathlib import Path
 from typing import NoReturn
 
 from domain import InputError, load_plan, load_problem, validate_plan
-from domain.errors import read_document
 from domain.initial import check_initial_state
 from domain.model import Problem
-from domain.problem_io import problem_from_data
 from domain.state import interlink_status
 from tamp.planner import PLANNERS
 
@@ -56,7 +54,7 @@ class _Parser(argparse.ArgumentParser):
 
 def cmd_check(args: argparse.Namespace) -> int:
     """Load, validate and summarise a problem, with the initial geometry checks."""
-    problem = problem_from_data(read_document(args.problem), args.problem)
+    problem = load_problem(args.problem, geometry=False)
     print(summary(problem))
     state = check_initial_state(problem)
     print("initial state: every segment slack, every interlink slack")

@@ -277,7 +277,9 @@ def _check(
         return None, converted
     plan = Plan(problem.name, converted.sets)
     tv = time.perf_counter()
-    report = validate_plan(problem, plan, mechanics=oracle.mech)
+    # a fresh Mechanics, as every other judge of a plan uses: the oracle's carries the history
+    # of hundreds of replays, and shapes depend on history
+    report = validate_plan(problem, plan)
     run.validate_s += time.perf_counter() - tv
     if report.valid:
         run.trace.append(f"  valid: {len(plan.action_sets)} action sets")
