@@ -168,17 +168,12 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_pddl(args: argparse.Namespace) -> int:
     """Write the symbolic domain and problem as PDDL."""
     from domain.pddl import write_pddl
-    from domain.symbolic_facts import GeometricOracle
     from tamp.planner import PlannerConfig
-    from tamp.symbolic_reposition import control_law_rule, ref_list_rule
+    from tamp.symbolic_reposition import heuristic_oracle
 
     problem = load_problem(args.problem)
-    # the same oracle as --planner fd: reposition targets and reference chains from the
-    # heuristic planner's Algorithms 4 and 5, so the files hold the facts FD needs
-    config = PlannerConfig()
-    oracle = GeometricOracle(
-        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
-    )
+    # the oracle of --planner fd, so the files hold the facts (chains, targets) FD needs
+    oracle = heuristic_oracle(problem, PlannerConfig())
     print(f"certifying the geometric facts of {problem.name} ...", file=sys.stderr)
     for path in write_pddl(problem, Path(args.output), oracle=oracle):
         print(f"wrote {path}")

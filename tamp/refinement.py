@@ -37,7 +37,7 @@ from domain.symbolic import Step, all_candidates, build_up_problem
 from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
 from domain.validate import validate_plan
 from tamp.planner import PlannerConfig, PlanResult
-from tamp.symbolic_reposition import control_law_rule, ref_list_rule
+from tamp.symbolic_reposition import heuristic_oracle
 
 log = logging.getLogger(__name__)
 
@@ -178,23 +178,17 @@ def refine(
     """
     opts = options if options is not None else RefinementOptions()
     t0 = time.perf_counter()
-    oracle = GeometricOracle(
-        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
-    )
+    oracle = heuristic_oracle(problem, config)
     run = _Run()
     candidates = all_candidates(problem, oracle)
-    if opts.eager:
-        for cert in candidates:
+    for cert in candidates:
+        # eager: judge every candidate now; focused: only the cheap (non-geometric) ones
+        if opts.eager or cert.stream not in GEOMETRIC:
             verdict = oracle.certify(cert)
             if not verdict.holds:
                 run.refuted[cert] = verdict.reason
+    if opts.eager:
         run.trace.append(f"eager: {len(run.refuted)} of {len(candidates)} candidates refuted")
-    else:
-        for cert in candidates:
-            if cert.stream not in GEOMETRIC:
-                verdict = oracle.certify(cert)
-                if not verdict.holds:
-                    run.refuted[cert] = verdict.reason
     reason = ""
     plan: Plan | None = None
     while plan is None:

@@ -19,7 +19,7 @@ from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable
 from domain.shapes import Mechanics
 from domain.state import State
-from domain.symbolic_facts import ListRule, RepositionRule
+from domain.symbolic_facts import GeometricOracle, ListRule, RepositionRule
 from geometry import Pose
 from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cables
 from tamp.heuristic.geometric import compute_geometric_resolution
@@ -114,4 +114,13 @@ def _context(problem: Problem, mech: Mechanics, config: PlannerConfig) -> Contex
         config,
         random.Random(config.seed),
         time.perf_counter() + config.time_limit_s,
+    )
+
+
+def heuristic_oracle(problem: Problem, config: PlannerConfig) -> GeometricOracle:
+    """The oracle of ``--planner fd|pyperplan`` and ``dlotamp pddl``: reposition targets from
+    Algorithm 5 (:func:`control_law_rule`) and reference chains from Algorithm 4
+    (:func:`ref_list_rule`)."""
+    return GeometricOracle(
+        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
     )
