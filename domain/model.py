@@ -221,6 +221,14 @@ class Problem:
                     return c, r
         raise KeyError(ref_id)
 
+    def grip_owner(self, grip_id: str) -> tuple[Cable, GripPoint]:
+        """The cable and grip point with id ``grip_id``; KeyError if absent."""
+        for c in self.cables:
+            for g in c.grip_points:
+                if g.id == grip_id:
+                    return c, g
+        raise KeyError(grip_id)
+
     def clamp_owner(self, clamp_id: str) -> tuple[Cable, ReferencePoint]:
         """The cable and the reference point that ``clamp_id`` is meant for; KeyError if none."""
         for c in self.cables:

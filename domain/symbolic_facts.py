@@ -240,10 +240,7 @@ class GeometricOracle:
         return state.shapes[cable.id].pose(cable.grip(grip_id).s)
 
     def _cable_of_grip(self, grip_id: str) -> Cable:
-        for c in self.problem.cables:
-            if any(g.id == grip_id for g in c.grip_points):
-                return c
-        raise KeyError(grip_id)
+        return self.problem.grip_owner(grip_id)[0]
 
     def _evaluate(self, cert: Certificate) -> Verdict:
         a = cert.args
@@ -325,12 +322,10 @@ class GeometricOracle:
         """The representative action sets of one macro step in ``state``, or why none."""
         kind, *ids = step
         if kind == "release":
-            holders = [
-                m for m, ms in state.manipulators.items() if ms.holding and ms.holding[1] == ids[0]
-            ]
-            if not holders:
+            holder = state.holder_of(self._cable_of_grip(ids[0]).id, ids[0])
+            if holder is None:
                 return f"nobody holds {ids[0]}"
-            return ((ReleaseManipulator(holders[0]),),)
+            return ((ReleaseManipulator(holder),),)
         lifts = kind in ("beside", "lifting")
         refs = [i for i in ids if kind != "reposition" and not (lifts and i == ids[1])]
         grips = [ids[0]] if kind == "reposition" else [ids[1]] if lifts else []
