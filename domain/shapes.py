@@ -135,11 +135,6 @@ class CableShape:
         """The pose at arc length ``s`` (tangent towards increasing s)."""
         return self.piece_at(s).pose(s)
 
-    def polyline(self, spacing: float = 0.05) -> np.ndarray:
-        """Points (n, 3) sampled every ~``spacing`` m, for pictures and distances."""
-        n = max(int(np.ceil(self.length / spacing)) + 1, 2)
-        return self.points(np.linspace(0.0, self.length, n))
-
 
 @dataclass
 class Mechanics:
