@@ -1,5 +1,5 @@
 """Planners for interlinked cables: ``plan(problem, planner="heuristic") -> PlanResult``."""
 
-from tamp.planner import PLANNERS, PlannerConfig, PlanResult, plan
+from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus, plan
 
-__all__ = ["PLANNERS", "PlanResult", "PlannerConfig", "plan"]
+__all__ = ["PLANNERS", "PlanResult", "PlanStatus", "PlannerConfig", "plan"]

@@ -33,14 +33,18 @@ def solve_text(engine: str, domain: str, problem: str) -> dict[str, Any]:
         with model.environment.factory.OneshotPlanner(name=engine) as planner:
             result = planner.solve(model)
     except Exception as exc:  # reported to the parent as a planning failure
-        return {"reason": f"{engine} failed: {exc}"}
+        return {"reason": f"{engine} failed: {exc}", "status": "error"}
     if result.status in _SOLVED and result.plan is not None:
         plan = [
             [ai.action.name, [str(v.object().name) for v in ai.actual_parameters]]
             for ai in result.plan.actions
         ]
         return {"plan": plan}
-    return {"reason": result.status.name.lower().replace("_", " ")}
+    timeout = result.status is PlanGenerationResultStatus.TIMEOUT
+    return {
+        "reason": result.status.name.lower().replace("_", " "),
+        "status": "timeout" if timeout else "no-plan",
+    }
 
 
 def main() -> None:

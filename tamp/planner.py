@@ -7,6 +7,7 @@ planner with optional dependencies costs nothing to the others.
 
 from __future__ import annotations
 
+import enum
 import importlib
 import math
 from collections.abc import Callable
@@ -46,21 +47,49 @@ class PlannerConfig:
             raise ValueError(f"rigidity must be >= 0, got {self.rigidity}")
 
 
+class PlanStatus(enum.Enum):
+    """How a planning run ended; code branches on this, never on ``PlanResult.reason``.
+
+    ``SOLVED``: a plan was found. ``NO_PLAN``: the planner's search ended without one (its
+    strategy set is exhausted, or an engine proved the symbolic model unsolvable).
+    ``TIMEOUT``: the time limit was reached first. ``INFEASIBLE``: the problem cannot be
+    solved by any plan (the initial state already breaks a rule). ``ERROR``: an engine or
+    solver failed (a crash, an unsupported model), which says nothing about the problem.
+    """
+
+    SOLVED = "solved"
+    NO_PLAN = "no-plan"
+    TIMEOUT = "timeout"
+    INFEASIBLE = "infeasible"
+    ERROR = "error"
+
+
 @dataclass(frozen=True, slots=True)
 class PlanResult:
     """What a planner returns.
 
-    ``plan`` is the plan (None when none was found) and ``success`` says whether it is set;
-    ``reason`` says why planning failed ('' on success); ``stats`` holds counters (time,
+    ``plan`` is the plan (None unless ``status`` is ``SOLVED``); ``status`` says how the run
+    ended and ``reason`` says why in words ('' on success); ``stats`` holds counters (time,
     shape solves, cache hits, action sets, actions, resolutions...); ``trace`` the planner's
     decisions, one line each, when ``PlannerConfig.trace`` is set.
     """
 
     plan: Plan | None
-    success: bool
+    status: PlanStatus
     reason: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
     trace: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.status, PlanStatus):
+            raise TypeError(f"status must be a PlanStatus, got {self.status!r}")
+        if (self.plan is not None) != (self.status is PlanStatus.SOLVED):
+            raise ValueError(f"a {self.status.value} result cannot carry plan={self.plan!r}")
+
+    @property
+    def success(self) -> bool:
+        """True when a plan was found (``status is PlanStatus.SOLVED``)."""
+        return self.status is PlanStatus.SOLVED
 
 
 Planner = Callable[[Problem, PlannerConfig], PlanResult]

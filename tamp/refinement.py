@@ -36,7 +36,7 @@ from domain.plan import (
 from domain.symbolic import Step, all_candidates, build_up_problem
 from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
 from domain.validate import validate_plan
-from tamp.planner import PlannerConfig, PlanResult
+from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic_reposition import heuristic_oracle
 
 log = logging.getLogger(__name__)
@@ -47,10 +47,19 @@ MAX_ROUNDS = 60
 
 @dataclass(frozen=True, slots=True)
 class SymbolicAnswer:
-    """What an engine says about one model: the steps, or None and why not."""
+    """What an engine says about one model: the steps, or None with the status and why not.
+
+    ``status`` is ``NO_PLAN`` when the engine found (or proved) no plan, ``TIMEOUT`` when its
+    time ran out and ``ERROR`` when it failed; it is ``SOLVED`` exactly when steps are set.
+    """
 
     steps: tuple[Step, ...] | None
     reason: str = ""
+    status: PlanStatus = PlanStatus.NO_PLAN
+
+    def __post_init__(self) -> None:
+        if self.steps is not None and self.status is not PlanStatus.SOLVED:
+            object.__setattr__(self, "status", PlanStatus.SOLVED)
 
 
 Engine = Callable[[Any, float], SymbolicAnswer]
@@ -190,6 +199,7 @@ def refine(
     if opts.eager:
         run.trace.append(f"eager: {len(run.refuted)} of {len(candidates)} candidates refuted")
     reason = ""
+    status = PlanStatus.NO_PLAN
     plan: Plan | None = None
     while plan is None:
         if run.rounds >= opts.max_rounds:
@@ -198,6 +208,7 @@ def refine(
         remaining = config.time_limit_s - (time.perf_counter() - t0)
         if remaining <= 0:
             reason = f"time limit of {config.time_limit_s:g} s reached"
+            status = PlanStatus.TIMEOUT
             break
         run.rounds += 1
         facts = [c for c in candidates if c not in run.refuted]
@@ -212,9 +223,11 @@ def refine(
         if answer.steps is None:
             if _enter_context_phase(run, answer.reason):
                 continue
-            if answer.reason.startswith("time limit"):
+            if answer.status is PlanStatus.TIMEOUT:
                 reason = f"time limit of {config.time_limit_s:g} s reached in round {run.rounds}"
+                status = PlanStatus.TIMEOUT
             else:
+                status = answer.status
                 reason = f"{name} found no symbolic plan with {len(facts)} facts: {answer.reason}"
             break
         run.trace.append(f"round {run.rounds}: {len(answer.steps)} steps from {len(facts)} facts")
@@ -228,10 +241,12 @@ def refine(
         if run.refuted:
             reason += f" (refuted {len(run.refuted)} facts in {run.rounds} rounds)"
         log.info("%s: no plan: %s", name, reason)
-        return PlanResult(None, False, reason, stats, tuple(run.trace) if config.trace else ())
+        return PlanResult(None, status, reason, stats, tuple(run.trace) if config.trace else ())
     stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
     plan = Plan(plan.problem, plan.action_sets, dict(stats))
-    return PlanResult(plan, True, "", stats, tuple(run.trace) if config.trace else ())
+    return PlanResult(
+        plan, PlanStatus.SOLVED, "", stats, tuple(run.trace) if config.trace else ()
+    )
 
 
 def _enter_context_phase(run: _Run, why: str) -> bool:

@@ -25,7 +25,7 @@ from unified_planning.io import PDDLWriter
 
 from domain.model import Problem
 from domain.symbolic import OPERATORS, Step, steps_of
-from tamp.planner import PlannerConfig, PlanResult
+from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 from tamp.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
 
 log = logging.getLogger(__name__)
@@ -64,10 +64,22 @@ def _solve(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswe
             result = planner.solve(model, timeout=timeout)
     except Exception as exc:  # an engine failure is a planning failure, never a crash
         log.warning("%s failed: %s", engine_name, exc)
-        return SymbolicAnswer(None, f"{engine_name} failed: {exc}")
+        return SymbolicAnswer(None, f"{engine_name} failed: {exc}", PlanStatus.ERROR)
     if result.status in _SOLVED and result.plan is not None:
         return SymbolicAnswer(steps_of(result.plan))
-    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "))
+    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "), _STATUS.get(result.status, PlanStatus.ERROR))
+
+
+_STATUS = {
+    PlanGenerationResultStatus.UNSOLVABLE_PROVEN: PlanStatus.NO_PLAN,
+    PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY: PlanStatus.NO_PLAN,
+    PlanGenerationResultStatus.TIMEOUT: PlanStatus.TIMEOUT,
+    PlanGenerationResultStatus.MEMOUT: PlanStatus.ERROR,
+    PlanGenerationResultStatus.INTERNAL_ERROR: PlanStatus.ERROR,
+    PlanGenerationResultStatus.UNSUPPORTED_PROBLEM: PlanStatus.ERROR,
+    PlanGenerationResultStatus.INTERMEDIATE: PlanStatus.NO_PLAN,
+}
+"""unified-planning's status of a failed run → ours."""
 
 
 def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
@@ -88,13 +100,14 @@ def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
         except subprocess.TimeoutExpired:
             child.kill()
             child.communicate()
-            return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached")
+            return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached", PlanStatus.TIMEOUT)
     try:
         answer = json.loads(out)
     except json.JSONDecodeError:
-        return SymbolicAnswer(None, f"{engine_name} exited without an answer")
+        return SymbolicAnswer(None, f"{engine_name} exited without an answer", PlanStatus.ERROR)
     if "plan" not in answer:
-        return SymbolicAnswer(None, str(answer.get("reason", "no answer")))
+        status = PlanStatus(answer.get("status", PlanStatus.ERROR.value))
+        return SymbolicAnswer(None, str(answer.get("reason", "no answer")), status)
     steps = []
     for action, args in answer["plan"]:
         name = writer.get_item_named(action).name

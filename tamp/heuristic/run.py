@@ -18,7 +18,7 @@ from domain.validate import end_violations, validate_plan
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
 from tamp.heuristic.memory import Context, Memory, Replay, describe
-from tamp.planner import PlannerConfig, PlanResult
+from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 
 
 def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
@@ -40,11 +40,12 @@ def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     broken = state_violations(problem, memory.state)
     if broken:
         reason = f"the initial state breaks a rule: {describe(broken)}"
-        return _result(ctx, None, reason, t0, memory, replay)
+        return _result(ctx, None, reason, t0, memory, replay, PlanStatus.INFEASIBLE)
     result = align_reference_point_list(ctx, memory, memory.free(), (), refs, replay)
     if result.memory is None:
         ctx.note(f"no plan: {result.reason}")
-        return _result(ctx, None, result.reason, t0, memory, replay)
+        status = PlanStatus.TIMEOUT if ctx.out_of_time() else PlanStatus.NO_PLAN
+        return _result(ctx, None, result.reason, t0, memory, replay, status)
     final = result.memory
     sets = final.sets
     if config.compact:
@@ -58,10 +59,10 @@ def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     broken = end_violations(problem, final.state)
     if broken:
         reason = f"internal error: the plan ends with {describe(broken)}"
-        return _result(ctx, None, reason, t0, final, replay)
+        return _result(ctx, None, reason, t0, final, replay, PlanStatus.ERROR)
     plan = Plan(problem.name, sets)
     ctx.note(f"plan found: {len(plan.action_sets)} action sets, {plan.n_actions} actions")
-    return _result(ctx, plan, "", t0, final, replay)
+    return _result(ctx, plan, "", t0, final, replay, PlanStatus.SOLVED)
 
 
 def _result(
@@ -71,6 +72,7 @@ def _result(
     t0: float,
     memory: Memory,
     replay: Replay,
+    status: PlanStatus,
 ) -> PlanResult:
     replayed = replay.mech
     stats: dict[str, Any] = {
@@ -90,4 +92,4 @@ def _result(
     }
     if plan is not None:
         plan = Plan(plan.problem, plan.action_sets, stats)
-    return PlanResult(plan, plan is not None, reason, stats, tuple(ctx.trace))
+    return PlanResult(plan, status, reason, stats, tuple(ctx.trace))
