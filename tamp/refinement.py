@@ -244,9 +244,7 @@ def refine(
         return PlanResult(None, status, reason, stats, tuple(run.trace) if config.trace else ())
     stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
     plan = Plan(plan.problem, plan.action_sets, dict(stats))
-    return PlanResult(
-        plan, PlanStatus.SOLVED, "", stats, tuple(run.trace) if config.trace else ()
-    )
+    return PlanResult(plan, PlanStatus.SOLVED, "", stats, tuple(run.trace) if config.trace else ())
 
 
 def _enter_context_phase(run: _Run, why: str) -> bool:

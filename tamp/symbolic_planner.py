@@ -67,7 +67,8 @@ def _solve(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswe
         return SymbolicAnswer(None, f"{engine_name} failed: {exc}", PlanStatus.ERROR)
     if result.status in _SOLVED and result.plan is not None:
         return SymbolicAnswer(steps_of(result.plan))
-    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "), _STATUS.get(result.status, PlanStatus.ERROR))
+    status = _STATUS.get(result.status, PlanStatus.ERROR)
+    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "), status)
 
 
 _STATUS = {
@@ -100,7 +101,8 @@ def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
         except subprocess.TimeoutExpired:
             child.kill()
             child.communicate()
-            return SymbolicAnswer(None, f"time limit of {timeout:.3g} s reached", PlanStatus.TIMEOUT)
+            why = f"time limit of {timeout:.3g} s reached"
+            return SymbolicAnswer(None, why, PlanStatus.TIMEOUT)
     try:
         answer = json.loads(out)
     except json.JSONDecodeError:
