@@ -1,8 +1,9 @@
-"""The file formats of SPEC §2 and §3 as pydantic models: types, required fields, no extras.
+"""The problem and plan file formats as pydantic models: types, required fields, no extras.
 
 These models only check the *shape* of a file; the rules that relate fields to each other
-(ids, arc lengths, clamps) live in :mod:`domain.problem_io`. The JSON Schema published in
-``docs/schema/`` is generated from them: ``python -m domain.schema DIR``.
+(ids, arc lengths, clamps) live in :mod:`domain.problem_io`. Every field carries a
+description with its unit; the user reference is ``docs/format.md``. The JSON Schema
+published in ``docs/schema/`` is generated from them: ``python -m domain.schema DIR``.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from domain.atomic import write_text_atomic
 
 PROBLEM_FORMAT = "dlotamp-problem/1"
 PLAN_FORMAT = "dlotamp-plan/1"
@@ -32,112 +35,197 @@ class _Strict(BaseModel):
 
 
 class PoseIn(_Strict):
-    position: Vec3
-    tangent: Vec3
-    roll: Coordinate = 0.0
+    """A point of a cable and its material frame (world frame, z up)."""
+
+    position: Vec3 = Field(description="position [x, y, z] in the world frame [m]")
+    tangent: Vec3 = Field(
+        description="tangent direction [tx, ty, tz] towards increasing arc length "
+        "[dimensionless]; normalised on loading, must not be zero"
+    )
+    roll: Coordinate = Field(
+        default=0.0,
+        description="roll of the material frame about the tangent [rad], measured from the "
+        "projection of +z onto the plane normal to the tangent (from +x when the tangent is "
+        "vertical)",
+    )
 
 
 class TolerancesIn(_Strict):
-    taut_ratio: Annotated[float, Field(gt=0, le=1)] = 0.98
-    interlink_margin: NonNegative = 0.0
-    grip_to_reference: NonNegative = 0.05
+    """Thresholds of the taut and interlink rules and of the clamp action."""
+
+    taut_ratio: Annotated[float, Field(gt=0, le=1)] = Field(
+        default=0.98,
+        description="a piece between boundary conditions is taut when its chord >= "
+        "taut_ratio x its arc length [dimensionless, in (0, 1]]",
+    )
+    interlink_margin: NonNegative = Field(
+        default=0.0,
+        description="an interlink is satisfied while the distance of its ends < its length "
+        "- interlink_margin [m]; smaller than every interlink length",
+    )
+    grip_to_reference: NonNegative = Field(
+        default=0.05,
+        description="largest |s_grip - s_ref| a clamp action accepts between the held grip "
+        "point and the reference point it clamps [m]",
+    )
 
 
 class ClampIn(_Strict):
-    id: Id
-    pose: PoseIn
+    """A clamp of the support structure: where one reference point is fixed."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    pose: PoseIn = Field(description="pose the clamped reference point takes, permanently")
 
 
 class GripIn(_Strict):
-    id: Id
-    s: Coordinate
+    """A point where a manipulator may grasp the cable."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    s: Coordinate = Field(description="arc length from the cable start [m], in [0, length]")
 
 
 class ReferenceIn(_Strict):
-    id: Id
-    s: Coordinate
-    clamp: Id
+    """A point of the cable that goes into a clamp."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    s: Coordinate = Field(description="arc length from the cable start [m], in [0, length]")
+    clamp: Id = Field(
+        description="id of the clamp this point goes into; a clamp serves one reference point"
+    )
 
 
 class SupportIn(_Strict):
-    s: Coordinate
-    pose: PoseIn
+    """A permanent fixture holding the cable from the initial state on."""
+
+    s: Coordinate = Field(description="arc length from the cable start [m], in [0, length]")
+    pose: PoseIn = Field(description="pose at which the support holds the cable")
 
 
 class CableIn(_Strict):
-    id: Id
-    length: Positive
-    bending_stiffness: Positive
-    torsional_stiffness: Positive
-    weight: NonNegative
-    grip_points: list[GripIn] = Field(default_factory=list)
-    reference_points: list[ReferenceIn] = Field(default_factory=list)
-    supports: list[SupportIn]
+    """A cable: a heavy, inextensible Kirchhoff rod with its points and supports."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    length: Positive = Field(description="length L [m], > 0")
+    bending_stiffness: Positive = Field(description="bending stiffness EI [N·m²], > 0")
+    torsional_stiffness: Positive = Field(description="torsional stiffness GJ [N·m²], > 0")
+    weight: NonNegative = Field(
+        description="weight per unit length w [N/m], >= 0 (gravity along -z)"
+    )
+    grip_points: list[GripIn] = Field(
+        default_factory=list, description="points a manipulator may grasp; default none"
+    )
+    reference_points: list[ReferenceIn] = Field(
+        default_factory=list, description="points to be clamped; default none"
+    )
+    supports: list[SupportIn] = Field(
+        description="fixtures holding the cable in the initial state, permanent; at least one"
+    )
 
 
 class ReachIn(_Strict):
-    center: Vec3
-    radius: Positive
+    """A manipulator's workspace: a ball."""
+
+    center: Vec3 = Field(description="centre [x, y, z] of the ball [m]")
+    radius: Positive = Field(description="radius of the ball [m], > 0")
 
 
 class ManipulatorIn(_Strict):
-    id: Id
-    pose: PoseIn
-    reach: ReachIn | None = None
+    """A robot manipulator, free at its pose in the initial state."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    pose: PoseIn = Field(description="initial pose; inside the reach when one is given")
+    reach: ReachIn | None = Field(
+        default=None, description="workspace ball; default (omitted or null): unlimited"
+    )
 
 
 class InterlinkEndIn(_Strict):
-    cable: Id
-    s: Coordinate
+    """One end of an interlink."""
+
+    cable: Id = Field(description="id of the cable the end is tied to")
+    s: Coordinate = Field(description="arc length on that cable [m], in [0, its length]")
 
 
 class InterlinkIn(_Strict):
-    id: Id
-    between: Annotated[list[InterlinkEndIn], Field(min_length=2, max_length=2)]
-    length: Positive
+    """A fragile, load-free link between two cable points."""
+
+    id: Id = Field(description="unique id (one namespace for every id of the file)")
+    between: Annotated[list[InterlinkEndIn], Field(min_length=2, max_length=2)] = Field(
+        description="its two ends, two different cable points"
+    )
+    length: Positive = Field(
+        description="length l [m], > 0: satisfied while the distance of the ends < l - "
+        "interlink_margin"
+    )
 
 
 class GoalIn(_Strict):
-    cable: Id
-    reference: Id
+    """A reference point that must be clamped when the plan ends."""
+
+    cable: Id = Field(description="id of the cable")
+    reference: Id = Field(description="id of a reference point of that cable")
 
 
 class ProblemIn(_Strict):
-    """The problem file of SPEC §2."""
+    """A dlotamp problem file (docs/format.md)."""
 
-    format: Literal["dlotamp-problem/1"]
-    name: Annotated[str, Field(min_length=1)]
-    tolerances: TolerancesIn = TolerancesIn()
-    clamps: list[ClampIn] = Field(default_factory=list)
-    cables: Annotated[list[CableIn], Field(min_length=1)]
-    manipulators: list[ManipulatorIn] = Field(default_factory=list)
-    interlinks: list[InterlinkIn] = Field(default_factory=list)
-    goal: list[GoalIn] | None = None
+    format: Literal["dlotamp-problem/1"] = Field(
+        description="format tag, exactly dlotamp-problem/1"
+    )
+    name: Annotated[str, Field(min_length=1)] = Field(
+        description="problem name; a plan names it in its problem field"
+    )
+    tolerances: TolerancesIn = Field(
+        default=TolerancesIn(), description="thresholds; every one optional"
+    )
+    clamps: list[ClampIn] = Field(default_factory=list, description="clamps; default none")
+    cables: Annotated[list[CableIn], Field(min_length=1)] = Field(
+        description="the cables; at least one"
+    )
+    manipulators: list[ManipulatorIn] = Field(
+        default_factory=list, description="manipulators; default none"
+    )
+    interlinks: list[InterlinkIn] = Field(
+        default_factory=list, description="interlinks; default none"
+    )
+    goal: list[GoalIn] | None = Field(
+        default=None,
+        description="reference points to clamp by the end of the plan; default (omitted or "
+        "null): every reference point of every cable",
+    )
 
 
 class GraspIn(_Strict):
-    action: Literal["grasp"]
-    manipulator: Id
-    cable: Id
-    grip: Id
+    """grasp(m, c, g): a free manipulator takes hold of a grip point."""
+
+    action: Literal["grasp"] = Field(description="action tag")
+    manipulator: Id = Field(description="id of the manipulator, free before the set")
+    cable: Id = Field(description="id of the cable")
+    grip: Id = Field(description="id of a grip point of that cable")
 
 
 class ClampActionIn(_Strict):
-    action: Literal["clamp"]
-    manipulator: Id
-    cable: Id
-    clamp: Id
+    """clamp(m, c, k): the held grip's reference point goes into a clamp."""
+
+    action: Literal["clamp"] = Field(description="action tag")
+    manipulator: Id = Field(description="id of the manipulator holding a grip of the cable")
+    cable: Id = Field(description="id of the cable")
+    clamp: Id = Field(description="id of the clamp of a reference point of that cable")
 
 
 class RepositionIn(_Strict):
-    action: Literal["reposition"]
-    manipulator: Id
-    pose: PoseIn
+    """reposition(m, pose): a manipulator moves, with what it holds."""
+
+    action: Literal["reposition"] = Field(description="action tag")
+    manipulator: Id = Field(description="id of the manipulator")
+    pose: PoseIn = Field(description="target pose of the manipulator (and of what it holds)")
 
 
 class ReleaseIn(_Strict):
-    action: Literal["release"]
-    manipulator: Id
+    """release(m): a manipulator lets go."""
+
+    action: Literal["release"] = Field(description="action tag")
+    manipulator: Id = Field(description="id of the manipulator, holding something")
 
 
 ActionIn = Annotated[
@@ -146,27 +234,32 @@ ActionIn = Annotated[
 
 
 class PlanIn(_Strict):
-    """The plan file of SPEC §3."""
+    """A dlotamp plan file (docs/format.md)."""
 
-    format: Literal["dlotamp-plan/1"]
-    problem: str
-    action_sets: list[list[ActionIn]]
-    stats: dict[str, object] = Field(default_factory=dict)
+    format: Literal["dlotamp-plan/1"] = Field(description="format tag, exactly dlotamp-plan/1")
+    problem: str = Field(description="name of the problem the plan is for (its name field)")
+    action_sets: list[list[ActionIn]] = Field(
+        description="the action sets in order; each is applied at once, a manipulator "
+        "appears at most once in a set"
+    )
+    stats: dict[str, object] = Field(
+        default_factory=dict, description="free-form planner output; the validator ignores it"
+    )
 
 
 def write_schemas(directory: Path) -> list[Path]:
-    """Write ``problem.schema.json`` and ``plan.schema.json`` into ``directory``.
+    """Write ``problem.schema.json`` and ``plan.schema.json`` into ``directory`` (created if
+    missing), each atomically.
 
-    Returns the paths written.
+    Returns the paths written; ``OSError`` propagates when a file cannot be written.
     """
-    directory.mkdir(parents=True, exist_ok=True)
     written = []
     for name, model in (("problem", ProblemIn), ("plan", PlanIn)):
         path = directory / f"{name}.schema.json"
         schema = model.model_json_schema()
         schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
         schema["title"] = f"dlotamp {name} file"
-        path.write_text(json.dumps(schema, indent=2, sort_keys=True) + "\n")
+        write_text_atomic(path, json.dumps(schema, indent=2, sort_keys=True) + "\n")
         written.append(path)
     return written
 

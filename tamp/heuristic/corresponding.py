@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
+from domain.graph import INTERLINKS, interlink_graph
 from domain.model import Problem
 from domain.state import State
 
@@ -54,22 +55,27 @@ def corresponding_cables(
     """The corresponding cables of the taut interlinks ``taut`` in ``state`` (Alg. 2 line 2),
     in problem order, without manipulators assigned.
 
-    Every cable other than ``clamped_cable`` with a taut interlink is one (a taut interlink
-    with both ends on ``clamped_cable`` has none).
+    Every cable other than ``clamped_cable`` that a taut interlink ties to another cable is
+    one: a neighbour in the graph of the taut interlinks (a taut interlink with both ends on
+    one cable, a self-loop, makes none). ValueError if ``taut`` names an unknown interlink.
     """
     taut = tuple(taut)
+    taut_graph = interlink_graph(problem, taut)
+    rank = {link.id: i for i, link in enumerate(problem.interlinks)}
     goal = {g.reference for g in problem.goal}
     out = []
     for cable in problem.cables:
         if cable.id == clamped_cable:
             continue
-        links = tuple(
-            link.id
-            for link in problem.interlinks_of(cable.id)
-            if link.id in taut and link.other(cable.id).cable != cable.id
-        )
-        if not links:
+        tied = [
+            link
+            for other, edge in taut_graph.adj[cable.id].items()
+            if other != cable.id
+            for link in edge[INTERLINKS]
+        ]
+        if not tied:
             continue
+        links = tuple(sorted(tied, key=rank.__getitem__))
         s_taut = [attachment(problem, link, cable.id) for link in links]
         lo, hi = min(s_taut), max(s_taut)
         ref_lo = max((r.s for r in cable.reference_points if r.s <= lo), default=0.0)
