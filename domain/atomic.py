@@ -26,9 +26,15 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically, as :func:`write_text_atomic` does for text.
 
     The new file gets the mode of the file it replaces, or the umask's default for a new one
-    (``mkstemp`` alone would leave it readable by its owner only).
+    (``mkstemp`` alone would leave it readable by its owner only). An existing target that is
+    not a regular file (``/dev/null``, a FIFO) is written in place: a rename would replace
+    the device node itself. A symbolic link is followed: its target is replaced.
     """
-    target = Path(path)
+    target = Path(os.path.realpath(path))
+    if target.exists() and not target.is_file() and not target.is_dir():
+        with open(target, "wb") as handle:
+            handle.write(data)
+        return
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)

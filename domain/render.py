@@ -7,17 +7,21 @@ view (z up, equal aspect) beside an x–z side view, where the sag reads best. m
 used through its object API on an Agg canvas: no pyplot, no display, no global state.
 
 :func:`render`, the command line's entry, writes by the suffix of ``out``: ``.png`` one
-state (the initial one without a plan, else the final one or ``step``); ``.gif`` a frame per
-state (:mod:`domain.render_gif`); ``.html`` an interactive view with a slider over the states
-(:mod:`domain.render_html`); no suffix: ``out.png``, and with a plan ``out.gif`` and
-``out.html`` too. States are numbered as :attr:`domain.validate.Report.states` (0 initial, K
-after K action sets); titles add the set's 0-based index of the validator's messages:
-``step 2/2 · set 1: clamp(m1→k1), …``. A plan that breaks a rule still renders: a set whose
-preconditions fail leaves the state unchanged, and each title says what went wrong.
+state; ``.gif`` a frame per state (:mod:`domain.render_gif`); ``.html`` an interactive view
+with a slider over the states (:mod:`domain.render_html`); no suffix: ``out.png``, and with a
+plan ``out.gif`` and ``out.html`` too. ``step`` K picks **the state after action set K**,
+0-based as the validator numbers sets (``set 1: interlink l1 … is taut`` is the state of
+``step=1``); ``step=-1`` is the initial state; no step: the final state of a plan, the
+initial state without one. States are numbered as :attr:`domain.validate.Report.states`
+(0 initial, K + 1 after set K), and titles say both: ``state 2/2 · after set 1: clamp(m1→k1),
+…``. A plan that breaks a rule still renders: a set whose preconditions fail leaves the state
+unchanged, and each title says what went wrong. Every file is written atomically
+(:mod:`domain.atomic`): a failed write leaves the previous file as it was.
 """
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,6 +32,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from domain.atomic import write_bytes_atomic
 from domain.errors import InputError
 from domain.model import Problem
 from domain.plan import Plan
@@ -192,6 +197,16 @@ def _legend_handles(problem: Problem) -> list[Line2D]:
     return handles
 
 
+def png_bytes(
+    problem: Problem, state: State, title: str = "", *, size: tuple[int, int] = SIZE
+) -> bytes:
+    """The picture of ``state`` (:func:`state_figure`) as PNG data of ``size`` px."""
+    fig, _, _ = state_figure(problem, state, title, size=size)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI)
+    return buffer.getvalue()
+
+
 def render_png(
     problem: Problem,
     state: State,
@@ -200,13 +215,85 @@ def render_png(
     *,
     size: tuple[int, int] = SIZE,
 ) -> Path:
-    """Write the picture of ``state`` as a PNG of ``size`` px to ``path``.
+    """Write the picture of ``state`` as a PNG of ``size`` px to ``path``, atomically.
 
-    Returns the path; OSError propagates if it cannot be written.
+    Returns the path; OSError propagates if it cannot be written (the file is then unchanged).
     """
-    fig, _, _ = state_figure(problem, state, title, size=size)
-    fig.savefig(path, dpi=DPI)
+    write_bytes_atomic(path, png_bytes(problem, state, title, size=size))
     return Path(path)
+
+
+def output_paths(out: str | Path, with_plan: bool) -> list[Path]:
+    """The files :func:`render` writes for ``out``: ``out`` itself for a suffix .png, .gif or
+    .html; no suffix: ``out.png``, and with a plan ``out.gif`` and ``out.html`` too.
+
+    Raises :class:`InputError` naming ``out`` for any other suffix.
+    """
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in ("", ".png", ".gif", ".html"):
+        raise InputError(str(out), "", f"unknown format {out.suffix!r}: use .png, .gif or .html")
+    if suffix:
+        return [out]
+    kinds = (".png", ".gif", ".html") if with_plan else (".png",)
+    return [out.with_suffix(kind) for kind in kinds]
+
+
+def state_index(plan: Plan | None, step: int | None) -> int:
+    """The index in the replayed states (0 initial, K + 1 after set K) of ``step``: the state
+    after action set ``step`` (0-based), -1 the initial state, None the last state.
+
+    Raises :class:`InputError` (field ``--step``) for a step beyond the plan's sets.
+    """
+    n_sets = 0 if plan is None else len(plan.action_sets)
+    if step is None:
+        return n_sets
+    if not -1 <= step < n_sets:
+        allowed = "-1 (the initial state)" if n_sets == 0 else f"-1 (initial) to {n_sets - 1}"
+        what = "without a plan" if plan is None else f"the plan has {n_sets} action sets"
+        raise InputError("--step", "", f"{step} is out of range: {what}, use {allowed}")
+    return step + 1
+
+
+def render_outputs(
+    problem: Problem,
+    plan: Plan | None,
+    out: str | Path,
+    step: int | None = None,
+    *,
+    source: str = "<plan>",
+) -> list[tuple[Path, bytes]]:
+    """The files :func:`render` writes, as (path, data) pairs, computed without writing any.
+
+    Raises :class:`InputError` as :func:`render` does.
+    """
+    # imported here: these modules build on this one (and plotly is slow to import)
+    from domain.render_gif import gif_bytes, plan_titles
+    from domain.render_html import html_text
+    from domain.shapes import Mechanics
+    from domain.state import initial_state
+    from domain.validate import validate_plan
+
+    targets = output_paths(out, plan is not None)
+    index = state_index(plan, step)
+    if plan is None:
+        states: list[State] = [initial_state(problem, Mechanics(problem))]
+        titles = [f"{problem.name} · initial state"]
+    else:
+        report = validate_plan(problem, plan, source=source)
+        states = list(report.states)
+        titles = plan_titles(problem, plan, report.violations)
+    outputs = []
+    for target in targets:
+        kind = target.suffix.lower()
+        if kind == ".png":
+            data = png_bytes(problem, states[index], titles[index])
+        elif kind == ".gif":
+            data = gif_bytes(problem, states, titles)
+        else:
+            data = html_text(problem, states, titles, active=index).encode("utf-8")
+        outputs.append((target, data))
+    return outputs
 
 
 def render(
@@ -219,44 +306,13 @@ def render(
 ) -> list[Path]:
     """Write the picture(s) of ``problem``, replaying ``plan`` if given, to ``out``.
 
-    The suffix of ``out`` decides the format (module docstring). ``step`` picks the state of
-    the PNG and where the HTML slider starts (default: the last state). Returns the paths
-    written. Raises :class:`InputError` for an unknown suffix, a step out of range or a plan
-    that names ids the problem does not have (``source``, the plan's file, names it in the
-    message); OSError if a file cannot be written.
+    The suffix of ``out`` decides the format and ``step`` the state of the PNG and where the
+    HTML slider starts (module docstring). Returns the paths written, each atomically.
+    Raises :class:`InputError` for an unknown suffix, a step out of range or a plan that
+    names ids the problem does not have (``source``, the plan's file, names it in the
+    message), before writing anything; OSError if a file cannot be written.
     """
-    # imported here: these modules build on this one (and plotly is slow to import)
-    from domain.render_gif import plan_titles, render_gif
-    from domain.render_html import render_html
-    from domain.shapes import Mechanics
-    from domain.state import initial_state
-    from domain.validate import validate_plan
-
-    out = Path(out)
-    suffix = out.suffix.lower()
-    if suffix not in ("", ".png", ".gif", ".html"):
-        raise InputError(str(out), "", f"unknown format {out.suffix!r}: use .png, .gif or .html")
-    last = 0 if plan is None else len(plan.action_sets)
-    if step is not None and not 0 <= step <= last:
-        raise InputError("--step", "", f"{step} is out of range: the states are 0 to {last}")
-    if plan is None:
-        states: list[State] = [initial_state(problem, Mechanics(problem))]
-        titles = [f"{problem.name} · initial state"]
-    else:
-        report = validate_plan(problem, plan, source=source)
-        states = list(report.states)
-        titles = plan_titles(problem, plan, report.violations)
-    index = last if step is None else step
-    targets = [out] if suffix else [out.with_suffix(".png")]
-    if not suffix and plan is not None:
-        targets += [out.with_suffix(".gif"), out.with_suffix(".html")]
-    written = []
-    for target in targets:
-        kind = target.suffix.lower()
-        if kind == ".png":
-            written.append(render_png(problem, states[index], target, titles[index]))
-        elif kind == ".gif":
-            written.append(render_gif(problem, states, titles, target))
-        else:
-            written.append(render_html(problem, states, titles, target, active=index))
-    return written
+    outputs = render_outputs(problem, plan, out, step, source=source)
+    for path, data in outputs:
+        write_bytes_atomic(path, data)
+    return [path for path, _ in outputs]

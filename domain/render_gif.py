@@ -8,6 +8,7 @@ numbers sets, with what went wrong in it.
 
 from __future__ import annotations
 
+import io
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,6 +19,7 @@ from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from PIL import Image
 
+from domain.atomic import write_bytes_atomic
 from domain.checks import INITIAL, Violation
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
@@ -39,19 +41,17 @@ FRAME_SECONDS = 1.5
 """How long each frame shows; the last one three times as long."""
 
 
-def render_gif(
+def gif_bytes(
     problem: Problem,
     states: Sequence[State],
     titles: Sequence[str],
-    path: str | Path,
     *,
     size: tuple[int, int] = GIF_SIZE,
     seconds: float = FRAME_SECONDS,
-) -> Path:
-    """Write an animated GIF of ``states`` (one frame each, titled by ``titles``) to ``path``.
+) -> bytes:
+    """An animated GIF of ``states`` (one frame each, titled by ``titles``) as bytes.
 
-    Returns the path. Raises ValueError if there are no states or the counts differ; OSError
-    propagates if the file cannot be written.
+    Raises ValueError if there are no states or the counts differ.
     """
     if not states or len(states) != len(titles):
         raise ValueError(f"need one title per state, got {len(states)} states, {len(titles)}")
@@ -67,9 +67,34 @@ def render_gif(
     frames = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in rgb]
     ms = int(1000 * seconds)
     durations = [ms] * (len(frames) - 1) + [3 * ms]
+    buffer = io.BytesIO()
     frames[0].save(
-        path, save_all=True, append_images=frames[1:], duration=durations, loop=0, optimize=False
+        buffer,
+        format="GIF",
+        save_all=True,
+        append_images=frames[1:],
+        duration=durations,
+        loop=0,
+        optimize=False,
     )
+    return buffer.getvalue()
+
+
+def render_gif(
+    problem: Problem,
+    states: Sequence[State],
+    titles: Sequence[str],
+    path: str | Path,
+    *,
+    size: tuple[int, int] = GIF_SIZE,
+    seconds: float = FRAME_SECONDS,
+) -> Path:
+    """Write the animated GIF of :func:`gif_bytes` to ``path``, atomically.
+
+    Returns the path. Raises ValueError if there are no states or the counts differ; OSError
+    propagates if the file cannot be written (it is then unchanged).
+    """
+    write_bytes_atomic(path, gif_bytes(problem, states, titles, size=size, seconds=seconds))
     return Path(path)
 
 
@@ -100,7 +125,8 @@ def action_label(action: Action) -> str:
 
 
 def plan_titles(problem: Problem, plan: Plan, violations: Sequence[Violation]) -> list[str]:
-    """One title per state of the replayed ``plan``, the initial state first.
+    """One title per state of the replayed ``plan``, the initial state first: ``state K+1/N
+    · after set K: …`` names the state's index and the action set (0-based) that led to it.
 
     ``violations`` are those of its report: each set's are summarised on a line below its
     actions, the end-of-plan ones (goal not clamped, manipulator still holding) on the last.
@@ -110,9 +136,9 @@ def plan_titles(problem: Problem, plan: Plan, violations: Sequence[Violation]) -
     def during(step: int | None) -> list[Violation]:
         return [v for v in violations if v.step == step and v.kind not in _END_KINDS]
 
-    titles = [f"{problem.name} · step 0/{n} · initial state" + _summary(during(INITIAL))]
+    titles = [f"{problem.name} · state 0/{n} · initial state" + _summary(during(INITIAL))]
     for k, actions in enumerate(plan.action_sets):
-        head = f"{problem.name} · step {k + 1}/{n} · set {k}: "
+        head = f"{problem.name} · state {k + 1}/{n} · after set {k}: "
         head += ", ".join(action_label(a) for a in actions)
         titles.append("\n".join(textwrap.wrap(head, _WIDTH)) + _summary(during(k)))
     titles[-1] += _summary([v for v in violations if v.kind in _END_KINDS])

@@ -2,7 +2,7 @@
 
 One self-contained HTML file (plotly.js embedded, nothing fetched from the network) with a
 slider and a play button over the states: the initial one and the one after each action set.
-Each state is the :class:`domain.render.Scene` of the pictures, with the same colours:
+Each state is the :class:`domain.render_scene.Scene` of the pictures, with the same colours:
 slack interlinks green, taut ones red (paper Fig. 1). Hovering shows every id.
 """
 
@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import plotly.graph_objects as go
 
+from domain.atomic import write_text_atomic
 from domain.model import Problem
 from domain.render_scene import MARKER_STYLES, Bounds, Scene, scene_bounds, scene_of
 from domain.state import State
@@ -31,11 +32,26 @@ def render_html(
     *,
     active: int | None = None,
 ) -> Path:
-    """Write an interactive view of ``states`` (titled by ``titles``) to the HTML ``path``.
+    """Write the interactive view of :func:`html_text` to the HTML ``path``, atomically.
 
-    The slider starts at state ``active`` (default: the last). Returns the path. Raises
-    ValueError if there are no states, the counts differ or ``active`` is out of range;
-    OSError propagates if the file cannot be written.
+    Returns the path. Raises ValueError as :func:`html_text` does; OSError propagates if the
+    file cannot be written (it is then unchanged).
+    """
+    write_text_atomic(path, html_text(problem, states, titles, active=active))
+    return Path(path)
+
+
+def html_text(
+    problem: Problem,
+    states: Sequence[State],
+    titles: Sequence[str],
+    *,
+    active: int | None = None,
+) -> str:
+    """A self-contained HTML page viewing ``states`` (titled by ``titles``) in 3D.
+
+    The slider starts at state ``active`` (default: the last). Raises ValueError if there are
+    no states, the counts differ or ``active`` is out of range.
     """
     if not states or len(states) != len(titles):
         raise ValueError(f"need one title per state, got {len(states)} states, {len(titles)}")
@@ -61,8 +77,8 @@ def render_html(
         margin={"l": 0, "r": 0, "t": 90, "b": 0},
         height=750,
     )
-    fig.write_html(path, include_plotlyjs=True, full_html=True, auto_play=False)
-    return Path(path)
+    html: str = fig.to_html(include_plotlyjs=True, full_html=True, auto_play=False)
+    return html
 
 
 def scene_traces(scene: Scene) -> list[Any]:
@@ -171,7 +187,7 @@ def _slider(n: int, start: int) -> dict[str, Any]:
         }
         for i in range(n)
     ]
-    return {"active": start, "steps": steps, "currentvalue": {"prefix": "step "}, "pad": {"t": 10}}
+    return {"active": start, "steps": steps, "currentvalue": {"prefix": "state "}, "pad": {"t": 10}}
 
 
 def _play_buttons() -> dict[str, Any]:

@@ -2,4 +2,7 @@
 
 from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus, plan
 
-__all__ = ["PLANNERS", "PlanResult", "PlanStatus", "PlannerConfig", "plan"]
+__version__ = "0.1.0"
+"""The version of the dlotamp distribution (pyproject.toml reads it from here)."""
+
+__all__ = ["PLANNERS", "PlanResult", "PlanStatus", "PlannerConfig", "__version__", "plan"]

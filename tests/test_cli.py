@@ -3,24 +3,13 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import ROOT, CliRunner
 
-ROOT = Path(__file__).parents[1]
 PROBLEMS = ROOT / "problems"
 EXAMPLE = PROBLEMS / "two_cables.yaml"
-
-
-def run(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "tamp", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
 
 
 def assert_bad_input(proc: subprocess.CompletedProcess[str], *words: str) -> None:
@@ -32,8 +21,8 @@ def assert_bad_input(proc: subprocess.CompletedProcess[str], *words: str) -> Non
         assert w in lines[0], lines[0]
 
 
-def test_check_valid_problem_prints_summary_and_slack() -> None:
-    proc = run("check", EXAMPLE)
+def test_check_valid_problem_prints_summary_and_slack(run_cli: CliRunner) -> None:
+    proc = run_cli("check", EXAMPLE)
     assert proc.returncode == 0, proc.stderr
     assert "c1: L=3 m" in proc.stdout
     assert "l1: c1@1.5 -- c2@1.5, length 0.4 m" in proc.stdout
@@ -48,16 +37,18 @@ def test_check_valid_problem_prints_summary_and_slack() -> None:
         ("format: [unclosed\n", ("not valid YAML",)),
     ],
 )
-def test_check_bad_files_exit_2(tmp_path: Path, text: str, words: tuple[str, ...]) -> None:
+def test_check_bad_files_exit_2(
+    run_cli: CliRunner, tmp_path: Path, text: str, words: tuple[str, ...]
+) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    assert_bad_input(run("check", path), "bad.yaml", *words)
+    assert_bad_input(run_cli("check", path), "bad.yaml", *words)
 
 
-def test_check_non_yaml_bytes_exit_2(tmp_path: Path) -> None:
+def test_check_non_yaml_bytes_exit_2(run_cli: CliRunner, tmp_path: Path) -> None:
     path = tmp_path / "bad.yaml"
     path.write_bytes(bytes(range(256)))
-    assert_bad_input(run("check", path), "bad.yaml", "not UTF-8")
+    assert_bad_input(run_cli("check", path), "bad.yaml", "not UTF-8")
 
 
 @pytest.mark.parametrize(
@@ -87,101 +78,104 @@ def test_check_non_yaml_bytes_exit_2(tmp_path: Path) -> None:
     ],
 )
 def test_check_rule_violations_exit_2(
-    tmp_path: Path, old: str, new: str, words: tuple[str, ...]
+    run_cli: CliRunner, tmp_path: Path, old: str, new: str, words: tuple[str, ...]
 ) -> None:
     text = EXAMPLE.read_text()
     assert old in text
     path = tmp_path / "bad.yaml"
     path.write_text(text.replace(old, new, 1))
-    assert_bad_input(run("check", path), *words)
+    assert_bad_input(run_cli("check", path), *words)
 
 
-def test_unknown_option_and_subcommand_exit_2() -> None:
-    assert_bad_input(run("check", EXAMPLE, "--frobnicate"), "unrecognized arguments")
-    assert_bad_input(run("fly"), "invalid choice")
+def test_unknown_option_and_subcommand_exit_2(run_cli: CliRunner) -> None:
+    assert_bad_input(run_cli("check", EXAMPLE, "--frobnicate"), "unrecognized arguments")
+    assert_bad_input(run_cli("fly"), "invalid choice")
 
 
-def test_missing_file_exit_2() -> None:
-    assert_bad_input(run("check", "nope.yaml"), "nope.yaml", "cannot read file")
+def test_missing_file_exit_2(run_cli: CliRunner) -> None:
+    assert_bad_input(run_cli("check", "nope.yaml"), "nope.yaml", "cannot read file")
 
 
-def test_validate_exit_codes() -> None:
-    good = run("validate", EXAMPLE, PROBLEMS / "two_cables.plan.json")
+def test_validate_exit_codes(run_cli: CliRunner) -> None:
+    good = run_cli("validate", EXAMPLE, PROBLEMS / "two_cables.plan.json")
     assert good.returncode == 0, good.stdout + good.stderr
-    bad = run("validate", EXAMPLE, PROBLEMS / "two_cables.invalid.plan.json")
+    bad = run_cli("validate", EXAMPLE, PROBLEMS / "two_cables.invalid.plan.json")
     assert bad.returncode == 1, bad.stdout + bad.stderr
     assert "interlink l1" in bad.stdout
 
 
-def test_validate_unknown_id_is_bad_input(tmp_path: Path) -> None:
+def test_validate_unknown_id_is_bad_input(run_cli: CliRunner, tmp_path: Path) -> None:
     text = (
         (PROBLEMS / "two_cables.plan.json").read_text().replace('"grip": "c2g1"', '"grip": "c9g1"')
     )
     path = tmp_path / "plan.json"
     path.write_text(text)
-    assert_bad_input(run("validate", EXAMPLE, path), "action_sets[0][1].grip", "unknown grip point")
+    assert_bad_input(
+        run_cli("validate", EXAMPLE, path), "action_sets[0][1].grip", "unknown grip point"
+    )
 
 
-def test_validate_malformed_json_is_bad_input(tmp_path: Path) -> None:
+def test_validate_malformed_json_is_bad_input(run_cli: CliRunner, tmp_path: Path) -> None:
     path = tmp_path / "plan.json"
     path.write_text('{"format": "dlotamp-plan/1", ')
-    assert_bad_input(run("validate", EXAMPLE, path), "plan.json", "not valid JSON")
+    assert_bad_input(run_cli("validate", EXAMPLE, path), "plan.json", "not valid JSON")
 
 
 @pytest.mark.parametrize("limit", ["-1", "0", "nan", "inf", "soon"])
-def test_bad_time_limit_exit_2(limit: str) -> None:
-    assert_bad_input(run("plan", EXAMPLE, "--time-limit", limit), "--time-limit")
+def test_bad_time_limit_exit_2(run_cli: CliRunner, limit: str) -> None:
+    assert_bad_input(run_cli("plan", EXAMPLE, "--time-limit", limit), "--time-limit")
 
 
-def test_negative_motion_samples_exit_2() -> None:
+def test_negative_motion_samples_exit_2(run_cli: CliRunner) -> None:
     plan = PROBLEMS / "two_cables.plan.json"
-    assert_bad_input(run("validate", EXAMPLE, plan, "--motion-samples", "-3"), "must be >= 0")
+    assert_bad_input(run_cli("validate", EXAMPLE, plan, "--motion-samples", "-3"), "must be >= 0")
 
 
-def test_huge_roll_in_a_plan_neither_hangs_nor_crashes(tmp_path: Path) -> None:
+def test_huge_roll_in_a_plan_neither_hangs_nor_crashes(run_cli: CliRunner, tmp_path: Path) -> None:
     path = tmp_path / "roll.plan.json"
     pose = '{"position": [1.0, -0.6, 1.5], "tangent": [1, 0, 0], "roll": 1000000.0}'
     path.write_text(
         '{"format": "dlotamp-plan/1", "problem": "two-cables", "action_sets": [[{"action": '
         f'"reposition", "manipulator": "m1", "pose": {pose}}}]]}}'
     )
-    proc = run("validate", EXAMPLE, path)
+    proc = run_cli("validate", EXAMPLE, path)
     assert proc.returncode == 1, proc.stderr  # valid motion, goal unmet
     assert "goal reference c1r1" in proc.stdout and "Traceback" not in proc.stderr
 
 
-def test_plan_exit_codes(tmp_path: Path) -> None:
+def test_plan_exit_codes(run_cli: CliRunner, tmp_path: Path) -> None:
     out = tmp_path / "plan.json"
-    good = run("plan", EXAMPLE, "-o", out)
+    good = run_cli("plan", EXAMPLE, "-o", out)
     assert good.returncode == 0, good.stdout + good.stderr
     assert "validator: valid" in good.stdout and out.exists()
-    assert run("validate", EXAMPLE, out).returncode == 0
-    none = run("plan", PROBLEMS / "infeasible.yaml", "--time-limit", "20")
+    assert run_cli("validate", EXAMPLE, out).returncode == 0
+    none = run_cli("plan", PROBLEMS / "infeasible.yaml", "--time-limit", "20")
     assert none.returncode == 1, none.stdout + none.stderr
     assert "no plan found for infeasible" in none.stdout and "manipulator" in none.stdout
 
 
-def test_render_and_pddl_commands(tmp_path: Path) -> None:
+def test_render_and_pddl_commands(run_cli: CliRunner, tmp_path: Path) -> None:
     png = tmp_path / "figs" / "state.png"
-    proc = run("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "1")
+    proc = run_cli("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "1")
     assert proc.returncode == 0, proc.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert_bad_input(
-        run("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "9"), "step"
+        run_cli("render", EXAMPLE, PROBLEMS / "two_cables.plan.json", "-o", png, "--step", "9"),
+        "step",
     )
-    proc = run("pddl", EXAMPLE, "-o", tmp_path / "pddl")
+    proc = run_cli("pddl", EXAMPLE, "-o", tmp_path / "pddl")
     assert proc.returncode == 0, proc.stderr
     assert "(:action" in (tmp_path / "pddl" / "domain.pddl").read_text()
     assert "(:goal" in (tmp_path / "pddl" / "problem.pddl").read_text()
 
 
-def test_bench_skips_plans_and_results_in_a_suite(tmp_path: Path) -> None:
+def test_bench_skips_plans_and_results_in_a_suite(run_cli: CliRunner, tmp_path: Path) -> None:
     for name in ("two_cables.yaml", "two_cables.plan.json"):
         (tmp_path / name).write_text((PROBLEMS / name).read_text())
     results = tmp_path / "results.json"
-    first = run("bench", tmp_path, "-o", results)
+    first = run_cli("bench", tmp_path, "-o", results)
     assert first.returncode == 0, first.stdout + first.stderr
-    again = run("bench", tmp_path, "--planners", "heuristic")  # results.json is now beside
+    again = run_cli("bench", tmp_path, "--planners", "heuristic")  # results.json is now beside
     assert again.returncode == 0, again.stdout + again.stderr
     assert again.stdout.count("two-cables") == 1
-    assert_bad_input(run("bench", tmp_path, "--planners", "magic"), "unknown planner 'magic'")
+    assert_bad_input(run_cli("bench", tmp_path, "--planners", "magic"), "unknown planner 'magic'")

@@ -40,6 +40,6 @@ def test_lower_layers_do_not_import_upper_ones(package: str, forbidden: tuple[st
 def test_nothing_imports_the_cli() -> None:
     for package in OURS:
         for path in modules_of(package):
-            if path.relative_to(ROOT).as_posix() in ("tamp/cli.py", "tamp/__main__.py"):
+            if path.name == "__main__.py" or path.is_relative_to(ROOT / "tamp" / "cli"):
                 continue
             assert "tamp.cli" not in imported_modules(path), path

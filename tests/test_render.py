@@ -175,8 +175,9 @@ def test_plan_titles_number_sets_like_the_validator(problem: Problem) -> None:
     v = Violation("interlink", "interlink l1 is taut", 1, ("l1", "c1", "c2"))
     titles = plan_titles(problem, plan, [v])
     assert len(titles) == 5
-    assert "step 0/4 · initial state" in titles[0]
-    assert "step 2/4 · set 1: clamp(m1→k1)" in titles[2] and "interlink l1 taut" in titles[2]
+    assert "state 0/4 · initial state" in titles[0]
+    assert "state 2/4 · after set 1: clamp(m1→k1)" in titles[2]
+    assert "interlink l1 taut" in titles[2]
     assert "taut" not in titles[1] and "plan INVALID" in titles[4]
     assert "plan valid" in plan_titles(problem, plan, [])[-1]
 
@@ -185,7 +186,54 @@ def test_render_rejects_unknown_formats_and_steps(problem: Problem, tmp_path: Pa
     with pytest.raises(InputError, match="unknown format"):
         render(problem, None, tmp_path / "x.jpg")
     with pytest.raises(InputError, match="out of range"):
-        render(problem, None, tmp_path / "x.png", step=1)
+        render(problem, None, tmp_path / "x.png", step=0)  # without a plan: -1 only
+    plan = load_plan(PROBLEMS / "two_cables.plan.json")  # sets 0 and 1
+    for step in (-2, 2):
+        with pytest.raises(InputError, match="out of range"):
+            render(problem, plan, tmp_path / "x.png", step=step)
+    assert not list(tmp_path.iterdir())  # refused before writing anything
+
+
+def test_step_k_is_the_state_after_set_k(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """``--step K`` draws what replaying sets 0..K gives (the validator's "set K" state);
+    -1 the initial state; no step the final one. Compared as scene data, not pixels."""
+    import domain.render as render_module
+    from domain.actions import apply_set
+    from domain.shapes import Mechanics
+    from domain.state import initial_state
+
+    real = load_problem(EXAMPLE)
+    plan = load_plan(PROBLEMS / "two_cables.plan.json")
+    mech = Mechanics(real)
+    replayed = [initial_state(real, mech)]
+    for k, actions in enumerate(plan.action_sets):
+        after = apply_set(real, mech, replayed[-1], actions, k).state
+        assert after is not None
+        replayed.append(after)
+    drawn: list[tuple[State, str]] = []
+
+    def recording(problem: Problem, state: State, title: str = "", **kw: object) -> bytes:
+        drawn.append((state, title))
+        return b"png"
+
+    monkeypatch.setattr(render_module, "png_bytes", recording)
+    for step, expected in ((-1, 0), (0, 1), (1, 2), (None, 2)):
+        drawn.clear()
+        render(real, plan, tmp_path / "s.png", step)
+        (state, title), want = drawn[0], replayed[expected]
+        assert state.clamped == want.clamped
+        assert {m.id: m.holding for m in state.manipulators.values()} == {
+            m.id: m.holding for m in want.manipulators.values()
+        }
+        got, ref = scene_of(real, state), scene_of(real, want)
+        assert [m.kind for m in got.markers] == [m.kind for m in ref.markers]
+        for a, b in zip(got.cables, ref.cables, strict=True):
+            for pa, pb in zip(a.pieces, b.pieces, strict=True):
+                np.testing.assert_allclose(pa.points, pb.points, atol=1e-6)
+        assert ("initial state" if expected == 0 else f"after set {expected - 1}:") in title
+    # the states differ: set 0 grasps (manipulators holding), set 1 clamps
+    assert replayed[1].clamped == {} and len(replayed[2].clamped) == 2
+    assert all(m.holding for m in replayed[1].manipulators.values())
 
 
 def test_render_replays_a_plan_into_png_gif_and_html(tmp_path: Path) -> None:

@@ -1,0 +1,247 @@
+"""The subcommands of ``dlotamp``: one ``cmd_*`` function each, ``(args) -> exit code``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from domain import InputError, load_plan, load_problem, validate_plan
+from domain.initial import check_initial_state
+from domain.model import Problem
+from domain.state import InterlinkStatus, interlink_status
+from tamp.cli.output import info, plain, print_json, refuse_inputs, write_bytes, write_plan
+from tamp.planner import PLANNERS
+
+EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_SIGINT, EXIT_BROKEN_PIPE, EXIT_SIGTERM = 130, 141, 143
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """Load, validate and summarise a problem, with the initial geometry checks."""
+    problem = load_problem(args.problem, geometry=False)
+    links = interlink_status(problem, check_initial_state(problem).shapes)
+    if args.json:
+        print_json(check_data(problem, links))
+        return EXIT_OK
+    print(summary(problem))
+    print("initial state: every segment slack, every interlink slack")
+    for st in links:
+        print(
+            f"  {st.id}: distance {st.distance:.3f} m < limit {st.limit:.3f} m "
+            f"(slack {st.limit - st.distance:.3f} m)"
+        )
+    return EXIT_OK
+
+
+def summary(problem: Problem) -> str:
+    """A readable summary of ``problem``: cables, manipulators, clamps, interlinks, goal."""
+    lines = [
+        f"problem {problem.name} ({problem.source})",
+        f"  {len(problem.cables)} cables, {len(problem.manipulators)} manipulators, "
+        f"{len(problem.clamps)} clamps, {len(problem.interlinks)} interlinks, "
+        f"{len(problem.goal)} goal references",
+    ]
+    lines.append("cables:")
+    for c in problem.cables:
+        lines.append(
+            f"  {c.id}: L={c.length:g} m, EI={c.bending_stiffness:g} N·m², "
+            f"GJ={c.torsional_stiffness:g} N·m², w={c.weight:g} N/m; "
+            f"{len(c.grip_points)} grips, {len(c.reference_points)} refs, "
+            f"{len(c.supports)} supports"
+        )
+    lines.append("manipulators:")
+    for m in problem.manipulators:
+        reach = "unlimited reach" if m.reach is None else f"reach {m.reach.radius:g} m"
+        lines.append(f"  {m.id}: at {[round(float(x), 3) for x in m.pose.position]}, {reach}")
+    if problem.interlinks:
+        lines.append("interlinks:")
+    for link in problem.interlinks:
+        a, b = link.ends
+        lines.append(
+            f"  {link.id}: {a.cable}@{a.s:g} -- {b.cable}@{b.s:g}, length {link.length:g} m"
+        )
+    return "\n".join(lines)
+
+
+def check_data(problem: Problem, links: Sequence[InterlinkStatus]) -> dict[str, Any]:
+    """``check --json``: counts; cables (length [m], EI and GJ [N·m²], w [N/m], grip and
+    reference ids); manipulators (position [m], reach radius [m] or null); interlinks (ends,
+    length, initial distance, limit = length − margin, slack = limit − distance [m])."""
+    status = {st.id: st for st in links}
+    return {
+        "problem": problem.name,
+        "source": problem.source,
+        "counts": {
+            "cables": len(problem.cables),
+            "manipulators": len(problem.manipulators),
+            "clamps": len(problem.clamps),
+            "interlinks": len(problem.interlinks),
+            "goal_references": len(problem.goal),
+            "grip_points": sum(len(c.grip_points) for c in problem.cables),
+            "reference_points": sum(len(c.reference_points) for c in problem.cables),
+        },
+        "cables": [
+            {
+                "id": c.id,
+                "length": c.length,
+                "bending_stiffness": c.bending_stiffness,
+                "torsional_stiffness": c.torsional_stiffness,
+                "weight": c.weight,
+                "grip_points": [g.id for g in c.grip_points],
+                "reference_points": [r.id for r in c.reference_points],
+                "supports": len(c.supports),
+            }
+            for c in problem.cables
+        ],
+        "manipulators": [
+            {
+                "id": m.id,
+                "position": m.pose.position,
+                "reach": None if m.reach is None else m.reach.radius,
+            }
+            for m in problem.manipulators
+        ],
+        "interlinks": [
+            {
+                "id": link.id,
+                "between": [{"cable": end.cable, "s": end.s} for end in link.ends],
+                "length": link.length,
+                "distance": status[link.id].distance,
+                "limit": status[link.id].limit,
+                "slack": status[link.id].limit - status[link.id].distance,
+            }
+            for link in problem.interlinks
+        ],
+    }
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    """Validate a plan; print the report (or JSON with --json)."""
+    problem = load_problem(args.problem)
+    plan = load_plan(args.plan)
+    report = validate_plan(problem, plan, motion_samples=args.motion_samples, source=args.plan)
+    if args.json:
+        print_json(report.to_data())
+    else:
+        verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
+        print(f"plan {args.plan} for {problem.name}: {verdict}")
+        print(
+            f"  {report.stats['action_sets']} action sets, {report.stats['actions']} actions, "
+            f"{report.stats['shape_solves']} shape solves, {report.stats['time_s']:.3f} s"
+        )
+        for v in report.violations:
+            print(f"  {v}")
+    return EXIT_OK if report.valid else EXIT_NEGATIVE
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    """Plan, validate the plan, write the plan file, print a summary (or JSON)."""
+    from tamp.planner import PlannerConfig, plan
+
+    out = Path(args.output or Path("out") / f"{Path(args.problem).stem}.plan.json")
+    refuse_inputs([out], [("problem", args.problem)])
+    problem = load_problem(args.problem)
+    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed, trace=args.trace)
+    info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
+    result = plan(problem, planner=args.planner, config=config)
+    report = None if result.plan is None else validate_plan(problem, result.plan)
+    if result.plan is not None:
+        write_plan(result.plan, out)
+    if args.json:
+        print_json(
+            {
+                "problem": problem.name,
+                "source": args.problem,
+                "planner": args.planner,
+                "status": result.status.value,
+                "reason": result.reason,
+                "plan": None if result.plan is None else str(out),
+                "action_sets": 0 if result.plan is None else len(result.plan.action_sets),
+                "actions": 0 if result.plan is None else result.plan.n_actions,
+                "stats": result.stats,
+                "validator": None if report is None else report.to_data(),
+                "trace": list(result.trace),
+            }
+        )
+    else:
+        for line in result.trace:
+            print(f"  | {line}")
+        stats = ", ".join(f"{k}={v}" for k, v in result.stats.items() if not isinstance(v, dict))
+        if result.plan is None or report is None:
+            print(f"no plan found for {problem.name} ({result.status.value}): {result.reason}")
+        else:
+            verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
+            print(
+                f"plan for {problem.name}: {len(result.plan.action_sets)} action sets, "
+                f"{result.plan.n_actions} actions; validator: {verdict}; written to {out}"
+            )
+        print(f"  {stats}")
+        for v in report.violations if report is not None else ():
+            print(f"  {v}")
+    return EXIT_OK if report is not None and report.valid else EXIT_NEGATIVE
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    """Render the initial state, a plan's final state / step, or a plan's animation."""
+    from domain.render import output_paths, render_outputs
+
+    # a problem whose initial state is infeasible can still be drawn (its taut link in red)
+    problem = load_problem(args.problem, geometry=False)
+    plan = load_plan(args.plan) if args.plan else None
+    inputs = [("problem", args.problem)] + ([("plan", args.plan)] if args.plan else [])
+    refuse_inputs(output_paths(args.output, plan is not None), inputs)
+    outputs = render_outputs(problem, plan, args.output, args.step, source=args.plan or "<plan>")
+    for path, data in outputs:
+        write_bytes(path, data)
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_pddl(args: argparse.Namespace) -> int:
+    """Write the symbolic domain and problem as PDDL."""
+    from domain.pddl import write_pddl
+    from tamp.planner import PlannerConfig
+    from tamp.symbolic_reposition import heuristic_oracle
+
+    out = Path(args.output)
+    refuse_inputs([out / "domain.pddl", out / "problem.pddl"], [("problem", args.problem)])
+    problem = load_problem(args.problem)
+    info(args, f"certifying the geometric facts of {problem.name}")
+    # the oracle of --planner fd, so the files hold the facts (chains, targets) FD needs
+    oracle = heuristic_oracle(problem, PlannerConfig())
+    for path in write_pddl(problem, out, oracle=oracle):
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run planners over suites; print a table (or JSON); optionally write the rows."""
+    from tamp.planner import PlannerConfig
+    from tamp.suite import format_table, load_suites, results_data, run_suites, suite_files
+
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    for name in planners or [""]:
+        if name not in PLANNERS:
+            raise InputError(
+                "--planners", "", f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}"
+            )
+    files = suite_files(args.suites)
+    if not files:
+        raise InputError(" ".join(args.suites), "", "no problem files in the suite")
+    out = Path(args.output) if args.output else None
+    if out is not None:
+        refuse_inputs([out], [("problem", f) for f in files])
+    problems = load_suites(files)
+    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
+    rows = list(run_suites(problems, planners, config))
+    if out is not None:
+        write_bytes(out, (json.dumps(plain(results_data(rows)), indent=1) + "\n").encode())
+        info(args, f"wrote {out}")
+    if args.json:
+        print_json(results_data(rows))
+    else:
+        print(format_table(rows))
+    return EXIT_NEGATIVE if any(r.invalid_plan for r in rows) else EXIT_OK
