@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from domain.model import Problem
+from domain.shapes import Piece
 from domain.state import State, interlink_status
 
 INITIAL = -1
@@ -18,7 +19,11 @@ INITIAL = -1
 class Violation:
     """One broken rule.
 
-    ``kind``: 'precondition', 'taut', 'interlink', 'reach', 'goal', 'holding', 'unstable'.
+    ``kind``: 'precondition', 'taut', 'no_equilibrium', 'interlink', 'reach', 'goal',
+    'holding', 'unstable'. SPEC §1 makes a segment without equilibrium as wrong as a taut
+    one; 'taut' is the physical verdict (chord ≥ taut_ratio · arc), 'no_equilibrium' the
+    numerical one (the shape solver found none: did not converge, or parameters beyond
+    its range).
     ``step``: the action-set index (0-based), :data:`INITIAL` (−1) for the initial state, or
     None for the end of the plan. ``ids``: the problem ids involved. ``values``: the numbers
     behind the message.
@@ -44,8 +49,30 @@ class Violation:
         return f"{where}: {self.message}"
 
 
+def _piece_violation(cable: str, piece: Piece, step: int | None) -> Violation:
+    """The violation of a piece that breaks the taut rule: 'taut' or 'no_equilibrium'."""
+    arc = piece.b - piece.a
+    values = {"a": piece.a, "b": piece.b, "chord": piece.chord, "arc": arc}
+    if piece.end is None:
+        span = f"[{piece.a:g}, {piece.b:g}] m"
+        msg = f"no equilibrium found for the hanging end of {cable} {span}: {piece.reason}"
+    elif piece.no_equilibrium:
+        msg = (
+            f"no equilibrium found for cable {cable} between s={piece.a:g} and s={piece.b:g} "
+            f"(chord {piece.chord:.3f} m, arc {arc:.3f} m): {piece.reason}"
+        )
+    else:
+        msg = (
+            f"cable {cable} is taut between s={piece.a:g} and s={piece.b:g}: "
+            f"chord {piece.chord:.3f} m, arc {arc:.3f} m ({piece.reason})"
+        )
+    kind = "no_equilibrium" if piece.no_equilibrium else "taut"
+    return Violation(kind, msg, step, (cable,), values)
+
+
 def state_violations(problem: Problem, state: State, step: int | None = INITIAL) -> list[Violation]:
-    """Every taut piece, taut interlink and out-of-reach manipulator of ``state``."""
+    """Every unstable, taut or unsolved piece, taut interlink and out-of-reach manipulator
+    of ``state``, in that order per cable."""
     out: list[Violation] = []
     for cable in problem.cables:
         for piece in state.shapes[cable.id].pieces:
@@ -59,26 +86,8 @@ def state_violations(problem: Problem, state: State, step: int | None = INITIAL)
                         (cable.id,),
                     )
                 )
-            if not piece.taut:
-                continue
-            arc = piece.b - piece.a
-            if piece.end is None:
-                span = f"[{piece.a:g}, {piece.b:g}] m"
-                msg = f"hanging end of {cable.id} {span} has no shape: {piece.reason}"
-            else:
-                msg = (
-                    f"cable {cable.id} is taut between s={piece.a:g} and s={piece.b:g}: "
-                    f"chord {piece.chord:.3f} m, arc {arc:.3f} m ({piece.reason})"
-                )
-            out.append(
-                Violation(
-                    "taut",
-                    msg,
-                    step,
-                    (cable.id,),
-                    {"a": piece.a, "b": piece.b, "chord": piece.chord, "arc": arc},
-                )
-            )
+            if piece.taut:
+                out.append(_piece_violation(cable.id, piece, step))
     for st in interlink_status(problem, state.shapes):
         if not st.slack:
             link = problem.interlink(st.id)

@@ -42,9 +42,11 @@ class Piece:
     ``reversed`` (the hanging end before the first BC is solved from that BC backwards). A
     piece may cover only part of its shape: after a grasp splits a piece, both halves are
     restrictions of the shape they were cut from (the shape does not change, SPEC §4).
-    ``taut`` marks a piece that breaks the taut rule or has no equilibrium; ``chord`` is the
-    end-to-end distance [m] of a clamped–clamped piece. Without a shape, positions are the
-    straight chord (for pictures).
+    ``taut`` marks a piece that breaks the taut rule of SPEC §1, which holds in two cases
+    told apart by ``no_equilibrium``: False, the chord is too long (a physical verdict);
+    True, the solver found no equilibrium (a numerical failure, ``reason`` says which).
+    ``chord`` is the end-to-end distance [m] of a clamped–clamped piece. Without a shape,
+    positions are the straight chord (for pictures).
     """
 
     a: float
@@ -57,6 +59,7 @@ class Piece:
     taut: bool = False
     chord: float = 0.0
     reason: str = ""
+    no_equilibrium: bool = False
 
     @property
     def zero(self) -> float:
@@ -240,6 +243,7 @@ class Mechanics:
         ratio = self.problem.tolerances.taut_ratio
         shape = None
         reason = ""
+        failed = False
         if chord >= ratio * (b - a):
             reason = f"chord {chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
         else:
@@ -248,9 +252,20 @@ class Mechanics:
             if solved.success:
                 shape = solved
             else:
-                reason = f"{solved.reason}: {solved.message}" if solved.message else solved.reason
+                reason = _failure(solved)
+                failed = solved.reason != "taut"
                 log.debug("segment %s [%.3f, %.3f] failed: %s", cable.id, a, b, reason)
-        piece = Piece(a, b, shape, left, right, taut=shape is None, chord=chord, reason=reason)
+        piece = Piece(
+            a,
+            b,
+            shape,
+            left,
+            right,
+            taut=shape is None,
+            chord=chord,
+            reason=reason,
+            no_equilibrium=failed,
+        )
         self._memo[key] = (piece, guess)  # the guess is kept alive so its id stays unique
         return piece
 
@@ -268,13 +283,30 @@ class Mechanics:
         shape: Shape | None = solved
         reason = ""
         if not solved.success:
-            reason = f"{solved.reason}: {solved.message}" if solved.message else solved.reason
+            reason = _failure(solved)
             shape = None
+            log.debug("hanging end %s [%.3f, %.3f] failed: %s", cable.id, a, b, reason)
         piece = Piece(
-            a, b, shape, start, None, reversed=backwards, taut=shape is None, reason=reason
+            a,
+            b,
+            shape,
+            start,
+            None,
+            reversed=backwards,
+            taut=shape is None,
+            reason=reason,
+            no_equilibrium=shape is None,
         )
         self._memo[key] = (piece, guess)
         return piece
+
+
+def _failure(shape: Shape) -> str:
+    """Why a solve failed, in words: its reason and message (the message alone for 'no
+    equilibrium', which the violation already says)."""
+    if shape.reason == "no equilibrium" and shape.message:
+        return shape.message
+    return f"{shape.reason}: {shape.message}" if shape.message else shape.reason
 
 
 def _same_pose(p: Pose, q: Pose, tol: float = 1e-9) -> bool:

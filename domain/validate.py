@@ -11,9 +11,11 @@ from domain.actions import apply_set
 from domain.checks import INITIAL, Violation, state_violations
 from domain.errors import InputError
 from domain.model import Problem
-from domain.plan import ClampCable, GraspCable, Plan
+from domain.plan import ClampCable, GraspCable, Plan, ReleaseManipulator, RepositionManipulator
 from domain.shapes import Mechanics
 from domain.state import State, initial_state
+from geometry import Pose
+from geometry.arguments import ArgumentTypeError, integer, require
 
 log = logging.getLogger(__name__)
 
@@ -24,11 +26,13 @@ class Report:
 
     ``valid`` is True iff there are no violations. ``states`` holds the initial state and the
     state after each action set (a set whose preconditions fail leaves the state unchanged).
+    Two reports are equal when their verdict, violations and stats are (the states, whose
+    shapes compare by identity, are not compared). A report pickles.
     """
 
     valid: bool
     violations: tuple[Violation, ...]
-    states: tuple[State, ...] = field(repr=False)
+    states: tuple[State, ...] = field(repr=False, compare=False)
     stats: dict[str, Any] = field(default_factory=dict)
 
     def to_data(self) -> dict[str, Any]:
@@ -39,9 +43,24 @@ class Report:
         }
 
 
+MAX_MOTION_SAMPLES = 1000
+"""Largest ``motion_samples`` of :func:`validate_plan`: a state every 0.1 % of each motion."""
+
+_ACTIONS = (GraspCable, ClampCable, RepositionManipulator, ReleaseManipulator)
+
+
 def check_plan_ids(problem: Problem, plan: Plan, source: str = "<plan>") -> None:
     """Raise :class:`InputError` if ``plan`` names an id the problem does not have, or is for
-    another problem. Such a plan is bad input, not an invalid plan."""
+    another problem. Such a plan is bad input, not an invalid plan.
+
+    A ``problem`` that is not a :class:`Problem`, a ``plan`` that is not a :class:`Plan`, or
+    a plan built in code whose action sets are not sequences of the four actions (or whose
+    reposition pose is not a :class:`~geometry.Pose`) raise
+    :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``) naming the argument.
+    """
+    require(problem, Problem, "problem")
+    require(plan, Plan, "plan")
+    _check_structure(plan)
     if plan.problem != problem.name:
         raise InputError(
             source, "problem", f"plan is for problem {plan.problem!r}, not {problem.name!r}"
@@ -65,6 +84,28 @@ def check_plan_ids(problem: Problem, plan: Plan, source: str = "<plan>") -> None
                 raise InputError(source, f"{where}.clamp", f"unknown clamp {a.clamp!r}")
 
 
+def _check_structure(plan: Plan) -> None:
+    sets = plan.action_sets
+    if not isinstance(sets, tuple | list):
+        raise ArgumentTypeError(
+            f"plan.action_sets must be a tuple of action sets, got {type(sets).__name__}"
+        )
+    for k, actions in enumerate(sets):
+        if not isinstance(actions, tuple | list):
+            raise ArgumentTypeError(
+                f"plan.action_sets[{k}] must be a tuple of actions, got {type(actions).__name__}"
+            )
+        for j, a in enumerate(actions):
+            where = f"plan.action_sets[{k}][{j}]"
+            if not isinstance(a, _ACTIONS):
+                raise ArgumentTypeError(
+                    f"{where} must be a GraspCable, ClampCable, RepositionManipulator or "
+                    f"ReleaseManipulator, got {type(a).__name__}"
+                )
+            if isinstance(a, RepositionManipulator):
+                require(a.pose, Pose, f"{where}.pose")
+
+
 def validate_plan(
     problem: Problem,
     plan: Plan,
@@ -75,11 +116,24 @@ def validate_plan(
 ) -> Report:
     """Replay ``plan`` on ``problem`` and check SPEC §4 after every action set.
 
-    With ``motion_samples`` N > 0, states at N − 1 intermediate points of every set's motion
-    are checked too (the paper checks only the end of each set). Returns a :class:`Report`;
-    raises :class:`InputError` if the plan names ids the problem does not have.
+    With ``motion_samples`` N > 0 (an int, at most :data:`MAX_MOTION_SAMPLES`), states at
+    N − 1 intermediate points of every set's motion are checked too (the paper checks only
+    the end of each set). ``mechanics`` (a :class:`~domain.shapes.Mechanics` of this
+    problem) shares solved shapes between runs; ``source`` names the plan in errors.
+
+    Returns a :class:`Report`; raises :class:`InputError` if the plan names ids the problem
+    does not have or is for another problem. Bad arguments raise before any work: a wrong
+    type :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``), a value out of
+    range (``motion_samples`` < 0 or too large, ``mechanics`` of another problem)
+    ``ValueError``; each message names the argument.
     """
+    require(source, str, "source", "a str")
+    motion_samples = integer(motion_samples, "motion_samples", 0, MAX_MOTION_SAMPLES)
     check_plan_ids(problem, plan, source)
+    if mechanics is not None:
+        require(mechanics, Mechanics, "mechanics", "a Mechanics or None")
+        if mechanics.problem is not problem and mechanics.problem != problem:
+            raise ValueError(f"mechanics is for problem {mechanics.problem.name!r}, not this one")
     mech = mechanics if mechanics is not None else Mechanics(problem)
     t0 = time.perf_counter()
     solves0 = mech.solves

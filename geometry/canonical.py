@@ -109,6 +109,13 @@ class CanonicalSolution:
     theta: Array | None = None
     _cached: list[tuple[Array, Array]] = field(default_factory=list, init=False, repr=False)
 
+    def __reduce__(self) -> tuple[object, tuple[object, ...]]:
+        # ``nodes`` is a closure: pickle the arrays it computes, behind a picklable callable
+        known = _Known(self._values())
+        args = (self.s, self.energy, self.lam, self.converged, self.stable, self.iterations,
+                self.message, self.planar, self.twist, known, self.theta)  # fmt: skip
+        return (CanonicalSolution, args)
+
     def _values(self) -> tuple[Array, Array]:
         if not self._cached:
             self._cached.append(self.nodes())
@@ -123,6 +130,16 @@ class CanonicalSolution:
     def positions(self) -> Array:
         """Node positions ``(N+1, 3)`` from the start, in units of L."""
         return self._values()[1]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Known:
+    """``nodes`` of an unpickled :class:`CanonicalSolution`: the arrays themselves."""
+
+    values: tuple[Array, Array]
+
+    def __call__(self) -> tuple[Array, Array]:
+        return self.values
 
 
 def total_twist(quats: Array) -> float:

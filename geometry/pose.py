@@ -7,29 +7,66 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geometry.arguments import ArgumentTypeError, real_number
 from geometry.rotations import Array, frame_from_tangent_roll, quat_from_frame
 
+MAX_PARAMETER = 1e6
+"""Largest rod parameter (length [m], stiffnesses [N·m²], weight [N/m]): the problem
+loader's bound on every number, so that w·L³ and the like stay far from overflow."""
 
-def _finite_vector(value: object, name: str) -> Array:
+MAX_COORDINATE = 1e9
+"""Largest |coordinate| [m] of a :class:`Pose` position. File inputs stay within 1e6 m (the
+loader's bound) and every computed cable point within 2e6 m of the origin; 1e9 leaves room
+while differences and squared distances stay finite."""
+
+MIN_TANGENT = 1e-12
+"""A tangent shorter than this is taken as zero (its direction would be round-off)."""
+
+
+def _vector(value: object, name: str) -> tuple[float, float, float]:
+    """The 3 components of ``value`` (shape ``(3,)``) as finite floats; ArgumentTypeError
+    for non-numbers, ValueError for another shape or a non-finite component."""
     try:
-        arr = np.array(value, dtype=float).reshape(-1)
+        raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a sequence of 3 numbers, got {value!r}") from exc
-    if arr.shape != (3,):
-        raise ValueError(f"{name} must have 3 components, got {arr.size}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
+        raise ArgumentTypeError(f"{name} must be 3 numbers, got {value!r:.80}") from exc
+    if raw.dtype.kind not in "iuf":
+        raise ArgumentTypeError(f"{name} must be 3 numbers, got {value!r:.80}")
+    if raw.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,), got shape {raw.shape}")
+    # scalar arithmetic: on 3 numbers it is several times faster than numpy reductions
+    x, y, z = (float(v) for v in raw.tolist())
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        raise ValueError(f"{name} must be finite, got {[x, y, z]}")
+    return x, y, z
+
+
+def _unit(x: float, y: float, z: float) -> Array:
+    """The unit vector along ``(x, y, z)`` (finite), without overflow: a huge vector is
+    scaled down first. ValueError when it is shorter than :data:`MIN_TANGENT`."""
+    norm = math.hypot(x, y, z)
+    if norm < MIN_TANGENT:
+        raise ValueError(f"tangent must be non-zero (length >= {MIN_TANGENT:g}), got {norm:g}")
+    if not math.isfinite(norm):  # |t| overflows: scale by the largest component first
+        big = max(abs(x), abs(y), abs(z))
+        x, y, z = x / big, y / big, z / big
+        norm = math.hypot(x, y, z)
+    return np.array((x / norm, y / norm, z / norm))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Pose:
     """Position [m] and material frame of a cable cross-section (SPEC §1).
 
-    ``tangent`` is normalised on construction; ``roll`` [rad] is the angle of the director
-    ``d1`` about the tangent, measured from the projection of +z onto the plane normal to the
-    tangent (from +x when the tangent is vertical). A zero or non-finite tangent, a position
-    with NaN or a non-finite roll raise ``ValueError`` naming the argument.
+    ``position`` and ``tangent`` are 3 numbers each (any sequence or array of shape
+    ``(3,)``); ``tangent`` is normalised on construction and may have any finite length of at
+    least :data:`MIN_TANGENT` (``[1e200, 0, 0]`` is +x); ``roll`` [rad] is the angle of the
+    director ``d1`` about the tangent, measured from the projection of +z onto the plane
+    normal to the tangent (from +x when the tangent is vertical). A non-number raises
+    :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``, also a ``ValueError``);
+    another shape, a zero or non-finite tangent, a position with NaN, ±inf or a coordinate
+    beyond :data:`MAX_COORDINATE`, or a non-finite roll raise ``ValueError``; each message
+    names the argument. Immutable (the arrays are read-only), hashable, and pickles.
     """
 
     position: Array
@@ -39,29 +76,28 @@ class Pose:
     _quat: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        position = _finite_vector(self.position, "position")
-        tangent = _finite_vector(self.tangent, "tangent")
-        norm = float(np.linalg.norm(tangent))
-        if norm < 1e-12:
-            raise ValueError("tangent must be non-zero")
-        try:
-            roll = float(self.roll)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"roll must be a number, got {self.roll!r}") from exc
-        if not math.isfinite(roll):
-            raise ValueError(f"roll must be finite, got {roll}")
-        tangent = tangent / norm
-        position.setflags(write=False)
-        tangent.setflags(write=False)
+        x, y, z = _vector(self.position, "position")
+        if max(abs(x), abs(y), abs(z)) > MAX_COORDINATE:
+            raise ValueError(f"position must lie within ±{MAX_COORDINATE:g} m, got {[x, y, z]}")
+        position = np.array((x, y, z))
+        tangent = _unit(*_vector(self.tangent, "tangent"))
+        roll = real_number(self.roll, "roll")
         frame = frame_from_tangent_roll(tangent, roll)
-        frame.setflags(write=False)
-        object.__setattr__(self, "position", position)
-        object.__setattr__(self, "tangent", tangent)
-        object.__setattr__(self, "roll", roll)
-        object.__setattr__(self, "_frame", frame)
-        quat = quat_from_frame(frame)
+        self._set(position, tangent, roll, frame, quat_from_frame(frame))
+
+    def _set(self, position: Array, tangent: Array, roll: float, frame: Array, quat: Array) -> None:
+        for name, value in (("position", position), ("tangent", tangent), ("_frame", frame)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
         quat.setflags(write=False)
         object.__setattr__(self, "_quat", quat)
+        object.__setattr__(self, "roll", roll)
+
+    def __getstate__(self) -> tuple[Array, Array, float, Array, Array]:
+        return self.position, self.tangent, self.roll, self._frame, self._quat
+
+    def __setstate__(self, state: tuple[Array, Array, float, Array, Array]) -> None:
+        self._set(*state)  # unpickled arrays come writeable: _set freezes them again
 
     @property
     def frame(self) -> Array:
@@ -103,9 +139,13 @@ class Pose:
 class RodParams:
     """Physical constants of a cable (SPEC §1).
 
-    length ``L`` [m] > 0, bending stiffness ``EI`` [N·m²] > 0, torsional stiffness ``GJ``
-    [N·m²] > 0, weight per unit length ``w`` [N/m] >= 0. Violations raise ``ValueError``
-    naming the field.
+    length ``L`` [m], bending stiffness ``EI`` [N·m²] and torsional stiffness ``GJ`` [N·m²]
+    in ``(0, MAX_PARAMETER]``, weight per unit length ``w`` [N/m] in ``[0, MAX_PARAMETER]``
+    (:data:`MAX_PARAMETER` = 1e6, the problem loader's bound). A bool, string or other
+    non-number raises :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``, also a
+    ``ValueError``), NaN, ±inf or a value out of range ``ValueError``; each names the field.
+    A tiny positive stiffness is accepted: the solvers report the resulting Π = w·L³/EI
+    beyond their range as a failure (:mod:`geometry.solve`).
     """
 
     length: float
@@ -115,25 +155,22 @@ class RodParams:
 
     def __post_init__(self) -> None:
         for name in ("length", "bending_stiffness", "torsional_stiffness", "weight"):
-            raw = getattr(self, name)
-            try:
-                value = float(raw)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"{name} must be a number, got {raw!r}") from exc
-            if not math.isfinite(value):
-                raise ValueError(f"{name} must be finite, got {value}")
+            value = real_number(getattr(self, name), name)
             if name == "weight" and value < 0:
                 raise ValueError(f"weight must be >= 0, got {value}")
             if name != "weight" and value <= 0:
                 raise ValueError(f"{name} must be > 0, got {value}")
+            if value > MAX_PARAMETER:
+                raise ValueError(f"{name} must be <= {MAX_PARAMETER:g}, got {value:g}")
             object.__setattr__(self, name, value)
 
     @property
     def gravity_number(self) -> float:
-        """Π = w·L³/EI, the similarity invariant of gravity against bending (SPEC §1)."""
+        """Π = w·L³/EI, the similarity invariant of gravity against bending (SPEC §1); +inf
+        when the quotient overflows (a stiffness of a few 1e-324)."""
         return self.weight * self.length**3 / self.bending_stiffness
 
     @property
     def torsion_ratio(self) -> float:
-        """GJ/EI, the similarity invariant of twist against bending."""
+        """GJ/EI, the similarity invariant of twist against bending (+inf on overflow)."""
         return self.torsional_stiffness / self.bending_stiffness

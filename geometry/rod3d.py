@@ -184,6 +184,9 @@ class RodFunctions:
                     "ipopt.print_level": 0,
                     "print_time": False,
                     "ipopt.sb": "yes",
+                    # a failure is reported in the result: no CasADi warnings on stderr
+                    "show_eval_warnings": False,
+                    "calc_lam_p": False,
                     "ipopt.tol": 1e-10,
                     "ipopt.max_iter": 300,
                 }

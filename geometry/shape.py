@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from geometry.arguments import ArgumentTypeError, real_number
 from geometry.pose import Pose, RodParams
 from geometry.rotations import Array, frames_from_quats, roll_of_frames, tangents_from_quats
 
@@ -49,7 +50,9 @@ class Shape:
 
     Immutable. The node arrays (read-only) are computed on first use: a solve that is only
     asked for ``success`` or ``energy`` does not pay for them. The solver builds shapes with
-    a ``source`` callable instead of the arrays; the values are the same either way.
+    a ``source`` callable instead of the arrays; the values are the same either way. A shape
+    pickles (with its node arrays and the canonical solution it warm-starts from); shapes
+    compare by identity.
     """
 
     __slots__ = (
@@ -134,6 +137,19 @@ class Shape:
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"Shape is immutable (cannot set {name!r})")
 
+    def __getstate__(self) -> dict[str, Any]:
+        # the lazy source is a closure: pickle the node arrays it computes instead
+        self._materialise()
+        state = {name: getattr(self, name) for name in Shape.__slots__}
+        state["_source"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for name, value in state.items():
+            if isinstance(value, np.ndarray):
+                value = _frozen(value)
+            object.__setattr__(self, name, value)
+
     def __repr__(self) -> str:
         state = "ok" if self.success else self.reason
         return (
@@ -187,7 +203,13 @@ class Shape:
         return self._tangents
 
     def _locate(self, s: object) -> tuple[Array, Array, Array]:
-        arr = np.atleast_1d(np.asarray(s, dtype=float))
+        try:
+            raw = np.asarray(s)
+        except (TypeError, ValueError) as exc:
+            raise ArgumentTypeError(f"s must be a number or a 1-D array of numbers: {exc}") from exc
+        if raw.dtype.kind not in "iuf":
+            raise ArgumentTypeError(f"s must be a number or a 1-D array of numbers, got {s!r:.80}")
+        arr = np.atleast_1d(raw.astype(float, copy=False))
         if arr.ndim != 1:
             raise ValueError(f"s must be a scalar or a 1-D array, got shape {arr.shape}")
         length = self.rod.length
@@ -200,7 +222,11 @@ class Shape:
         return idx, (arr - self.nodes[idx]) / h, h
 
     def points(self, s: object) -> Array:
-        """Positions ``(n, 3)`` [m] at arc lengths ``s`` (scalar or ``(n,)``) in [0, L]."""
+        """Positions ``(n, 3)`` [m] at arc lengths ``s`` (scalar or ``(n,)``) in [0, L].
+
+        Like every query by arc length: a non-number raises ``ArgumentTypeError`` (a
+        ``TypeError``, also a ``ValueError``), another shape or a value outside [0, L]
+        ``ValueError``."""
         idx, u, h = self._locate(s)
         u2, u3 = u * u, u * u * u
         h00, h10 = 2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u
@@ -233,6 +259,7 @@ class Shape:
 
         The roll is the number that reproduces this material frame; it jumps by π where the
         tangent passes through the vertical, because its reference does (SPEC §1)."""
+        s = real_number(s, "s")
         frame = self.frames(s)[0]
         return Pose(self.points(s)[0], frame[:, 2], float(roll_of_frames(frame)))
 

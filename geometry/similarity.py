@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from geometry.arguments import integer, real_number
 from geometry.canonical import Canonical, CanonicalSolution
 
 if TYPE_CHECKING:
@@ -57,12 +58,13 @@ class ShapeCache:
 
     ``max_entries`` bounds memory (least recently used entries go first); ``resolution``
     is the coarse cell size of the warm-start lookup (units of L and of quaternion
-    components). Thread-safe.
+    components). Thread-safe. ``max_entries`` must be an int >= 1 and ``resolution`` a
+    finite number > 0 (``ArgumentTypeError`` / ``ValueError`` otherwise).
     """
 
     def __init__(self, max_entries: int = 4096, resolution: float = 0.05) -> None:
-        if max_entries < 1:
-            raise ValueError(f"max_entries must be >= 1, got {max_entries}")
+        max_entries = integer(max_entries, "max_entries", 1, 2**40)
+        resolution = real_number(resolution, "resolution")
         if not resolution > 0:
             raise ValueError(f"resolution must be > 0, got {resolution}")
         self.max_entries = max_entries

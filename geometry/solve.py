@@ -17,6 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from geometry.arguments import optional, require
 from geometry.canonical import Canonical, CanonicalSolution, canonicalize, total_twist
 from geometry.guess import guess_frames, guess_tangents
 from geometry.mesh import Mesh, make_mesh
@@ -30,6 +31,7 @@ from geometry.shape import Shape
 from geometry.similarity import ShapeCache
 from geometry.transfer import (
     PlanarAngles,
+    failed_shape,
     guess_lam,
     guess_quats,
     guess_theta,
@@ -47,15 +49,54 @@ TAUT_EPS = 1e-9
 DEFAULT_OPTIONS = SolverOptions()
 
 
-def _check_common(start: object, rod: object, guess: object, options: object) -> None:
-    if not isinstance(start, Pose):
-        raise ValueError(f"start must be a Pose, got {type(start).__name__}")
-    if not isinstance(rod, RodParams):
-        raise ValueError(f"rod must be a RodParams, got {type(rod).__name__}")
-    if guess is not None and not isinstance(guess, Shape):
-        raise ValueError(f"guess must be a Shape or None, got {type(guess).__name__}")
-    if options is not None and not isinstance(options, SolverOptions):
-        raise ValueError(f"options must be a SolverOptions, got {type(options).__name__}")
+MAX_GRAVITY_NUMBER = 1e12
+"""Largest Π = w·L³/EI the solvers take on: beyond it the rod is a chain to double
+precision (boundary layers of width Π^-½ L far below the mesh), so a solve returns at once
+with ``reason='no equilibrium'`` instead of iterating on round-off."""
+
+MIN_LENGTH = 1e-9
+"""Shortest rod [m] the solvers take on: below a nanometre a shape is round-off (poses are
+compared to 1e-9 m), and the scales EI/L² of the results would overflow."""
+
+MAX_TORSION_RATIO = 1e9
+"""Largest GJ/EI the solvers take on (the similarity cache keys it to 1e-9 in int64)."""
+
+
+def _check_common(
+    start: object, rod: object, guess: object, options: object, cache: object
+) -> tuple[Pose, RodParams, Shape | None, SolverOptions, ShapeCache | None]:
+    """The arguments, type-checked (``ArgumentTypeError`` naming the one that is wrong)."""
+    return (
+        require(start, Pose, "start"),
+        require(rod, RodParams, "rod"),
+        optional(guess, Shape, "guess"),
+        optional(options, SolverOptions, "options") or DEFAULT_OPTIONS,
+        optional(cache, ShapeCache, "cache"),
+    )
+
+
+def _beyond_range(can: Canonical) -> str:
+    """Why the solvers cannot take the canonical problem on, or '' when they can (the
+    length is checked before: canonical chords of shorter rods could overflow)."""
+    if not can.pi_g <= MAX_GRAVITY_NUMBER:
+        limit = MAX_GRAVITY_NUMBER
+        return f"w·L³/EI = {can.pi_g:.3g} is beyond the solver's range (at most {limit:g})"
+    if not can.gamma <= MAX_TORSION_RATIO:
+        limit = MAX_TORSION_RATIO
+        return f"GJ/EI = {can.gamma:.3g} is beyond the solver's range (at most {limit:g})"
+    return ""
+
+
+def _too_short(rod: RodParams) -> str:
+    limit = MIN_LENGTH
+    return f"length {rod.length:.3g} m is below the solver's range (at least {limit:g} m)"
+
+
+def _quiet() -> np.errstate:
+    """Floating-point warnings of degenerate iterates are not the user's business: a
+    numerical failure is reported in the returned shape. Only the iterative solves run
+    under it (a non-default errstate makes every numpy call a little slower)."""
+    return np.errstate(all="ignore")
 
 
 def solve_segment(
@@ -71,20 +112,43 @@ def solve_segment(
     to ``end`` (SPEC §1 energy, minimised).
 
     ``guess`` (a nearby previous shape) makes the solve warm and keeps it on the guess's
-    branch of equilibria. Returns a :class:`Shape`; a chord ``|p_end − p_start| >= L`` gives
-    ``reason='taut'`` without solving, non-convergence ``'did not converge'``. Only bad
-    arguments raise (``ValueError`` naming the argument).
+    branch of equilibria. Returns a :class:`Shape`; ``success`` False means: a chord
+    ``|p_end − p_start| >= L`` (``reason='taut'``, a physical verdict, without solving),
+    ``L`` below :data:`MIN_LENGTH`, Π beyond :data:`MAX_GRAVITY_NUMBER` or GJ/EI beyond
+    :data:`MAX_TORSION_RATIO` (``'no equilibrium'``, without solving), or Newton and IPOPT
+    failing (``'did not converge'``); ``message`` says more. The solvers print nothing
+    (details go to ``logging`` at DEBUG). Only bad arguments raise:
+    :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``, also a ``ValueError``)
+    naming the argument of the wrong type.
     """
-    _check_common(start, rod, guess, options)
-    if not isinstance(end, Pose):
-        raise ValueError(f"end must be a Pose, got {type(end).__name__}")
-    opts = options or DEFAULT_OPTIONS
+    start, rod, guess, opts, cache = _check_common(start, rod, guess, options, cache)
+    end = require(end, Pose, "end")
+    return _segment(start, end, rod, guess, opts, cache)
+
+
+def _segment(
+    start: Pose,
+    end: Pose,
+    rod: RodParams,
+    guess: Shape | None,
+    opts: SolverOptions,
+    cache: ShapeCache | None,
+) -> Shape:
     t_start = time.perf_counter()
+    if rod.length < MIN_LENGTH:
+        # chord/L in Python floats: a huge quotient is inf, never a numpy overflow warning
+        chord_ratio = float(np.linalg.norm(end.position - start.position)) / rod.length
+        if chord_ratio >= 1.0 - TAUT_EPS:
+            return taut_shape(start, end, rod, chord_ratio, time.perf_counter() - t_start)
+        return failed_shape(start, end, rod, _too_short(rod), time.perf_counter() - t_start)
     can = canonicalize(start, end, rod)
     assert can.chord is not None
     chord_ratio = float(np.linalg.norm(can.chord))
     if chord_ratio >= 1.0 - TAUT_EPS:
         return taut_shape(start, end, rod, chord_ratio, time.perf_counter() - t_start)
+    beyond = _beyond_range(can)
+    if beyond:
+        return failed_shape(start, end, rod, beyond, time.perf_counter() - t_start)
     angles = planar_data(can) if opts.planar and (guess is None or guess.planar) else None
     key = None
     if cache is not None:
@@ -94,7 +158,8 @@ def solve_segment(
             return hit.replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
             guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
-    sol = _solve_canonical_segment(can, guess, angles, opts)
+    with _quiet():
+        sol = _solve_canonical_segment(can, guess, angles, opts)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
     elapsed = time.perf_counter() - t_start
@@ -114,12 +179,29 @@ def solve_hanging(
     start tangent (of the start director when the tangent is vertical), untwisted.
 
     Returns a :class:`Shape` whose ``end`` is the computed free-end pose; failure is
-    reported in it. Only bad arguments raise ``ValueError``.
+    reported in it (``reason`` 'no equilibrium' for L, Π or GJ/EI beyond the limits of
+    :func:`solve_segment`, 'did not converge' when Newton fails; a diverged iterate is
+    replaced by a straight line along the start tangent). Only bad arguments raise, as for
+    :func:`solve_segment`.
     """
-    _check_common(start, rod, guess, options)
-    opts = options or DEFAULT_OPTIONS
+    start, rod, guess, opts, cache = _check_common(start, rod, guess, options, cache)
+    return _hanging(start, rod, guess, opts, cache)
+
+
+def _hanging(
+    start: Pose,
+    rod: RodParams,
+    guess: Shape | None,
+    opts: SolverOptions,
+    cache: ShapeCache | None,
+) -> Shape:
     t_start = time.perf_counter()
+    if rod.length < MIN_LENGTH:
+        return failed_shape(start, None, rod, _too_short(rod), time.perf_counter() - t_start)
     can = canonicalize(start, None, rod)
+    beyond = _beyond_range(can)
+    if beyond:
+        return failed_shape(start, None, rod, beyond, time.perf_counter() - t_start)
     key = None
     if cache is not None:
         key = cache.key("hanging", can, True, opts)
@@ -128,7 +210,8 @@ def solve_hanging(
             return hit.replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
             guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, None, rod, 0.0))
-    sol = _solve_canonical_hanging(can, guess, opts)
+    with _quiet():
+        sol = _solve_canonical_hanging(can, guess, opts)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
     elapsed = time.perf_counter() - t_start

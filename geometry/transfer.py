@@ -58,7 +58,11 @@ def planar_data(can: Canonical) -> PlanarAngles | None:
 def guess_canonical(guess: Shape, mesh: Mesh) -> tuple[CanonicalSolution, float] | None:
     """The guess's own canonical solution and rotation when it lives on ``mesh``."""
     found = guess._canonical
-    if isinstance(found, tuple) and found[0].s is mesh.s:
+    if not isinstance(found, tuple):
+        return None
+    s = found[0].s
+    # meshes are cached, so identity is the common answer; an unpickled guess has a copy
+    if s is mesh.s or (s.shape == mesh.s.shape and np.array_equal(s, mesh.s)):
         return found
     return None
 
@@ -99,6 +103,11 @@ def unwrapped_theta(quats: Array) -> Array:
     return np.unwrap(np.arctan2(t[:, 2], t[:, 0]))
 
 
+def _finite_nodes(sol: CanonicalSolution) -> bool:
+    with np.errstate(all="ignore"):  # placing a diverged iterate may overflow: no warning
+        return bool(np.isfinite(sol.positions).all() and np.isfinite(sol.quats).all())
+
+
 def to_shape(
     sol: CanonicalSolution,
     can: Canonical,
@@ -108,6 +117,13 @@ def to_shape(
     elapsed: float,
     warm: bool = False,
 ) -> Shape:
+    """The world :class:`Shape` of a canonical solution (node arrays placed on first use).
+
+    A failed solution whose last iterate is not finite becomes a straight
+    :func:`failed_shape` with ``reason='did not converge'``."""
+    if not sol.converged and not _finite_nodes(sol):
+        # a diverged iterate (NaN or ±inf) is no shape to draw or warm-start from
+        return failed_shape(start, end, rod, sol.message, elapsed, "did not converge")
     origin, angle, length = can.origin, can.angle, rod.length
 
     def nodes() -> tuple[Array, Array]:
@@ -147,11 +163,32 @@ def to_shape(
 
 
 def taut_shape(start: Pose, end: Pose, rod: RodParams, ratio: float, elapsed: float) -> Shape:
+    """The failed shape of a segment whose chord/length ``ratio`` is at least 1."""
+    msg = f"chord/length = {ratio:.6g} >= 1: no inextensible equilibrium"
+    return failed_shape(start, end, rod, msg, elapsed, "taut")
+
+
+def failed_shape(
+    start: Pose,
+    end: Pose | None,
+    rod: RodParams,
+    message: str,
+    elapsed: float,
+    reason: str = "no equilibrium",
+) -> Shape:
+    """A failed shape (``success`` False, ``reason``, ``message``) whose nodes are a straight
+    line of length L from ``start`` along the chord (along the start tangent for a hanging
+    end or coincident ends), so that pictures and queries still work; ``end`` is the requested
+    end pose, or for a hanging end the tip of the line."""
     s = np.linspace(0.0, 1.0, 3)
-    chord = end.position - start.position
-    direction = chord / np.linalg.norm(chord) if np.linalg.norm(chord) > 0 else start.tangent
+    chord = None if end is None else end.position - start.position
+    span = 0.0 if chord is None else float(np.linalg.norm(chord))
+    direction = start.tangent if chord is None or not span > 0 else chord / span
     positions = start.position + rod.length * s[:, None] * direction
     quats = np.repeat(start.quaternion[None], 3, axis=0)
+    hanging = end is None
+    if end is None:
+        end = Pose(positions[-1], start.tangent, start.roll)
     return Shape(
         rod=rod,
         start=start,
@@ -160,7 +197,8 @@ def taut_shape(start: Pose, end: Pose, rod: RodParams, ratio: float, elapsed: fl
         node_positions=positions,
         node_quaternions=quats,
         success=False,
-        reason="taut",
-        message=f"chord/length = {ratio:.6g} >= 1: no inextensible equilibrium",
+        reason=reason,
+        message=message,
         solve_time_s=elapsed,
+        hanging=hanging,
     )

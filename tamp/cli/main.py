@@ -11,6 +11,7 @@ from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from domain import InputError
+from domain.validate import MAX_MOTION_SAMPLES
 from tamp.cli.commands import (
     EXIT_BAD_INPUT,
     EXIT_BROKEN_PIPE,
@@ -40,13 +41,13 @@ def _positive_seconds(text: str) -> float:
 
 
 def _count(text: str) -> int:
-    """argparse type of --motion-samples: an integer >= 0."""
+    """argparse type of --motion-samples: an integer in [0, MAX_MOTION_SAMPLES]."""
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    if not 0 <= value <= MAX_MOTION_SAMPLES:
+        raise argparse.ArgumentTypeError(f"must be between 0 and {MAX_MOTION_SAMPLES}, got {value}")
     return value
 
 
