@@ -12,8 +12,10 @@ from pathlib import Path
 
 from unified_planning.io import PDDLWriter
 
+from domain.atomic import write_text_atomic
 from domain.errors import InputError
 from domain.model import Problem
+from domain.progress import stage
 from domain.symbolic import all_candidates, build_up_problem
 from domain.symbolic_facts import Certificate, GeometricOracle
 
@@ -25,11 +27,19 @@ def certified_facts(
 ) -> tuple[Certificate, ...]:
     """Every candidate certificate of ``problem`` that the oracle certifies (eager streams).
 
-    Costs one representative replay per geometric candidate (memoised in ``oracle``). The
-    reference chains come from the oracle's ``ref_list`` rule (none without one).
+    Costs one representative replay per geometric candidate (memoised in ``oracle``),
+    reported as the progress stage "certifying N facts". The reference chains come from the
+    oracle's ``ref_list`` rule (none without one).
     """
     oracle = oracle if oracle is not None else GeometricOracle(problem)
-    return tuple(c for c in all_candidates(problem, oracle) if oracle.certify(c).holds)
+    candidates = all_candidates(problem, oracle)
+    held = []
+    with stage(f"certifying {len(candidates)} facts", total=len(candidates)) as advance:
+        for cert in candidates:
+            if oracle.certify(cert).holds:
+                held.append(cert)
+            advance()
+    return tuple(held)
 
 
 def write_pddl(
@@ -41,18 +51,22 @@ def write_pddl(
     """Write ``directory/domain.pddl`` and ``directory/problem.pddl`` for ``problem``.
 
     ``facts`` are the certified facts to write; by default every candidate is evaluated by
-    the oracle (:func:`certified_facts`). Returns (domain path, problem path). Raises
-    :class:`InputError` when the directory cannot be created or written.
+    the oracle (:func:`certified_facts`). Each file is written atomically (replaced whole or
+    left as it was). Returns (domain path, problem path). Raises :class:`InputError` naming
+    the file when the directory cannot be created or written.
     """
     out = Path(directory)
     chosen = tuple(facts) if facts is not None else certified_facts(problem, oracle)
-    writer = PDDLWriter(build_up_problem(problem, chosen))
+    with stage("writing PDDL"):
+        writer = PDDLWriter(build_up_problem(problem, chosen))
+        texts = writer.get_domain(), writer.get_problem()
     domain_path, problem_path = out / "domain.pddl", out / "problem.pddl"
     try:
         out.mkdir(parents=True, exist_ok=True)
-        domain_path.write_text(writer.get_domain())
-        problem_path.write_text(writer.get_problem())
+        write_text_atomic(domain_path, texts[0])
+        write_text_atomic(problem_path, texts[1])
     except OSError as exc:
-        raise InputError(str(out), "", f"cannot write PDDL: {exc.strerror or exc}") from exc
+        where = str(exc.filename or out)
+        raise InputError(where, "", f"cannot write PDDL: {exc.strerror or exc}") from exc
     log.info("wrote %s and %s with %d certified facts", domain_path, problem_path, len(chosen))
     return domain_path, problem_path

@@ -112,12 +112,14 @@ class GeometricOracle:
     ``calls`` counts evaluations, ``hits`` answers served from the memo; ``mech`` holds the
     shape solver's own counters. ``reposition`` is the :data:`RepositionRule` of
     ``safe_lifting`` (default: the lift pose); ``ref_list`` the :data:`ListRule` of the
-    reference chains (default: none).
+    reference chains (default: none). Once ``stop()`` (e.g. a deadline) is true, chains end
+    early and are not memoised: the run's answers are incomplete and it must end.
     """
 
     problem: Problem
     reposition: RepositionRule | None = None
     ref_list: ListRule | None = None
+    stop: Callable[[], bool] | None = None
     mech: Mechanics = field(init=False)
     calls: int = 0
     hits: int = 0
@@ -133,6 +135,10 @@ class GeometricOracle:
 
     def __post_init__(self) -> None:
         self.mech = Mechanics(self.problem)
+
+    def stopped(self) -> bool:
+        """True once ``stop()`` is (the answers of long computations are then partial)."""
+        return self.stop is not None and self.stop()
 
     @property
     def initial(self) -> State:
@@ -184,7 +190,7 @@ class GeometricOracle:
         before, step, manipulator = self._steps[(ref_id, grip_id)]
         queue = list(self.ref_list(self.mech, before, step, manipulator) or ())
         path, done, failed = lifting, [], set[str]()
-        while queue and queue[0] not in failed:
+        while queue and queue[0] not in failed and not self.stopped():
             r = queue.pop(0)
             if self._final(*path, ("align", r)).holds:
                 path, failed = (*path, ("align", r)), set()
@@ -215,11 +221,15 @@ class GeometricOracle:
                 for r in self.problem.cable(d).reference_points
             )
             for r0 in lifting_refs:
+                if self.stopped():
+                    return index
                 seq = (r0, *self.chain(r0, grip_id))
                 if len(seq) > 1:
                     for i in range(1, len(seq)):
                         index.setdefault((seq[i - 1], seq[i]), seq[:i])
                     index.setdefault((seq[-1], ""), seq)
+            if self.stopped():
+                return index
             self._chains[grip_id] = index
         return self._chains[grip_id]
 

@@ -8,11 +8,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import unified_planning.model as upm
 
 from domain.model import Problem
+from domain.progress import stage
 from domain.symbolic_facts import Certificate, GeometricOracle
 from domain.symbolic_topology import flank_refs, graspable_grips, neighbours
 
@@ -117,8 +119,12 @@ class Step:
         return tuple(out)
 
 
-def candidate_certificates(problem: Problem) -> tuple[Certificate, ...]:
-    """Every certificate the domain may use for ``problem``, sorted.
+def candidate_certificates(
+    problem: Problem, stop: Callable[[], bool] | None = None
+) -> tuple[Certificate, ...]:
+    """Every certificate the domain may use for ``problem``, sorted. Once ``stop()`` is true
+    (checked per reference) generation ends early, with the certificates found so far,
+    unsorted: the caller whose deadline it is must check it.
 
     Pairs, ``safe_after``, ``safe_beside`` and ``safe_lifting`` are generated only between a
     cable and its interlinked neighbours (``safe_after`` also within one cable): those are the
@@ -139,6 +145,8 @@ def candidate_certificates(problem: Problem) -> tuple[Certificate, ...]:
         for g in grips[c.id]:
             out.add(Certificate("safe_lift", (g,)))
         for r in c.reference_points:
+            if stop is not None and stop():
+                return tuple(out)
             out.add(Certificate("safe", (r.id,)))
             for other in c.reference_points:
                 if other.id != r.id:
@@ -169,11 +177,21 @@ def all_candidates(problem: Problem, oracle: GeometricOracle) -> tuple[Certifica
     be lifted beside a neighbour (:meth:`GeometricOracle.chain_certificates`), sorted.
 
     The chains need the oracle (they are ordered by replaying them); computing them costs
-    the lifting replays and one replay per chain step, memoised in ``oracle``.
+    the lifting replays and one replay per chain step, memoised in ``oracle``, reported as
+    the progress stage "ordering reference chains". Once ``oracle.stopped()`` the result is
+    partial and unsorted (the caller, whose deadline it is, must check).
     """
-    base = candidate_certificates(problem)
+    base = candidate_certificates(problem, oracle.stop)
+    if oracle.stopped():
+        return base
     grips = sorted({c.args[1] for c in base if c.stream == "safe_lifting"})
-    chained = {c for g in grips for c in oracle.chain_certificates(g)}
+    chained: set[Certificate] = set()
+    with stage("ordering reference chains", total=len(grips)) as advance:
+        for g in grips:
+            if oracle.stopped():
+                return (*base, *chained)
+            chained.update(oracle.chain_certificates(g))
+            advance()
     return tuple(sorted({*base, *chained}))
 
 

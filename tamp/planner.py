@@ -10,25 +10,73 @@ from __future__ import annotations
 import enum
 import importlib
 import math
+import operator
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from numbers import Integral, Real
 from typing import Any
 
 from domain.model import Problem
 from domain.plan import Plan
+
+NO_LIMIT_S = 1e6
+"""A time limit [s] beyond this (about 11.6 days) means "no limit": engines get no timeout."""
+
+
+@dataclass(frozen=True, slots=True)
+class Deadline:
+    """A point on the monotonic clock (``time.perf_counter``) by which a run must end.
+
+    One deadline is made per planning run (:meth:`after`) and handed to everything that
+    loops, so every part of the run shares one budget. ``end`` is ``math.inf`` for no limit.
+    """
+
+    end: float
+
+    @classmethod
+    def after(cls, seconds: float) -> Deadline:
+        """The deadline ``seconds`` from now; none (``end = inf``) beyond :data:`NO_LIMIT_S`."""
+        if seconds > NO_LIMIT_S:
+            return cls(math.inf)
+        return cls(time.perf_counter() + seconds)
+
+    @classmethod
+    def never(cls) -> Deadline:
+        """A deadline that never expires."""
+        return cls(math.inf)
+
+    def remaining(self) -> float:
+        """Seconds left (negative once expired, ``inf`` without a limit)."""
+        return self.end - time.perf_counter()
+
+    def expired(self) -> bool:
+        """True once the deadline has passed."""
+        return time.perf_counter() >= self.end
+
+    def timeout(self, share: float = 1.0) -> float | None:
+        """The timeout [s] to give an engine: ``share`` of the remaining time, at least a
+        millisecond; None (no timeout) when that is beyond :data:`NO_LIMIT_S`."""
+        left = max(self.remaining() * share, 1e-3)
+        return None if left > NO_LIMIT_S else left
 
 
 @dataclass(frozen=True, slots=True)
 class PlannerConfig:
     """Options of a planning run, shared by every planner (a planner ignores what it lacks).
 
-    ``time_limit_s``: wall-clock budget [s]; a planner that runs out returns a failure.
+    ``time_limit_s``: wall-clock budget [s] of the whole run, > 0; ``math.inf`` (or anything
+    beyond :data:`NO_LIMIT_S`) means no limit. A planner that runs out returns
+    ``PlanStatus.TIMEOUT``.
     ``seed``: seed of every random choice (grip sampling), so runs are reproducible.
     ``trace``: collect a readable log of the planner's decisions in ``PlanResult.trace``.
     ``max_iterations``: iterations of the heuristic planner's control law (paper Alg. 5)
-    per geometric resolution.
-    ``rigidity``: the heuristic planner's k of paper eq. (18) [1/m].
+    per geometric resolution, >= 1.
+    ``rigidity``: the heuristic planner's k of paper eq. (18) [1/m], finite and >= 0.
     ``compact``: merge adjacent action sets that touch disjoint cables and manipulators.
+
+    Raises TypeError for a value of the wrong type (a bool is not a number here) and
+    ValueError for one out of range (NaN included).
     """
 
     time_limit_s: float = 60.0
@@ -39,12 +87,36 @@ class PlannerConfig:
     compact: bool = True
 
     def __post_init__(self) -> None:
-        if not (self.time_limit_s > 0 and math.isfinite(self.time_limit_s)):
-            raise ValueError(f"time_limit_s must be a positive number, got {self.time_limit_s}")
+        for name, kind, what in _FIELD_KINDS:
+            value = getattr(self, name)
+            if isinstance(value, bool) != (kind is bool) or not isinstance(value, kind):
+                raise TypeError(f"{name} must be {what}, got {type(value).__name__}")
+            # numpy scalars become Python numbers (a seed goes to random.Random)
+            if isinstance(value, Integral) and not isinstance(value, bool):
+                object.__setattr__(self, name, operator.index(value))
+            if isinstance(value, Real) and kind is Real:
+                object.__setattr__(self, name, float(value))
+        if not self.time_limit_s > 0:  # NaN fails too
+            raise ValueError(f"time_limit_s must be > 0 seconds, got {self.time_limit_s}")
         if self.max_iterations < 1:
             raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
-        if not self.rigidity >= 0:
-            raise ValueError(f"rigidity must be >= 0, got {self.rigidity}")
+        if not (self.rigidity >= 0 and math.isfinite(self.rigidity)):
+            raise ValueError(f"rigidity must be finite and >= 0, got {self.rigidity}")
+
+    def deadline(self) -> Deadline:
+        """The :class:`Deadline` of a run starting now."""
+        return Deadline.after(self.time_limit_s)
+
+
+_FIELD_KINDS: tuple[tuple[str, type, str], ...] = (
+    ("time_limit_s", Real, "a number of seconds"),
+    ("seed", Integral, "an integer"),
+    ("trace", bool, "True or False"),
+    ("max_iterations", Integral, "an integer"),
+    ("rigidity", Real, "a number"),
+    ("compact", bool, "True or False"),
+)
+"""PlannerConfig field → accepted type (bool is never a number here) and its description."""
 
 
 class PlanStatus(enum.Enum):
@@ -98,12 +170,19 @@ PLANNERS: dict[str, tuple[str, str]] = {
     "heuristic": ("tamp.heuristic", "plan_heuristic"),
     "fd": ("tamp.symbolic_planner", "plan_fd"),
     "pyperplan": ("tamp.symbolic_planner", "plan_pyperplan"),
+    "tamp": ("tamp.search", "plan_tamp"),
 }
 """Planner name → (module path, function name), imported lazily by :func:`plan`."""
 
 
 def get_planner(name: str) -> Planner:
-    """The planner function registered as ``name``; ValueError listing the names if unknown."""
+    """The planner function registered as ``name``.
+
+    Raises TypeError when ``name`` is not a string and ValueError listing the known names
+    when it is not registered.
+    """
+    if not isinstance(name, str):
+        raise TypeError(f"planner must be a planner name (str), got {type(name).__name__}")
     try:
         module_path, func_name = PLANNERS[name]
     except KeyError:
@@ -118,7 +197,16 @@ def plan(
 ) -> PlanResult:
     """Plan ``problem`` with the planner registered as ``planner``.
 
-    Returns a :class:`PlanResult`; when no plan is found its ``plan`` is None and ``reason``
-    says why. Raises ValueError for an unknown planner name (the message lists the names).
+    Returns a :class:`PlanResult`; when no plan is found its ``plan`` is None, ``status``
+    says how the run ended and ``reason`` why. Raises TypeError when ``problem`` is not a
+    :class:`~domain.model.Problem`, ``planner`` not a name or ``config`` not a
+    :class:`PlannerConfig` (or None), and ValueError for an unknown planner name (the
+    message lists the names).
     """
+    if not isinstance(problem, Problem):
+        raise TypeError(
+            f"problem must be a domain.Problem (see load_problem), got {type(problem).__name__}"
+        )
+    if config is not None and not isinstance(config, PlannerConfig):
+        raise TypeError(f"config must be a PlannerConfig or None, got {type(config).__name__}")
     return get_planner(planner)(problem, config if config is not None else PlannerConfig())

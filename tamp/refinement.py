@@ -13,7 +13,10 @@ The loop of PDDLStream's focused algorithm with the plan validator as the final 
    the plan may reach that step another way), go to 1.
 
 Every round refutes at least one fact, so the loop ends; it is also bounded by
-``max_rounds`` and the time limit, and the rounds are reported in the stats.
+``max_rounds`` and by one :class:`~tamp.planner.Deadline` that every loop checks (candidate
+generation, certification, the oracle's control law, each engine call, which gets at most
+the time left). The rounds are reported in the stats, the stages (certifying, each round,
+its engine search and its replay) through :func:`domain.progress.stage`.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from domain.checks import state_violations
 from domain.model import Problem
 from domain.plan import (
     Action,
@@ -33,10 +37,11 @@ from domain.plan import (
     ReleaseManipulator,
     RepositionManipulator,
 )
+from domain.progress import stage
 from domain.symbolic import Step, all_candidates, build_up_problem
 from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
 from domain.validate import validate_plan
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic_reposition import heuristic_oracle
 
 log = logging.getLogger(__name__)
@@ -62,8 +67,8 @@ class SymbolicAnswer:
             object.__setattr__(self, "status", PlanStatus.SOLVED)
 
 
-Engine = Callable[[Any, float], SymbolicAnswer]
-"""(unified-planning problem, timeout [s]) → :class:`SymbolicAnswer`."""
+Engine = Callable[[Any, float | None], SymbolicAnswer]
+"""(unified-planning problem, timeout [s] or None for none) → :class:`SymbolicAnswer`."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,6 +169,7 @@ class _Run:
     context_phase: bool = False
     trace: list[str] = field(default_factory=list)
     rounds: int = 0
+    candidates: int = 0
     symbolic_s: float = 0.0
     model_s: float = 0.0
     validate_s: float = 0.0
@@ -182,84 +188,140 @@ def refine(
 ) -> PlanResult:
     """Plan ``problem`` with the symbolic ``engine`` and geometric refinement.
 
-    Returns a :class:`PlanResult` whose plan passed :func:`validate_plan`, or a failure whose
-    reason names what was refuted and how many rounds ran. Never raises for planning failure.
+    Returns a :class:`PlanResult` whose plan passed :func:`validate_plan` (``SOLVED``), or a
+    failure whose reason names what was refuted and how many rounds ran: ``TIMEOUT`` once
+    ``config.time_limit_s`` has passed (checked between every two oracle calls and before
+    every engine call, which gets at most the time left), ``NO_PLAN`` when the engine finds
+    none or the rounds or refutable facts run out, ``INFEASIBLE`` when the initial state
+    breaks a rule, ``ERROR`` when the engine fails. Never raises for planning failure.
     """
     opts = options if options is not None else RefinementOptions()
     t0 = time.perf_counter()
-    oracle = heuristic_oracle(problem, config)
+    deadline = config.deadline()
+    oracle = heuristic_oracle(problem, config, deadline)
     run = _Run()
+    plan, status, reason = _search(problem, engine, name, opts, deadline, oracle, run)
+    stats = _stats(name, oracle, run, time.perf_counter() - t0)
+    trace = tuple(run.trace) if config.trace else ()
+    if plan is None:
+        if status is PlanStatus.TIMEOUT:
+            reason = f"time limit of {config.time_limit_s:g} s reached {reason}"
+        if run.refuted:
+            reason += f" (refuted {len(run.refuted)} facts in {run.rounds} rounds)"
+        log.info("%s: no plan (%s): %s", name, status.value, reason)
+        return PlanResult(None, status, reason, stats, trace)
+    stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
+    plan = Plan(plan.problem, plan.action_sets, dict(stats))
+    return PlanResult(plan, PlanStatus.SOLVED, "", stats, trace)
+
+
+_Outcome = tuple[Plan | None, PlanStatus, str]
+"""(plan, status, reason) of a refinement run; a TIMEOUT reason says where it happened."""
+
+
+def _search(
+    problem: Problem,
+    engine: Engine,
+    name: str,
+    opts: RefinementOptions,
+    deadline: Deadline,
+    oracle: GeometricOracle,
+    run: _Run,
+) -> _Outcome:
+    """The refinement run of :func:`refine`: how it ends, its bookkeeping left in ``run``."""
+    broken = state_violations(problem, oracle.initial)
+    if broken:
+        return None, PlanStatus.INFEASIBLE, f"the initial state breaks a rule: {broken[0].message}"
     candidates = all_candidates(problem, oracle)
-    for cert in candidates:
-        # eager: judge every candidate now; focused: only the cheap (non-geometric) ones
-        if opts.eager or cert.stream not in GEOMETRIC:
+    run.candidates = len(candidates)
+    if deadline.expired():
+        return None, PlanStatus.TIMEOUT, "while generating the candidate facts"
+    # eager: judge every candidate now; focused: only the cheap (non-geometric) ones
+    upfront = [c for c in candidates if opts.eager or c.stream not in GEOMETRIC]
+    with stage(f"certifying {len(upfront)} facts", total=len(upfront)) as advance:
+        for done, cert in enumerate(upfront):
+            if deadline.expired():
+                where = f"after certifying {done} of {len(upfront)} facts"
+                return None, PlanStatus.TIMEOUT, where
             verdict = oracle.certify(cert)
             if not verdict.holds:
                 run.refuted[cert] = verdict.reason
+            advance()
+    if deadline.expired():  # the last verdicts may have been cut short
+        return None, PlanStatus.TIMEOUT, f"while certifying {len(upfront)} facts"
     if opts.eager:
         run.trace.append(f"eager: {len(run.refuted)} of {len(candidates)} candidates refuted")
-    reason = ""
-    status = PlanStatus.NO_PLAN
-    plan: Plan | None = None
-    while plan is None:
+    while True:
         if run.rounds >= opts.max_rounds:
             reason = f"no valid plan within {opts.max_rounds} refinement rounds"
-            break
-        remaining = config.time_limit_s - (time.perf_counter() - t0)
-        if remaining <= 0:
-            reason = f"time limit of {config.time_limit_s:g} s reached"
-            status = PlanStatus.TIMEOUT
-            break
+            return None, PlanStatus.NO_PLAN, reason
+        if deadline.expired():
+            return None, PlanStatus.TIMEOUT, f"after {run.rounds} refinement rounds"
         run.rounds += 1
-        facts = [c for c in candidates if c not in run.refuted]
-        tm = time.perf_counter()
-        model = build_up_problem(problem, facts)
-        ts = time.perf_counter()
-        # before the context phase a round gets a quarter of the budget: an engine that cannot
-        # prove the optimistic model unsolvable (pyperplan) must leave time for that phase
-        answer = engine(model, remaining if run.context_phase else remaining / 4)
-        run.model_s += ts - tm
-        run.symbolic_s += time.perf_counter() - ts
-        if answer.steps is None:
-            if _enter_context_phase(run, answer.reason):
-                continue
-            if answer.status is PlanStatus.TIMEOUT:
-                reason = f"time limit of {config.time_limit_s:g} s reached in round {run.rounds}"
-                status = PlanStatus.TIMEOUT
-            else:
-                status = answer.status
-                reason = f"{name} found no symbolic plan with {len(facts)} facts: {answer.reason}"
-            break
-        run.trace.append(f"round {run.rounds}: {len(answer.steps)} steps from {len(facts)} facts")
-        before = len(run.refuted)
+        with stage(f"refinement round {run.rounds}"):
+            outcome = _round(problem, engine, name, deadline, oracle, candidates, run)
+        if outcome is not None:
+            return outcome
+
+
+def _round(
+    problem: Problem,
+    engine: Engine,
+    name: str,
+    deadline: Deadline,
+    oracle: GeometricOracle,
+    candidates: tuple[Certificate, ...],
+    run: _Run,
+) -> _Outcome | None:
+    """One refinement round: None to go on, or how the run ends."""
+    facts = [c for c in candidates if c not in run.refuted]
+    tm = time.perf_counter()
+    model = build_up_problem(problem, facts)
+    ts = time.perf_counter()
+    # before the context phase a round gets a quarter of the time left: an engine that cannot
+    # prove the optimistic model unsolvable (pyperplan) must leave time for that phase
+    with stage(f"engine search ({name})"):
+        answer = engine(model, deadline.timeout(1.0 if run.context_phase else 0.25))
+    run.model_s += ts - tm
+    run.symbolic_s += time.perf_counter() - ts
+    if answer.steps is None:
+        if answer.status is not PlanStatus.ERROR and _enter_context_phase(run, answer.status):
+            return None
+        if answer.status is PlanStatus.TIMEOUT:
+            return None, PlanStatus.TIMEOUT, f"in the engine search of round {run.rounds}"
+        why = f"{name} found no symbolic plan with {len(facts)} facts: {answer.reason}"
+        return None, answer.status, why
+    run.trace.append(f"round {run.rounds}: {len(answer.steps)} steps from {len(facts)} facts")
+    if deadline.expired():
+        return None, PlanStatus.TIMEOUT, f"before the plan of round {run.rounds} was checked"
+    before = len(run.refuted)
+    with stage("replay/validate"):
         plan, failure = _check(problem, oracle, answer.steps, run)
-        if plan is None and len(run.refuted) == before:
-            reason = f"abstraction gap, nothing left to refute: {failure}"
-            break
-    stats = _stats(name, oracle, run, time.perf_counter() - t0, len(candidates))
-    if plan is None:
-        if run.refuted:
-            reason += f" (refuted {len(run.refuted)} facts in {run.rounds} rounds)"
-        log.info("%s: no plan: %s", name, reason)
-        return PlanResult(None, status, reason, stats, tuple(run.trace) if config.trace else ())
-    stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
-    plan = Plan(plan.problem, plan.action_sets, dict(stats))
-    return PlanResult(plan, PlanStatus.SOLVED, "", stats, tuple(run.trace) if config.trace else ())
+    if plan is not None:
+        return plan, PlanStatus.SOLVED, ""
+    if deadline.expired():  # the oracle's last verdicts may have been cut short
+        return None, PlanStatus.TIMEOUT, f"while checking the plan of round {run.rounds}"
+    if len(run.refuted) == before:
+        return None, PlanStatus.NO_PLAN, f"abstraction gap, nothing left to refute: {failure}"
+    return None
 
 
-def _enter_context_phase(run: _Run, why: str) -> bool:
+def _enter_context_phase(run: _Run, status: PlanStatus) -> bool:
     """Re-admit the geometric facts refuted only from the representative state (their real
-    context in a plan may differ); True if that changes the model."""
+    context in a plan may differ), and give the engine the whole time left from now on;
+    True if that changes the next round (some fact is re-admitted, or the engine ran out of
+    its share of the time)."""
     if run.context_phase:
         return False
     readmit = [c for c in run.refuted if c.stream in GEOMETRIC and c not in run.in_context]
-    if not readmit:
+    if not readmit and status is not PlanStatus.TIMEOUT:
         return False
     run.context_phase = True
     for cert in readmit:
         del run.refuted[cert]
     run.trace.append(
-        f"context phase after '{why}': {len(readmit)} facts re-admitted, judged in context only"
+        f"context phase after {status.value} in round {run.rounds}: {len(readmit)} facts "
+        "re-admitted, judged in context only"
     )
     return True
 
@@ -309,14 +371,12 @@ def _check(
     return None, why
 
 
-def _stats(
-    name: str, oracle: GeometricOracle, run: _Run, elapsed: float, n_candidates: int
-) -> dict[str, Any]:
+def _stats(name: str, oracle: GeometricOracle, run: _Run, elapsed: float) -> dict[str, Any]:
     return {
         "planner": name,
         "time_s": round(elapsed, 4),
         "rounds": run.rounds,
-        "candidate_facts": n_candidates,
+        "candidate_facts": run.candidates,
         "refuted_facts": len(run.refuted),
         "oracle_calls": oracle.calls,
         "oracle_hits": oracle.hits,

@@ -1,108 +1,77 @@
-"""Symbolic planners through unified-planning's ``OneshotPlanner``: Fast Downward, pyperplan.
+"""Symbolic planners on the STRIPS model of :mod:`domain.symbolic`: Fast Downward, pyperplan.
 
 ``plan_fd`` and ``plan_pyperplan`` are registered in :data:`tamp.planner.PLANNERS`. Each
-plans the STRIPS model of :mod:`domain.symbolic` with its engine and refines it against the
-geometry (:mod:`tamp.refinement`). Both engines ship as Python packages (``up-fast-downward``,
+plans the model with its engine and refines it against the geometry
+(:mod:`tamp.refinement`). Both engines ship as Python packages (``up-fast-downward``,
 ``up-pyperplan``); nothing is downloaded at run time.
 
-pyperplan ignores UP's timeout and grounds through hash-ordered sets, so its plans depend on
-the interpreter's string-hash seed. It runs on the model's PDDL text in a fresh interpreter
-(:mod:`tamp.engine_child`) started with ``PYTHONHASHSEED=0``, so it gives the same plans in
-every run, and that process is killed at the timeout.
+Every engine call runs on the model's PDDL text in a fresh interpreter
+(:mod:`tamp.engine_child`) in its own session, so its whole process group (Fast Downward's
+translator and search included) is killed at the timeout or when the caller is interrupted,
+and its files live in a temporary directory that is removed. The child gets
+``PYTHONHASHSEED=0``: pyperplan grounds through hash-ordered sets, and so gives the same
+plans in every run.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
+import signal
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 from typing import Any
 
-from unified_planning.engines import PlanGenerationResultStatus
 from unified_planning.io import PDDLWriter
 
 from domain.model import Problem
-from domain.symbolic import OPERATORS, Step, steps_of
+from domain.symbolic import OPERATORS, Step
 from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 from tamp.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
 
 log = logging.getLogger(__name__)
 
 ENGINES: dict[str, str] = {"fd": "fast-downward", "pyperplan": "pyperplan"}
-"""dlotamp planner name → unified-planning engine name."""
+"""dlotamp planner name → engine name of :mod:`tamp.engine_child`."""
 
-_SOLVED = (
-    PlanGenerationResultStatus.SOLVED_SATISFICING,
-    PlanGenerationResultStatus.SOLVED_OPTIMALLY,
-)
+_CHILD = Path(__file__).with_name("engine_child.py")
+"""Run as a script with ``python -P`` (nothing prepended to ``sys.path``): importing the
+``tamp`` package would cost the child half a second of geometry imports it never uses."""
 
 
-def up_engine(engine_name: str) -> Engine:
-    """An :data:`tamp.refinement.Engine` that solves a model with UP engine ``engine_name``.
+def child_engine(engine_name: str) -> Engine:
+    """An :data:`tamp.refinement.Engine` that solves a model with ``engine_name``
+    ('fast-downward' or 'pyperplan') in a child process group.
 
-    Engine errors (a crash, an unsupported model) are answers with a reason, not exceptions.
-    Engines that ignore UP's timeout (pyperplan) run in a forked child process that is
-    terminated at the timeout.
+    The answer is ``TIMEOUT`` when the timeout (None: none) passes, ``ERROR`` when the
+    engine crashes or answers nothing; an interruption (KeyboardInterrupt) kills the engine
+    and propagates.
     """
 
-    def solve(model: Any, timeout: float) -> SymbolicAnswer:
-        if engine_name in _NO_TIMEOUT:
-            return _in_child(engine_name, model, timeout)
-        return _solve(engine_name, model, timeout)
+    def solve(model: Any, timeout: float | None) -> SymbolicAnswer:
+        return _in_child(engine_name, model, timeout)
 
     return solve
 
 
-_NO_TIMEOUT = frozenset({"pyperplan"})
-
-
-def _solve(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswer:
+def _in_child(engine_name: str, model: Any, timeout: float | None) -> SymbolicAnswer:
     try:
-        with model.environment.factory.OneshotPlanner(name=engine_name) as planner:
-            result = planner.solve(model, timeout=timeout)
-    except Exception as exc:  # an engine failure is a planning failure, never a crash
-        log.warning("%s failed: %s", engine_name, exc)
-        return SymbolicAnswer(None, f"{engine_name} failed: {exc}", PlanStatus.ERROR)
-    if result.status in _SOLVED and result.plan is not None:
-        return SymbolicAnswer(steps_of(result.plan))
-    status = _STATUS.get(result.status, PlanStatus.ERROR)
-    return SymbolicAnswer(None, result.status.name.lower().replace("_", " "), status)
-
-
-_STATUS = {
-    PlanGenerationResultStatus.UNSOLVABLE_PROVEN: PlanStatus.NO_PLAN,
-    PlanGenerationResultStatus.UNSOLVABLE_INCOMPLETELY: PlanStatus.NO_PLAN,
-    PlanGenerationResultStatus.TIMEOUT: PlanStatus.TIMEOUT,
-    PlanGenerationResultStatus.MEMOUT: PlanStatus.ERROR,
-    PlanGenerationResultStatus.INTERNAL_ERROR: PlanStatus.ERROR,
-    PlanGenerationResultStatus.UNSUPPORTED_PROBLEM: PlanStatus.ERROR,
-    PlanGenerationResultStatus.INTERMEDIATE: PlanStatus.NO_PLAN,
-}
-"""unified-planning's status of a failed run → ours."""
-
-
-def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
-    writer = PDDLWriter(model)
-    request = {"engine": engine_name, "domain": writer.get_domain()}
-    request["problem"] = writer.get_problem()
-    env = {**os.environ, "PYTHONHASHSEED": "0"}
-    with subprocess.Popen(
-        [sys.executable, "-m", "tamp.engine_child"],
-        stdin=subprocess.PIPE,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        env=env,
-        text=True,
-    ) as child:
-        try:
-            out, _ = child.communicate(json.dumps(request), timeout=timeout)
-        except subprocess.TimeoutExpired:
-            child.kill()
-            child.communicate()
-            why = f"time limit of {timeout:.3g} s reached"
-            return SymbolicAnswer(None, why, PlanStatus.TIMEOUT)
+        writer = PDDLWriter(model)
+        request = {"engine": engine_name, "domain": writer.get_domain()}
+        request["problem"] = writer.get_problem()
+    except Exception as exc:  # a model the writer rejects is an engine failure, not a crash
+        log.warning("cannot write the model for %s: %s", engine_name, exc)
+        return SymbolicAnswer(None, f"cannot write the model as PDDL: {exc}", PlanStatus.ERROR)
+    with tempfile.TemporaryDirectory(prefix="dlotamp-engine-") as workdir:
+        request["workdir"] = workdir
+        out = run_engine_child(json.dumps(request), workdir, timeout)
+    if out is None:
+        why = f"{engine_name} stopped at its time limit of {timeout:.3g} s"
+        return SymbolicAnswer(None, why, PlanStatus.TIMEOUT)
     try:
         answer = json.loads(out)
     except json.JSONDecodeError:
@@ -116,6 +85,39 @@ def _in_child(engine_name: str, model: Any, timeout: float) -> SymbolicAnswer:
         values = [str(writer.get_item_named(v).name) for v in args]
         steps.append(Step(name, tuple(zip(OPERATORS[name], values, strict=True))))
     return SymbolicAnswer(tuple(steps))
+
+
+def run_engine_child(request: str, workdir: str, timeout: float | None) -> str | None:
+    """Run :mod:`tamp.engine_child` on ``request`` (JSON) in a new session, with ``TMPDIR``
+    set to ``workdir``; return what it writes on stdout, or None when ``timeout`` [s] (None:
+    no limit) passes first.
+
+    Whatever happens (the answer, the timeout, an exception such as KeyboardInterrupt), the
+    child's whole process group is killed and reaped before this returns or raises.
+    """
+    env = {**os.environ, "PYTHONHASHSEED": "0", "TMPDIR": workdir}
+    child = subprocess.Popen(
+        [sys.executable, "-P", str(_CHILD)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        out, _ = child.communicate(request, timeout=timeout)
+        return out
+    except subprocess.TimeoutExpired:
+        return None
+    finally:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(child.pid, signal.SIGKILL)
+        child.wait()
+        for pipe in (child.stdin, child.stdout):
+            with contextlib.suppress(OSError):
+                if pipe is not None:
+                    pipe.close()
 
 
 def plan_symbolic(
@@ -132,7 +134,7 @@ def plan_symbolic(
     if name not in ENGINES:
         raise ValueError(f"unknown symbolic planner {name!r}; known: {', '.join(ENGINES)}")
     cfg = config if config is not None else PlannerConfig()
-    return refine(problem, up_engine(ENGINES[name]), name, cfg, options)
+    return refine(problem, child_engine(ENGINES[name]), name, cfg, options)
 
 
 def plan_fd(problem: Problem, config: PlannerConfig) -> PlanResult:
@@ -141,5 +143,5 @@ def plan_fd(problem: Problem, config: PlannerConfig) -> PlanResult:
 
 
 def plan_pyperplan(problem: Problem, config: PlannerConfig) -> PlanResult:
-    """Plan with pyperplan (greedy best-first search, hFF, through UP) and refinement."""
+    """Plan with pyperplan (weighted A*, h_add, as UP runs it) and geometric refinement."""
     return plan_symbolic(problem, "pyperplan", config)

@@ -13,7 +13,6 @@ while the grip is held there are Algorithm 4's list
 from __future__ import annotations
 
 import random
-import time
 
 from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable
@@ -25,16 +24,19 @@ from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cable
 from tamp.heuristic.geometric import compute_geometric_resolution
 from tamp.heuristic.memory import Context, Memory, Step, simulate
 from tamp.heuristic.ref_points import determine_ref_points_to_align
-from tamp.planner import PlannerConfig
+from tamp.planner import Deadline, PlannerConfig
 
 
-def control_law_rule(problem: Problem, config: PlannerConfig) -> RepositionRule:
+def control_law_rule(
+    problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
+) -> RepositionRule:
     """A :data:`domain.symbolic_facts.RepositionRule` that runs paper Algorithm 5.
 
     For a step (grasps, moves) in which ``manipulator`` holds a grip of a neighbouring cable,
     the rule moves that manipulator by the control law until the interlinks the moves make
-    taut are slack, and returns its final pose; None when the control law fails. Each call
-    gets ``config.time_limit_s`` and ``config.max_iterations``.
+    taut are slack, and returns its final pose; None when the control law fails or
+    ``deadline`` (default: none) passes. Each call runs at most ``config.max_iterations``
+    iterations.
     """
 
     def rule(
@@ -46,7 +48,7 @@ def control_law_rule(problem: Problem, config: PlannerConfig) -> RepositionRule:
         if not isinstance(held, GraspCable):
             return None
         lifted = held.cable
-        ctx = _context(problem, mech, config)
+        ctx = _context(problem, mech, config, deadline)
         memory = Memory(state)
         after = simulate(ctx, memory, (grasps, moves))
         if after.memory is None:
@@ -69,14 +71,16 @@ def control_law_rule(problem: Problem, config: PlannerConfig) -> RepositionRule:
     return rule
 
 
-def ref_list_rule(problem: Problem, config: PlannerConfig) -> ListRule:
+def ref_list_rule(
+    problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
+) -> ListRule:
     """A :data:`domain.symbolic_facts.ListRule` that runs paper Algorithm 4.
 
     For a step (grasps, moves) in which ``manipulator`` grasps a grip of a neighbouring cable
     to lift it, the rule simulates the step without that grasp (as the heuristic planner
     does before it repositions) and returns the reference ids Algorithm 4 lists for the
     lifted cable's taut interlinks: () when the step leaves none of them taut, None when
-    Algorithm 4 finds no list.
+    Algorithm 4 finds no list or ``deadline`` (default: none) passes.
     """
 
     def rule(
@@ -86,7 +90,7 @@ def ref_list_rule(problem: Problem, config: PlannerConfig) -> ListRule:
         held = next((a for a in grasps if a.manipulator == manipulator), None)
         if not isinstance(held, GraspCable):
             return None
-        ctx = _context(problem, mech, config)
+        ctx = _context(problem, mech, config, deadline)
         others = tuple(a for a in grasps if a.manipulator != manipulator)
         after = simulate(ctx, Memory(state), (others, moves))
         if after.memory is None:
@@ -107,20 +111,32 @@ def ref_list_rule(problem: Problem, config: PlannerConfig) -> ListRule:
     return rule
 
 
-def _context(problem: Problem, mech: Mechanics, config: PlannerConfig) -> Context:
+def _context(
+    problem: Problem, mech: Mechanics, config: PlannerConfig, deadline: Deadline | None
+) -> Context:
     return Context(
         problem,
         mech,
         config,
         random.Random(config.seed),
-        time.perf_counter() + config.time_limit_s,
+        deadline if deadline is not None else Deadline.never(),
     )
 
 
-def heuristic_oracle(problem: Problem, config: PlannerConfig) -> GeometricOracle:
+def heuristic_oracle(
+    problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
+) -> GeometricOracle:
     """The oracle of ``--planner fd|pyperplan`` and ``dlotamp pddl``: reposition targets from
     Algorithm 5 (:func:`control_law_rule`) and reference chains from Algorithm 4
-    (:func:`ref_list_rule`)."""
+    (:func:`ref_list_rule`).
+
+    With a ``deadline`` (default: none) the rules give up once it passes and the oracle's
+    chain generation stops (``GeometricOracle.stop``); the caller must then end its run, as
+    the answers are incomplete.
+    """
     return GeometricOracle(
-        problem, control_law_rule(problem, config), ref_list_rule(problem, config)
+        problem,
+        control_law_rule(problem, config, deadline),
+        ref_list_rule(problem, config, deadline),
+        stop=deadline.expired if deadline is not None else None,
     )

@@ -121,14 +121,14 @@ def test_validate_malformed_json_is_bad_input(run_cli: CliRunner, tmp_path: Path
     assert_bad_input(run_cli("validate", EXAMPLE, path), "plan.json", "not valid JSON")
 
 
-@pytest.mark.parametrize("limit", ["-1", "0", "nan", "inf", "soon"])
+@pytest.mark.parametrize("limit", ["-1", "0", "nan", "-inf", "soon"])
 def test_bad_time_limit_exit_2(run_cli: CliRunner, limit: str) -> None:
     assert_bad_input(run_cli("plan", EXAMPLE, "--time-limit", limit), "--time-limit")
 
 
 def test_negative_motion_samples_exit_2(run_cli: CliRunner) -> None:
     plan = PROBLEMS / "two_cables.plan.json"
-    assert_bad_input(run_cli("validate", EXAMPLE, plan, "--motion-samples", "-3"), "must be >= 0")
+    assert_bad_input(run_cli("validate", EXAMPLE, plan, "--motion-samples", "-3"), "between 0 and")
 
 
 def test_huge_roll_in_a_plan_neither_hangs_nor_crashes(run_cli: CliRunner, tmp_path: Path) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from domain import load_problem, validate_plan
-from tamp import PLANNERS, PlannerConfig, PlanResult, plan
+from tamp import PLANNERS, PlannerConfig, PlanResult, PlanStatus, plan
 from tamp.planner import get_planner
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
@@ -30,11 +30,15 @@ def test_unknown_planner_raises_value_error_listing_names() -> None:
 
 
 @pytest.mark.parametrize(
-    "kwargs", [{"time_limit_s": 0.0}, {"time_limit_s": float("inf")}, {"max_iterations": 0}]
+    "kwargs", [{"time_limit_s": 0.0}, {"time_limit_s": float("nan")}, {"max_iterations": 0}]
 )
 def test_bad_config_raises(kwargs: dict[str, float]) -> None:
     with pytest.raises(ValueError):
         PlannerConfig(**kwargs)  # type: ignore[arg-type]
+
+
+def test_an_infinite_time_limit_is_no_limit() -> None:
+    assert PlannerConfig(time_limit_s=float("inf")).deadline().timeout() is None
 
 
 def test_importing_tamp_does_not_import_the_cli() -> None:
@@ -68,6 +72,7 @@ def test_too_few_manipulators_is_a_result_with_a_reason() -> None:
     alone = replace(problem, manipulators=problem.manipulators[:1])
     result = plan(alone)
     assert not result.success and result.plan is None
+    assert result.status is PlanStatus.NO_PLAN
     assert "aligning c1r1 makes l1 taut" in result.reason
     assert "needs 1 more manipulator(s) for c2, 0 free" in result.reason
 
@@ -75,7 +80,7 @@ def test_too_few_manipulators_is_a_result_with_a_reason() -> None:
 def test_time_limit_returns_failure_not_hang() -> None:
     problem = load_problem(PROBLEMS / "paper_3x2.yaml")
     result = plan(problem, config=PlannerConfig(time_limit_s=1e-6))
-    assert not result.success
+    assert not result.success and result.status is PlanStatus.TIMEOUT
     assert "time limit" in result.reason
 
 

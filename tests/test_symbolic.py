@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import json
 import os
 import subprocess
 import sys
@@ -17,7 +18,7 @@ from domain.plan import ClampCable, GraspCable, RepositionManipulator
 from domain.symbolic import Step, build_up_problem, candidate_certificates
 from domain.symbolic_facts import Certificate, GeometricOracle
 from domain.symbolic_topology import flank_refs, near_grips
-from tamp.planner import PlannerConfig, plan
+from tamp.planner import PlannerConfig, PlanStatus, plan
 from tamp.refinement import RefinementOptions, to_action_sets
 from tamp.symbolic_planner import plan_symbolic
 from tamp.symbolic_reposition import control_law_rule, ref_list_rule
@@ -133,22 +134,31 @@ def test_eager_certification_is_the_default_and_plans_in_one_round(two_cables: P
 
 
 _RUN = """
-import warnings; warnings.simplefilter("ignore")
+import json, math, warnings; warnings.simplefilter("ignore")
 from domain import load_problem
 from tamp.planner import PlannerConfig
 from tamp.refinement import RefinementOptions
 from tamp.symbolic_planner import plan_symbolic
-from tamp.symbolic_reposition import control_law_rule
 p = load_problem("problems/single_step.yaml")
-opts = RefinementOptions(max_rounds=4, eager=False)
-r = plan_symbolic(p, "pyperplan", PlannerConfig(trace=True), opts)
-print("\\n".join(r.trace))
+opts = RefinementOptions(max_rounds=2, eager=False)
+r = plan_symbolic(p, "pyperplan", PlannerConfig(time_limit_s=math.inf, trace=True), opts)
+facts = {
+    "status": r.status.value,
+    "rounds": r.stats["rounds"],
+    "refuted": r.stats["refuted_facts"],
+    "steps": [line for line in r.trace if line.startswith("round ")],
+    "refutations": [line.split(": ")[0] for line in r.trace if "refuted " in line],
+}
+print(json.dumps(facts))
 """
 
 
 def test_pyperplan_rounds_do_not_depend_on_the_hash_seed() -> None:
     # pyperplan grounds through hash-ordered sets: without a fixed seed in its process the
-    # rounds of single_step differ between interpreters (checked with seeds 1-4)
+    # rounds of single_step differ between interpreters (checked with seeds 1-3, already in
+    # the first two rounds). No time limit, so no round depends on the machine's speed; the
+    # runs are compared on facts (status, rounds, plan sizes, refuted facts), never on text
+    # that could hold a time.
     runs = [
         subprocess.Popen(
             [sys.executable, "-c", _RUN],
@@ -159,9 +169,9 @@ def test_pyperplan_rounds_do_not_depend_on_the_hash_seed() -> None:
         )
         for seed in ("1", "2")
     ]
-    traces = [run.communicate(timeout=120)[0] for run in runs]
-    assert "round 1:" in traces[0]
-    assert traces[0] == traces[1]
+    facts = [json.loads(run.communicate(timeout=300)[0]) for run in runs]
+    assert facts[0]["rounds"] == 2 and facts[0]["refutations"], facts[0]
+    assert facts[0] == facts[1]
 
 
 def test_flanking_references_bound_a_release() -> None:
@@ -203,6 +213,7 @@ def test_no_plan_is_a_result_with_reason_and_rounds(two_cables: Problem) -> None
     lonely = dataclasses.replace(two_cables, manipulators=two_cables.manipulators[:1])
     result = plan(lonely, "fd")
     assert not result.success and result.plan is None
+    assert result.status is PlanStatus.NO_PLAN
     assert "no symbolic plan" in result.reason and "rounds" in result.reason
     assert result.stats["rounds"] >= 1
 
@@ -210,7 +221,7 @@ def test_no_plan_is_a_result_with_reason_and_rounds(two_cables: Problem) -> None
 def test_round_bound_is_reported(two_cables: Problem) -> None:
     lazy = RefinementOptions(max_rounds=1, eager=False)
     result = plan_symbolic(two_cables, "pyperplan", None, lazy)
-    assert not result.success
+    assert not result.success and result.status is PlanStatus.NO_PLAN
     assert "1 refinement rounds" in result.reason and result.stats["rounds"] == 1
 
 

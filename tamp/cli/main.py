@@ -30,13 +30,14 @@ from tamp.planner import PLANNERS
 
 
 def _positive_seconds(text: str) -> float:
-    """argparse type of --time-limit: a finite number of seconds > 0."""
+    """argparse type of --time-limit: seconds > 0; ``inf`` (or anything beyond 1e6 s) means
+    no limit."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text}")
+    if math.isnan(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds > 0 (or inf), got {text}")
     return value
 
 
@@ -127,7 +128,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PLAN.json",
         help="plan file to write (default out/<problem>.plan.json)",
     )
-    p.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S")
+    p.add_argument(
+        "--time-limit",
+        type=_positive_seconds,
+        default=60.0,
+        metavar="S",
+        help="wall-clock budget of the planner [s] (default 60; inf: no limit)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--trace", action="store_true", help="print the planner's decisions")
     json_flag(p, "the result (status, plan file, counts, stats, validator report)")
@@ -149,7 +156,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("suites", nargs="+", metavar="SUITE")
     p.add_argument("--planners", default="heuristic", help="comma-separated planner names")
     p.add_argument("-o", "--output", metavar="RESULTS.json")
-    p.add_argument("--time-limit", type=_positive_seconds, default=60.0, metavar="S")
+    p.add_argument(
+        "--time-limit",
+        type=_positive_seconds,
+        default=60.0,
+        metavar="S",
+        help="wall-clock budget of the planner [s] (default 60; inf: no limit)",
+    )
     p.add_argument("--seed", type=int, default=0)
     json_flag(p, "the rows")
     return parser

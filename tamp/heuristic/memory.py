@@ -12,7 +12,7 @@ import logging
 import random
 import time
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
 from domain.actions import apply_set
@@ -21,7 +21,7 @@ from domain.model import Problem
 from domain.plan import Action, ActionSet
 from domain.shapes import Mechanics
 from domain.state import State, initial_state
-from tamp.planner import PlannerConfig
+from tamp.planner import Deadline, PlannerConfig
 
 log = logging.getLogger("tamp.heuristic")
 
@@ -116,25 +116,35 @@ class Context:
     """What a planning run shares: problem, shape oracle, options, clock, trace, counters.
 
     Mutable on purpose, like :class:`domain.shapes.Mechanics`: it is the run's bookkeeping.
+    ``deadline`` is the run's :class:`~tamp.planner.Deadline` (a float is taken as its
+    ``end``, a ``time.perf_counter`` time).
     """
 
     problem: Problem
     mech: Mechanics
     config: PlannerConfig
     rng: random.Random
-    deadline: float
+    deadline: Deadline | float
     trace: list[str] = field(default_factory=list)
     counters: Counter[str] = field(default_factory=Counter)
     depth: int = 0
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.deadline, Deadline):
+            self.deadline = Deadline(float(self.deadline))
+
     @classmethod
-    def create(cls, problem: Problem, config: PlannerConfig) -> Context:
+    def create(
+        cls, problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
+    ) -> Context:
+        """A fresh context (new shape oracle, seeded RNG) ending at ``deadline`` (default:
+        ``config.time_limit_s`` from now)."""
         return cls(
             problem=problem,
             mech=Mechanics(problem),
             config=config,
             rng=random.Random(config.seed),
-            deadline=time.perf_counter() + config.time_limit_s,
+            deadline=deadline if deadline is not None else config.deadline(),
         )
 
     def note(self, message: str) -> None:
@@ -145,7 +155,13 @@ class Context:
             self.trace.append(line)
 
     def out_of_time(self) -> bool:
-        return time.perf_counter() > self.deadline
+        """True once the run's deadline has passed (every loop of Algorithms 1–5 asks)."""
+        return self.time_left() <= 0
+
+    def time_left(self) -> float:
+        """Seconds left before the deadline (``inf`` without a limit)."""
+        assert isinstance(self.deadline, Deadline)  # made one in __post_init__
+        return self.deadline.remaining()
 
     def time_reason(self) -> str:
         return f"time limit of {self.config.time_limit_s:g} s reached"
@@ -157,31 +173,61 @@ class Replay:
     a fresh :class:`Mechanics` that sees only the committed sets, in order, from the initial
     state. Shapes depend on the solver's history (warm starts, similarity cache), so a step
     accepted in planner memory is accepted for good only if its replay is valid too.
+
+    ``deadline`` stops a replay between sets; ``progress`` is told how many more goal
+    references each commit clamps (the top-level progress stage); ``elapsed_s`` sums the
+    time spent replaying (what validating the whole plan costs, roughly).
     """
 
     problem: Problem
     mech: Mechanics
     state: State
+    deadline: Deadline = field(default_factory=Deadline.never)
+    progress: Callable[[int], None] | None = None
+    elapsed_s: float = 0.0
 
     @classmethod
-    def create(cls, problem: Problem) -> Replay:
+    def create(
+        cls,
+        problem: Problem,
+        deadline: Deadline | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> Replay:
+        """The replay of the empty plan (the solved initial state)."""
         mech = Mechanics(problem)
-        return cls(problem, mech, initial_state(problem, mech))
+        limit = deadline if deadline is not None else Deadline.never()
+        return cls(problem, mech, initial_state(problem, mech), limit, progress)
 
     def commit(self, before: Memory, after: Memory) -> tuple[Memory | None, str]:
         """Replay the sets ``after`` adds to ``before`` (whose state must be this replay's).
-        Returns ``after`` with the replayed state, or None with the violations found."""
+        Returns ``after`` with the replayed state, or None with the violations found (or the
+        time limit, when the deadline passes between two sets)."""
+        t0 = time.perf_counter()
+        try:
+            state = self._replay(before, after)
+        finally:
+            self.elapsed_s += time.perf_counter() - t0
+        if isinstance(state, str):
+            return None, state
+        if self.progress is not None:
+            goal = {g.reference for g in self.problem.goal}
+            self.progress(len(goal & state.clamped.keys()) - len(goal & self.state.clamped.keys()))
+        self.state = state
+        return replace(after, state=state), ""
+
+    def _replay(self, before: Memory, after: Memory) -> State | str:
         state = self.state
         for k in range(len(before.sets), len(after.sets)):
+            if self.deadline.expired():
+                return "time limit reached while replaying"
             out = apply_set(self.problem, self.mech, state, after.sets[k], k)
             if out.state is None:
-                return None, describe(out.violations)
+                return describe(out.violations)
             state = out.state
             broken = state_violations(self.problem, state, k)
             if broken:
-                return None, describe(broken)
-        self.state = state
-        return replace(after, state=state), ""
+                return describe(broken)
+        return state
 
 
 def simulate(ctx: Context, memory: Memory, sets: Iterable[ActionSet]) -> Trial:

@@ -13,7 +13,8 @@ from typing import Any
 
 from domain.checks import state_violations
 from domain.model import Problem
-from domain.plan import Plan
+from domain.plan import ActionSet, Plan
+from domain.progress import stage
 from domain.validate import end_violations, validate_plan
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
@@ -24,24 +25,27 @@ from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     """Plan ``problem`` with the paper's heuristic planner (Algorithms 1–5).
 
-    Returns a :class:`PlanResult` with a valid plan, or with plan None and the reason:
-    every reference point left failed (with what was tried), the time limit, or an initial
-    state that already breaks a rule.
+    Returns a :class:`PlanResult` with a valid plan (``SOLVED``), or with plan None and the
+    reason: ``NO_PLAN`` when every reference point left failed (with what was tried),
+    ``TIMEOUT`` at the time limit, ``INFEASIBLE`` when the initial state already breaks a
+    rule.
     """
     t0 = time.perf_counter()
-    ctx = Context.create(problem, config)
-    replay = Replay.create(problem)
-    memory = Memory(replay.state)
+    deadline = config.deadline()
+    ctx = Context.create(problem, config, deadline)
     refs = [(g.cable, g.reference) for g in problem.goal]
-    ctx.note(
-        f"plan {problem.name}: align {len(refs)} reference points "
-        f"with {len(problem.manipulators)} manipulators"
-    )
-    broken = state_violations(problem, memory.state)
-    if broken:
-        reason = f"the initial state breaks a rule: {describe(broken)}"
-        return _result(ctx, None, reason, t0, memory, replay, PlanStatus.INFEASIBLE)
-    result = align_reference_point_list(ctx, memory, memory.free(), (), refs, replay)
+    with stage("aligning reference points", total=len(refs)) as advance:
+        replay = Replay.create(problem, deadline, advance)
+        memory = Memory(replay.state)
+        ctx.note(
+            f"plan {problem.name}: align {len(refs)} reference points "
+            f"with {len(problem.manipulators)} manipulators"
+        )
+        broken = state_violations(problem, memory.state)
+        if broken:
+            reason = f"the initial state breaks a rule: {describe(broken)}"
+            return _result(ctx, None, reason, t0, memory, replay, PlanStatus.INFEASIBLE)
+        result = align_reference_point_list(ctx, memory, memory.free(), (), refs, replay)
     if result.memory is None:
         ctx.note(f"no plan: {result.reason}")
         status = PlanStatus.TIMEOUT if ctx.out_of_time() else PlanStatus.NO_PLAN
@@ -49,13 +53,7 @@ def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     final = result.memory
     sets = final.sets
     if config.compact:
-        merged = compact_sets(sets)
-        if len(merged) < len(sets):
-            if validate_plan(problem, Plan(problem.name, merged)).valid:
-                ctx.note(f"merged {len(sets)} action sets into {len(merged)}")
-                sets = merged
-            else:
-                ctx.note("merging action sets breaks the plan: kept unmerged")
+        sets = _compacted(ctx, problem, sets, replay.elapsed_s)
     broken = end_violations(problem, final.state)
     if broken:
         reason = f"internal error: the plan ends with {describe(broken)}"
@@ -63,6 +61,27 @@ def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     plan = Plan(problem.name, sets)
     ctx.note(f"plan found: {len(plan.action_sets)} action sets, {plan.n_actions} actions")
     return _result(ctx, plan, "", t0, final, replay, PlanStatus.SOLVED)
+
+
+def _compacted(
+    ctx: Context, problem: Problem, sets: tuple[ActionSet, ...], cost_s: float
+) -> tuple[ActionSet, ...]:
+    """``sets`` merged by :func:`compact_sets` when the merged plan validates; unmerged when
+    it does not or when the time left is below ``cost_s``, what replaying the plan took
+    (about what validating the merged plan costs)."""
+    merged = compact_sets(sets)
+    if len(merged) == len(sets):
+        return sets
+    if ctx.time_left() < cost_s:
+        ctx.note("time limit reached: action sets kept unmerged")
+        return sets
+    with stage("replay/validate"):
+        valid = validate_plan(problem, Plan(problem.name, merged)).valid
+    if not valid:
+        ctx.note("merging action sets breaks the plan: kept unmerged")
+        return sets
+    ctx.note(f"merged {len(sets)} action sets into {len(merged)}")
+    return merged
 
 
 def _result(
