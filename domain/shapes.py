@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from domain.model import Cable, Problem
-from geometry import Pose, Shape, ShapeCache, solve_hanging, solve_segment
+from geometry import Pose, Shape, ShapeCache, ShapeReason, solve_hanging, solve_segment
 
 log = logging.getLogger(__name__)
 
@@ -253,7 +253,7 @@ class Mechanics:
                 shape = solved
             else:
                 reason = _failure(solved)
-                failed = solved.reason != "taut"
+                failed = solved.reason is not ShapeReason.TAUT
                 log.debug("segment %s [%.3f, %.3f] failed: %s", cable.id, a, b, reason)
         piece = Piece(
             a,
@@ -304,7 +304,7 @@ class Mechanics:
 def _failure(shape: Shape) -> str:
     """Why a solve failed, in words: its reason and message (the message alone for 'no
     equilibrium', which the violation already says)."""
-    if shape.reason == "no equilibrium" and shape.message:
+    if shape.reason is ShapeReason.NO_EQUILIBRIUM and shape.message:
         return shape.message
     return f"{shape.reason}: {shape.message}" if shape.message else shape.reason
 

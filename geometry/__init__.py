@@ -1,10 +1,10 @@
 """Cable geometry: poses, the heavy Kirchhoff rod shape solver, the similarity cache.
 
-Pure numerics; imports nothing else of the project (SPEC §1, §6).
+Pure numerics; imports nothing else of the project (docs/shape-model.md, docs/format.md).
 """
 
 from geometry.pose import Pose, RodParams
-from geometry.shape import Shape
+from geometry.shape import Shape, ShapeReason
 from geometry.similarity import ShapeCache
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
 
@@ -13,6 +13,7 @@ __all__ = [
     "RodParams",
     "Shape",
     "ShapeCache",
+    "ShapeReason",
     "SolverOptions",
     "solve_hanging",
     "solve_segment",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Callable
 from typing import Any
 
@@ -11,13 +12,26 @@ from geometry.arguments import ArgumentTypeError, real_number
 from geometry.pose import Pose, RodParams
 from geometry.rotations import Array, frames_from_quats, roll_of_frames, tangents_from_quats
 
-REASONS = ("", "taut", "no equilibrium", "did not converge")
+
+class ShapeReason(enum.StrEnum):
+    """Why a solve has no usable equilibrium (``Shape.reason``); ``NONE`` on success.
+
+    ``TAUT`` is a physical verdict (the chord is too long for the arc); ``NO_EQUILIBRIUM``
+    and ``DID_NOT_CONVERGE`` are numerical failures (parameters beyond the solver's range, or
+    Newton and IPOPT gave up). Branch on these members, never on ``Shape.message``.
+    """
+
+    NONE = ""
+    TAUT = "taut"
+    NO_EQUILIBRIUM = "no equilibrium"
+    DID_NOT_CONVERGE = "did not converge"
+
 
 NodeSource = Callable[[], tuple[Array, Array]]
 """``() -> (node_positions (N+1, 3), node_quaternions (N+1, 4))``, evaluated on first use."""
 
 _DEFAULTS: dict[str, Any] = {
-    "reason": "",
+    "reason": ShapeReason.NONE,
     "message": "",
     "energy": float("nan"),
     "stable": None,
@@ -38,8 +52,8 @@ class Shape:
     interpolant of node positions and tangents (C¹), frames the normalised linear
     interpolation of quaternions.
 
-    ``success`` is False with ``reason`` in ``'taut' | 'no equilibrium' | 'did not
-    converge'`` and a human ``message`` when there is no usable equilibrium; the arrays then
+    ``success`` is False with ``reason`` a :class:`ShapeReason` (taut, no equilibrium, did
+    not converge) and a human ``message`` when there is no usable equilibrium; the arrays then
     hold the last iterate (or a straight line for a taut request). ``energy`` [J] is the
     energy of SPEC §1 with the height measured from z = 0; ``stable`` says whether the
     equilibrium is a strict local minimum (reduced Hessian positive definite; for a planar
@@ -83,7 +97,7 @@ class Shape:
     end: Pose
     nodes: Array
     success: bool
-    reason: str
+    reason: ShapeReason
     message: str
     energy: float
     stable: bool | None
@@ -127,6 +141,7 @@ class Shape:
         put(self, "success", success)
         for name, default in _DEFAULTS.items():
             put(self, name, scalars.get(name, default))
+        put(self, "reason", ShapeReason(self.reason))
         put(self, "end_force", _frozen(np.zeros(3) if end_force is None else end_force))
         put(self, "_source", source)
         put(self, "_positions", None if node_positions is None else _frozen(node_positions))

@@ -21,7 +21,7 @@ from geometry.rotations import (
     roll_of_frames,
     tangents_from_quats,
 )
-from geometry.shape import Shape
+from geometry.shape import Shape, ShapeReason
 
 PLANAR_TOL = 1e-9
 """Out-of-plane components (units of L, or of unit vectors) accepted by the planar path."""
@@ -123,7 +123,7 @@ def to_shape(
     :func:`failed_shape` with ``reason='did not converge'``."""
     if not sol.converged and not _finite_nodes(sol):
         # a diverged iterate (NaN or ±inf) is no shape to draw or warm-start from
-        return failed_shape(start, end, rod, sol.message, elapsed, "did not converge")
+        return failed_shape(start, end, rod, sol.message, elapsed, ShapeReason.DID_NOT_CONVERGE)
     origin, angle, length = can.origin, can.angle, rod.length
 
     def nodes() -> tuple[Array, Array]:
@@ -140,7 +140,7 @@ def to_shape(
         force = rod.bending_stiffness / rod.length**2 * rotate_z(lam3, can.angle)
     energy = rod.bending_stiffness / rod.length * sol.energy
     energy += rod.weight * rod.length * float(start.position[2])
-    reason = "" if sol.converged else "did not converge"
+    reason = ShapeReason.NONE if sol.converged else ShapeReason.DID_NOT_CONVERGE
     return Shape(
         rod=rod,
         start=start,
@@ -165,7 +165,7 @@ def to_shape(
 def taut_shape(start: Pose, end: Pose, rod: RodParams, ratio: float, elapsed: float) -> Shape:
     """The failed shape of a segment whose chord/length ``ratio`` is at least 1."""
     msg = f"chord/length = {ratio:.6g} >= 1: no inextensible equilibrium"
-    return failed_shape(start, end, rod, msg, elapsed, "taut")
+    return failed_shape(start, end, rod, msg, elapsed, ShapeReason.TAUT)
 
 
 def failed_shape(
@@ -174,7 +174,7 @@ def failed_shape(
     rod: RodParams,
     message: str,
     elapsed: float,
-    reason: str = "no equilibrium",
+    reason: ShapeReason = ShapeReason.NO_EQUILIBRIUM,
 ) -> Shape:
     """A failed shape (``success`` False, ``reason``, ``message``) whose nodes are a straight
     line of length L from ``start`` along the chord (along the start tangent for a hanging
