@@ -13,7 +13,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from domain.errors import InputError, from_validation_error, read_document
+from domain.atomic import write_text_atomic
+from domain.errors import InputError, check_plain_data, from_validation_error, read_document
 from domain.problem_io import pose_from
 from domain.schema import PLAN_FORMAT, PlanIn
 from geometry import Pose
@@ -75,15 +76,23 @@ class Plan:
 
 
 def load_plan(path: str | Path) -> Plan:
-    """Read the plan file at ``path``. Returns the :class:`Plan`; InputError if malformed.
+    """Read the plan file at ``path`` (JSON, or YAML for another suffix).
 
-    Ids are not checked against a problem here: :func:`domain.validate.validate_plan` does it.
+    Returns the :class:`Plan`. Raises :class:`InputError` naming the file and the field for
+    a file that cannot be read within the limits of :func:`domain.errors.read_document` or
+    is not a plan of SPEC §3. Ids are not checked against a problem here:
+    :func:`domain.validate.validate_plan` does it.
     """
     return plan_from_data(read_document(path), str(path))
 
 
 def plan_from_data(data: Any, source: str = "<data>") -> Plan:
-    """Validate plain data into a :class:`Plan`; InputError naming the field if bad."""
+    """Validate plain data into a :class:`Plan`.
+
+    Returns the :class:`Plan`. Raises :class:`InputError` naming ``source`` and the field for
+    data beyond the limits of :func:`domain.errors.check_plain_data` or not of SPEC §3.
+    """
+    check_plain_data(data, source)
     try:
         parsed = PlanIn.model_validate(data)
     except ValidationError as exc:
@@ -146,9 +155,14 @@ def plan_to_data(plan: Plan) -> dict[str, Any]:
 
 
 def save_plan(plan: Plan, path: str | Path) -> None:
-    """Write ``plan`` as JSON to ``path``; OSError propagates if the file cannot be written."""
+    """Write ``plan`` as JSON to ``path`` atomically (a temporary file, then a rename).
+
+    Returns None. Raises ``OSError`` (``filename`` set) if the file cannot be written and
+    :class:`InputError` for ``stats`` that are not JSON; either way a previous file at
+    ``path`` is left as it was.
+    """
     text = json.dumps(plan_to_data(plan), indent=1, default=_jsonable)
-    Path(path).write_text(text + "\n")
+    write_text_atomic(path, text + "\n")
 
 
 def _jsonable(value: Any) -> Any:
