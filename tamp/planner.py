@@ -74,6 +74,8 @@ class PlannerConfig:
     per geometric resolution, >= 1.
     ``rigidity``: the heuristic planner's k of paper eq. (18) [1/m], finite and >= 0.
     ``compact``: merge adjacent action sets that touch disjoint cables and manipulators.
+    ``optimize``: an anytime planner (``tamp``) keeps improving its first plan until the time
+    limit: fewest action sets, then fewest actions. Planners that are not anytime ignore it.
 
     Raises TypeError for a value of the wrong type (a bool is not a number here) and
     ValueError for one out of range (NaN included).
@@ -85,6 +87,7 @@ class PlannerConfig:
     max_iterations: int = 40
     rigidity: float = 1.0
     compact: bool = True
+    optimize: bool = False
 
     def __post_init__(self) -> None:
         for name, kind, what in _FIELD_KINDS:
@@ -115,6 +118,7 @@ _FIELD_KINDS: tuple[tuple[str, type, str], ...] = (
     ("max_iterations", Integral, "an integer"),
     ("rigidity", Real, "a number"),
     ("compact", bool, "True or False"),
+    ("optimize", bool, "True or False"),
 )
 """PlannerConfig field → accepted type (bool is never a number here) and its description."""
 

@@ -47,6 +47,8 @@ BY_HAND = {
     "infeasible.yaml": [{"c1", "c2", "c3"}],  # a triangle l12, l23, l13
     "six_cables.yaml": [{"c1", "c2", "c3", "c4", "c5", "c6"}],  # the chain l12 ... l56
     "tutorial.yaml": [{"c1", "c2"}],  # l1: c1-c2
+    "ring3.yaml": [{"c1", "c2", "c3"}],  # the ring l12, l23, l13
+    "two_on_one.yaml": [{"c1", "c2"}],  # l1, l2: c1-c2
 }
 
 

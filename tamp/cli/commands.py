@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from domain import InputError, load_plan, load_problem, validate_plan
+from domain import load_plan, load_problem, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem
 from domain.state import InterlinkStatus, interlink_status
-from tamp.cli.output import info, plain, print_json, refuse_inputs, write_bytes, write_plan
-from tamp.planner import PLANNERS
+from tamp.cli.output import info, print_json, refuse_inputs, write_bytes, write_plan
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_SIGINT, EXIT_BROKEN_PIPE, EXIT_SIGTERM = 130, 141, 143
@@ -144,7 +142,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     out = Path(args.output or Path("out") / f"{Path(args.problem).stem}.plan.json")
     refuse_inputs([out], [("problem", args.problem)])
     problem = load_problem(args.problem)
-    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed, trace=args.trace)
+    config = PlannerConfig(
+        time_limit_s=args.time_limit, seed=args.seed, trace=args.trace, optimize=args.optimize
+    )
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
     result = plan(problem, planner=args.planner, config=config)
     report = None if result.plan is None else validate_plan(problem, result.plan)
@@ -215,33 +215,3 @@ def cmd_pddl(args: argparse.Namespace) -> int:
     for path in write_pddl(problem, out, oracle=oracle):
         print(f"wrote {path}")
     return EXIT_OK
-
-
-def cmd_bench(args: argparse.Namespace) -> int:
-    """Run planners over suites; print a table (or JSON); optionally write the rows."""
-    from tamp.planner import PlannerConfig
-    from tamp.suite import format_table, load_suites, results_data, run_suites, suite_files
-
-    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
-    for name in planners or [""]:
-        if name not in PLANNERS:
-            raise InputError(
-                "--planners", "", f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}"
-            )
-    files = suite_files(args.suites)
-    if not files:
-        raise InputError(" ".join(args.suites), "", "no problem files in the suite")
-    out = Path(args.output) if args.output else None
-    if out is not None:
-        refuse_inputs([out], [("problem", f) for f in files])
-    problems = load_suites(files)
-    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
-    rows = list(run_suites(problems, planners, config))
-    if out is not None:
-        write_bytes(out, (json.dumps(plain(results_data(rows)), indent=1) + "\n").encode())
-        info(args, f"wrote {out}")
-    if args.json:
-        print_json(results_data(rows))
-    else:
-        print(format_table(rows))
-    return EXIT_NEGATIVE if any(r.invalid_plan for r in rows) else EXIT_OK

@@ -17,7 +17,6 @@ from tamp.cli.commands import (
     EXIT_BROKEN_PIPE,
     EXIT_SIGINT,
     EXIT_SIGTERM,
-    cmd_bench,
     cmd_check,
     cmd_pddl,
     cmd_plan,
@@ -25,7 +24,10 @@ from tamp.cli.commands import (
     cmd_validate,
 )
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
+from tamp.cli.generate import cmd_generate
+from tamp.cli.generate import configure as setup_generate
 from tamp.cli.output import progress
+from tamp.cli.suite import cmd_bench, cmd_report, setup_bench, setup_report
 from tamp.planner import PLANNERS
 
 
@@ -137,6 +139,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--trace", action="store_true", help="print the planner's decisions")
+    p.add_argument(
+        "--optimize",
+        action="store_true",
+        help="anytime planners (tamp): keep improving the plan until the time limit "
+        "(fewest action sets, then fewest actions)",
+    )
     json_flag(p, "the result (status, plan file, counts, stats, validator report)")
     p = command("render", cmd_render, "draw a state or a plan (png, gif, html)")
     p.add_argument("problem")
@@ -153,18 +161,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("problem")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
     p = command("bench", cmd_bench, "run planners over scenario suites")
-    p.add_argument("suites", nargs="+", metavar="SUITE")
-    p.add_argument("--planners", default="heuristic", help="comma-separated planner names")
-    p.add_argument("-o", "--output", metavar="RESULTS.json")
-    p.add_argument(
-        "--time-limit",
-        type=_positive_seconds,
-        default=60.0,
-        metavar="S",
-        help="wall-clock budget of the planner [s] (default 60; inf: no limit)",
-    )
-    p.add_argument("--seed", type=int, default=0)
-    json_flag(p, "the rows")
+    setup_bench(p, _positive_seconds)
+    p = command("report", cmd_report, "write the report (markdown, HTML, figures) of a run")
+    setup_report(p)
+    p = command("generate", cmd_generate, "write seeded scenario suites of a family")
+    setup_generate(p)
     return parser
 
 

@@ -1,0 +1,127 @@
+"""Best-first search over action sets, judged lazily by the oracle (pyperplan's
+``greedy_best_first_search``/``astar_search`` with deferred evaluation).
+
+Candidates enter the frontier with the priority of their symbolic child, g + w·h; the
+oracle judges a candidate only when it is popped, and only accepted states become nodes
+and are expanded. Duplicates are detected on the discrete key (a state is re-opened only
+when reached with fewer sets). Rejected candidates spawn repairs at the same priority.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from domain.progress import stage
+from tamp.search.context import Search, describe_set
+from tamp.search.node import Key, Node
+from tamp.search.repairs import repair_candidates
+from tamp.search.successors import Candidate, candidates, resolved
+
+
+@dataclass(frozen=True, slots=True)
+class Bound:
+    """The incumbent of an optimising search: a plan of ``sets`` sets and ``actions``
+    actions. Candidates that cannot beat it (g + h > sets) are pruned."""
+
+    sets: int
+    actions: int
+
+    def beaten_by(self, node: Node) -> bool:
+        return (node.g, node.n_actions) < (self.sets, self.actions)
+
+
+def best_first(
+    search: Search,
+    root: Node,
+    weight: float,
+    accept: Callable[[Node], bool],
+    bound: Bound | None = None,
+    guide: float = 0.0,
+) -> Node | None:
+    """Search from ``root`` with priority g + ``weight``·h + ``guide``·(interlinks the
+    preview predicts taut) for a goal node that ``accept`` takes (it re-validates the plan).
+
+    Returns that node, or None when the frontier is empty, the time limit passed or the
+    expansion cap was hit (``search.counters`` says which)."""
+    problem, options = search.problem, search.options
+    seq = itertools.count()
+    frontier: list[tuple[tuple[float, ...], int, Candidate, int]] = []
+    best_g: dict[Key, int] = {root.key: 0}
+
+    def push(cand: Candidate, depth: int = 0) -> None:
+        g = cand.parent.g + 1
+        if bound is not None and g + cand.h > bound.sets:
+            search.counters["bound_pruned"] += 1
+            return
+        if cand.key is not None and best_g.get(cand.key, 1 << 30) <= g:
+            search.counters["duplicates"] += 1
+            return
+        search.counters["generated"] += 1
+        pri = (
+            g + weight * cand.h + guide * (cand.order[0] + 0.5 * cand.order[1]),
+            cand.h,
+            *cand.order,
+        )
+        heapq.heappush(frontier, (pri, next(seq), cand, depth))
+
+    def expand(node: Node) -> None:
+        search.counters["expansions"] += 1
+        for cand in candidates(problem, node, options):
+            push(cand)
+
+    with stage("tamp search") as advance:
+        expand(root)
+        advance()
+        while frontier:
+            if search.out_of_time():
+                search.counters["timed_out"] = 1
+                return None
+            if options.max_expansions and search.counters["expansions"] >= options.max_expansions:
+                search.counters["expansion_cap"] = 1
+                return None
+            _, _, popped, depth = heapq.heappop(frontier)
+            cand = resolved(problem, popped, options)
+            if cand is None or cand.actions is None:
+                search.counters["sampler_failed"] += 1
+                continue
+            parent = cand.parent
+            g = parent.g + 1
+            assert cand.key is not None
+            if best_g.get(cand.key, 1 << 30) <= g:
+                search.counters["duplicates"] += 1
+                continue
+            if bound is not None and g + cand.h > bound.sets:
+                continue
+            verdict = search.oracle.judge(parent.id, parent.state, cand.actions, parent.g)
+            if verdict.state is None:
+                search.note(
+                    f"  reject g={g} {describe_set(cand.actions, cand.labels)}"
+                    + (" (remembered): " if verdict.remembered else ": ")
+                    + "; ".join(v.message for v in verdict.violations[:2])
+                )
+                fixes = repair_candidates(
+                    cand,
+                    verdict,
+                    options,
+                    search.config,
+                    search.oracle.mech,
+                    search.deadline,
+                    depth,
+                )
+                for fix, fix_depth in fixes:
+                    search.counters["repairs"] += 1
+                    push(fix, fix_depth)
+                continue
+            node = search.node(verdict.state, parent, cand.actions, cand.h, cand.reps)
+            best_g[cand.key] = g
+            search.note(f"accept g={g} h={cand.h} {describe_set(cand.actions, cand.labels)}")
+            if node.h == 0:
+                if (bound is None or bound.beaten_by(node)) and accept(node):
+                    return node
+                continue
+            expand(node)
+            advance()
+    return None

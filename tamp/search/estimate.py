@@ -1,0 +1,74 @@
+"""The admissible estimate of the action sets a state still needs.
+
+Facts the estimate rests on (SPEC §4): a manipulator appears at most once in a set; a clamp
+needs the clamping manipulator to hold a grip of that cable, so its grasp is in an earlier
+set; clamping frees the manipulator; a plan ends with every manipulator free. So in T more
+sets a manipulator clamps at most ⌊(T + b)/2⌋ references, with b = 1 when it already holds
+a grip that serves an unclamped goal reference, b = 0 when it is free and b = −1 when it
+holds a grip that serves none (it must release before it grasps again). The estimate is the
+least T with Σ_m max(0, ⌊(T + b_m)/2⌋) ≥ R (R the unclamped goal references), and at least
+1 while anything is held. Repositions, reach and geometry only add sets, so it never
+exceeds the true remainder (``tests/test_tamp_search.py`` checks it along optimal plans).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+
+from domain.model import Problem
+
+
+def serving_refs(
+    problem: Problem, cable_id: str, grip_id: str, clamped: Collection[str]
+) -> list[str]:
+    """Ids of the unclamped goal references of ``cable_id`` that grip ``grip_id`` can clamp
+    (within ``tolerances.grip_to_reference``), nearest first; empty if none."""
+    tol = problem.tolerances.grip_to_reference + 1e-12
+    cable = problem.cable(cable_id)
+    s_g = cable.grip(grip_id).s
+    goal = {g.reference for g in problem.goal if g.cable == cable_id}
+    refs = [
+        r
+        for r in cable.reference_points
+        if r.id in goal and r.id not in clamped and abs(r.s - s_g) <= tol
+    ]
+    return [r.id for r in sorted(refs, key=lambda r: (abs(r.s - s_g), r.s))]
+
+
+def unreachable_refs(problem: Problem) -> list[str]:
+    """Goal references with no grip point within ``grip_to_reference``: no plan clamps them."""
+    tol = problem.tolerances.grip_to_reference + 1e-12
+    out = []
+    for g in problem.goal:
+        cable = problem.cable(g.cable)
+        s_r = cable.reference(g.reference).s
+        if not any(abs(gp.s - s_r) <= tol for gp in cable.grip_points):
+            out.append(g.reference)
+    return out
+
+
+def remaining_sets(
+    problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
+) -> int:
+    """A lower bound on the action sets that still reach the goal from a state where the
+    references ``clamped`` are clamped and manipulator m holds ``holding[m]`` = (cable, grip).
+
+    Returns 0 exactly at a goal state. The bound ignores geometry; a reference no grip can
+    serve is not its concern (:func:`unreachable_refs` finds those before the search).
+    """
+    left = sum(1 for g in problem.goal if g.reference not in clamped)
+    if left == 0:
+        return 1 if holding else 0
+    if not problem.manipulators:
+        return 2 * left  # unsolvable anyway; any finite bound is admissible here
+    bonus = []
+    for m in problem.manipulators:
+        held = holding.get(m.id)
+        if held is None:
+            bonus.append(0)
+        else:
+            bonus.append(1 if serving_refs(problem, held[0], held[1], clamped) else -1)
+    t = 1
+    while sum(max(0, (t + b) // 2) for b in bonus) < left:
+        t += 1
+    return t

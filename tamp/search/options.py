@@ -1,0 +1,56 @@
+"""Options of the TAMP search (:func:`tamp.search.plan_tamp`), one frozen object."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class SearchOptions:
+    """How the hybrid search explores and discretises.
+
+    ``weight``: w of the priority g + w·h while looking for the first plan (1 is A*; larger
+    is greedier). ``guide``: the first search's penalty per interlink the preview
+    (:mod:`tamp.search.preview`) predicts taut (0: order by the estimate alone).
+    ``optimize``: after the first plan keep searching (A*, w = 1) until the time limit for
+    plans with fewer action sets, then fewer actions; None takes
+    ``PlannerConfig.optimize``. ``motion_samples``: intermediate states checked
+    along every set's motion (the validator's ``motion_samples``); 0 checks set ends only.
+    ``line_fractions``: the "hold part-way" sampler's fractions of the straight line from a
+    held grip to its clamp. ``lift_fractions``: fractions of the vertical interlink play a
+    held grip is raised by. ``max_repositions``: repositions of one grasp before it must be
+    clamped or released. ``pose_resolution``: position rounding [m] of the duplicate key.
+    ``support_radius``: largest arc distance [m] from an interlink end to a grip the
+    "support grasp" macro may take. ``max_expansions``: a hard cap on expanded nodes (0: none).
+    """
+
+    weight: float = 2.0
+    guide: float = 3.0
+    optimize: bool | None = None
+    motion_samples: int = 5
+    line_fractions: tuple[float, ...] = (0.5,)
+    lift_fractions: tuple[float, ...] = (0.9,)
+    max_repositions: int = 2
+    pose_resolution: float = 0.01
+    support_radius: float = 0.6
+    max_expansions: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.weight >= 1.0:
+            raise ValueError(f"weight must be >= 1, got {self.weight}")
+        if not self.guide >= 0:
+            raise ValueError(f"guide must be >= 0, got {self.guide}")
+        if self.motion_samples < 0:
+            raise ValueError(f"motion_samples must be >= 0, got {self.motion_samples}")
+        if any(not 0.0 < f < 1.0 for f in self.line_fractions):
+            raise ValueError(f"line_fractions must lie in (0, 1), got {self.line_fractions}")
+        if any(not 0.0 < f <= 1.0 for f in self.lift_fractions):
+            raise ValueError(f"lift_fractions must lie in (0, 1], got {self.lift_fractions}")
+        if self.max_repositions < 0:
+            raise ValueError(f"max_repositions must be >= 0, got {self.max_repositions}")
+        if not self.pose_resolution > 0:
+            raise ValueError(f"pose_resolution must be > 0, got {self.pose_resolution}")
+        if not self.support_radius >= 0:
+            raise ValueError(f"support_radius must be >= 0, got {self.support_radius}")
+        if self.max_expansions < 0:
+            raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")

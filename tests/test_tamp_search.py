@@ -1,0 +1,197 @@
+"""The TAMP search (``--planner tamp``): plans validate, agree with the exhaustive search,
+the estimate is admissible, and it solves what the paper's heuristic cannot."""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from domain import load_plan, load_problem, validate_plan
+from domain.model import Problem
+from domain.plan import ClampCable
+from tamp import PlannerConfig, plan
+from tamp.planner import PlanStatus
+from tamp.search import SearchOptions, plan_tamp
+from tamp.search.estimate import remaining_sets
+from tamp.search.exhaustive import plan_exhaustive
+from tamp.search.macros import MACROS
+
+PROBLEMS = Path(__file__).parents[1] / "problems"
+QUICK = PlannerConfig(time_limit_s=120)
+
+
+def problem(name: str) -> Problem:
+    return load_problem(PROBLEMS / f"{name}.yaml")
+
+
+@pytest.mark.parametrize(
+    ("name", "samples"),
+    [
+        ("two_cables", 5),
+        ("single_step", 5),
+        ("ring3", 5),
+        ("six_cables", 0),
+        ("three_cables", 0),
+    ],
+)
+def test_tamp_solves_shipped_problem_and_the_plan_validates(name: str, samples: int) -> None:
+    prob = problem(name)
+    result = plan(prob, "tamp", QUICK)
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert result.plan is not None
+    assert validate_plan(prob, result.plan).valid
+    if samples:
+        assert validate_plan(prob, result.plan, motion_samples=samples).valid
+    assert result.stats["action_sets"] == len(result.plan.action_sets)
+    assert result.stats["oracle_calls"] >= 1
+
+
+@pytest.mark.slow
+def test_tamp_solves_paper_3x2_with_fewer_sets_than_the_heuristic() -> None:
+    prob = problem("paper_3x2")
+    result = plan(prob, "tamp", QUICK)
+    assert result.success and result.plan is not None, result.reason
+    assert validate_plan(prob, result.plan, motion_samples=5).valid
+    heuristic = plan(prob, "heuristic", QUICK)
+    assert heuristic.plan is not None
+    assert len(result.plan.action_sets) <= len(heuristic.plan.action_sets)
+
+
+@pytest.mark.parametrize("name", ["single_step", "six_cables", "three_cables"])
+def test_tamp_never_needs_more_sets_than_the_heuristic(name: str) -> None:
+    prob = problem(name)
+    tamp_plan = plan(prob, "tamp", QUICK).plan
+    heuristic_plan = plan(prob, "heuristic", QUICK).plan
+    assert tamp_plan is not None and heuristic_plan is not None
+    assert len(tamp_plan.action_sets) <= len(heuristic_plan.action_sets)
+
+
+def test_ring_of_three_needs_three_clamps_in_one_set() -> None:
+    prob = problem("ring3")
+    heuristic = plan(prob, "heuristic", QUICK)
+    assert heuristic.status is PlanStatus.NO_PLAN
+    result = plan(prob, "tamp", QUICK)
+    assert result.plan is not None, result.reason
+    clamps_per_set = [sum(isinstance(a, ClampCable) for a in s) for s in result.plan.action_sets]
+    assert max(clamps_per_set) == 3
+
+
+def test_two_on_one_holds_one_cable_with_two_manipulators() -> None:
+    prob = problem("two_on_one")
+    heuristic = plan(prob, "heuristic", QUICK)
+    assert heuristic.status is PlanStatus.NO_PLAN
+    result = plan(prob, "tamp", QUICK)
+    assert result.plan is not None, result.reason
+    report = validate_plan(prob, result.plan, motion_samples=5)
+    assert report.valid
+    on_c2 = [
+        sum(1 for m in state.manipulators.values() if m.holding and m.holding[0] == "c2")
+        for state in report.states
+    ]
+    assert max(on_c2) >= 2
+
+
+def test_shipped_tamp_plans_validate_with_motion() -> None:
+    for name in ("ring3", "two_on_one"):
+        prob = problem(name)
+        shipped = load_plan(PROBLEMS / f"{name}.plan.json")
+        assert validate_plan(prob, shipped, motion_samples=5).valid, name
+
+
+def test_infeasible_is_no_plan_within_the_strategy_set_naming_the_interlinks() -> None:
+    result = plan(problem("infeasible"), "tamp", QUICK)
+    assert result.status is PlanStatus.NO_PLAN and result.plan is None
+    assert result.reason.startswith("no plan within the strategy set")
+    for link in ("l12", "l23", "l13"):
+        assert f"interlink {link}" in result.reason
+    assert "references never clamped: c1r1, c2r1, c3r1" in result.reason
+
+
+@pytest.mark.parametrize("name", ["two_cables", "ring3", "infeasible"])
+def test_exhaustive_search_agrees_with_tamp(name: str) -> None:
+    prob = problem(name)
+    tamp_result = plan_tamp(prob, QUICK)
+    bfs = plan_exhaustive(prob, QUICK)
+    assert bfs.status is tamp_result.status
+    if bfs.plan is None:
+        assert "interlink l12" in bfs.reason and "interlink l12" in tamp_result.reason
+        return
+    assert tamp_result.plan is not None
+    assert validate_plan(prob, bfs.plan, motion_samples=5).valid
+    assert len(tamp_result.plan.action_sets) == len(bfs.plan.action_sets)
+
+
+@pytest.mark.parametrize("name", ["two_cables", "ring3", "single_step"])
+def test_estimate_never_exceeds_the_sets_left_on_an_optimal_plan(name: str) -> None:
+    prob = problem(name)
+    bfs = plan_exhaustive(prob, QUICK)
+    assert bfs.plan is not None, bfs.reason
+    report = validate_plan(prob, bfs.plan)
+    total = len(bfs.plan.action_sets)
+    for k, state in enumerate(report.states):
+        holding = {m.id: m.holding for m in state.manipulators.values() if m.holding}
+        assert remaining_sets(prob, state.clamped, holding) <= total - k
+    assert remaining_sets(prob, report.states[-1].clamped, {}) == 0
+
+
+def test_optimize_keeps_a_valid_plan_no_longer_than_the_first() -> None:
+    prob = problem("single_step")
+    first = plan_tamp(prob, QUICK)
+    best = plan_tamp(prob, PlannerConfig(time_limit_s=20), SearchOptions(optimize=True))
+    assert first.plan is not None and best.plan is not None
+    assert validate_plan(prob, best.plan, motion_samples=5).valid
+    assert len(best.plan.action_sets) <= len(first.plan.action_sets)
+
+
+def test_initial_state_breaking_a_rule_is_infeasible() -> None:
+    prob = problem("two_cables")
+    short = replace(prob.interlinks[0], length=0.2)
+    result = plan_tamp(replace(prob, interlinks=(short,)), QUICK)
+    assert result.status is PlanStatus.INFEASIBLE
+    assert "l1" in result.reason
+
+
+def test_reference_without_a_grip_is_no_plan_before_searching() -> None:
+    prob = problem("two_cables")
+    cable = prob.cables[0]
+    far = tuple(replace(g, s=0.3) for g in cable.grip_points)
+    result = plan_tamp(
+        replace(prob, cables=(replace(cable, grip_points=far), prob.cables[1])), QUICK
+    )
+    assert result.status is PlanStatus.NO_PLAN
+    assert "no grip point serves c1r1" in result.reason
+    assert result.stats["expansions"] == 0
+
+
+def test_time_limit_gives_timeout() -> None:
+    result = plan_tamp(problem("paper_3x2"), PlannerConfig(time_limit_s=0.05))
+    assert result.status is PlanStatus.TIMEOUT and result.plan is None
+    assert "time limit" in result.reason
+
+
+def test_trace_only_when_asked_and_result_pickles() -> None:
+    prob = problem("two_cables")
+    quiet = plan_tamp(prob, QUICK)
+    traced = plan_tamp(prob, PlannerConfig(trace=True))
+    assert quiet.trace == () and any(line.startswith("accept") for line in traced.trace)
+    back = pickle.loads(pickle.dumps(traced))
+    assert back.status is traced.status and back.plan == traced.plan
+    assert back.stats == traced.stats
+
+
+def test_macro_table_declares_each_macro_once() -> None:
+    names = [m.name for m in MACROS]
+    assert len(names) == len(set(names))
+    assert {m.emits for m in MACROS} == {"grasp", "clamp", "reposition", "release"}
+    assert all(m.when in ("free", "holding") and m.doc for m in MACROS)
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"weight": 0.5}, {"motion_samples": -1}, {"line_fractions": (1.0,)}]
+)
+def test_bad_options_raise(kwargs: dict[str, object]) -> None:
+    with pytest.raises(ValueError):
+        SearchOptions(**kwargs)  # type: ignore[arg-type]
