@@ -6,8 +6,9 @@ in metres from the cable's start, stiffnesses in N·m², weights in N/m.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -164,12 +165,71 @@ class GoalItem:
     reference: str
 
 
+ParameterValue = bool | int | float | str | tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Metadata:
+    """Where a problem comes from and what is known about it (the file's ``metadata``).
+
+    ``family`` is the generator family (or a provenance tag), ``seed`` its seed (None when
+    hand-made), ``parameters`` the drawn parameters as sorted (name, value) pairs (a list of
+    numbers becomes a tuple, so the whole stays hashable), ``expected`` 'feasible',
+    'infeasible' or None (unknown) and ``reason`` why. Planners and the validator ignore it.
+    """
+
+    family: str
+    seed: int | None = None
+    parameters: tuple[tuple[str, ParameterValue], ...] = ()
+    expected: str | None = None
+    reason: str | None = None
+
+    @classmethod
+    def from_data(cls, data: Mapping[str, Any]) -> Metadata:
+        """The metadata of a plain mapping as the schema checked it (``MetadataIn``
+        dumped): ``family``, optional ``seed``, ``parameters``, ``expected``, ``reason``.
+
+        Raises KeyError without ``family``; values are taken as they are.
+        """
+        params: Mapping[str, Any] = data.get("parameters") or {}
+        pairs = tuple(
+            sorted(
+                (str(k), tuple(v) if isinstance(v, list | tuple) else v) for k, v in params.items()
+            )
+        )
+        seed, expected, reason = data.get("seed"), data.get("expected"), data.get("reason")
+        return cls(
+            family=str(data["family"]),
+            seed=None if seed is None else int(seed),
+            parameters=pairs,
+            expected=None if expected is None else str(expected),
+            reason=None if reason is None else str(reason),
+        )
+
+    def parameter(self, name: str) -> ParameterValue:
+        """The value of parameter ``name``; KeyError if it was not recorded."""
+        for key, value in self.parameters:
+            if key == name:
+                return value
+        raise KeyError(name)
+
+    def to_data(self) -> dict[str, object]:
+        """The file form: a mapping with ``parameters`` as a mapping, tuples as lists."""
+        return {
+            "family": self.family,
+            "seed": self.seed,
+            "parameters": {k: list(v) if isinstance(v, tuple) else v for k, v in self.parameters},
+            "expected": self.expected,
+            "reason": self.reason,
+        }
+
+
 @dataclass(frozen=True, slots=True)
 class Problem:
     """A complete installation problem (SPEC §2).
 
     ``source`` is the file the problem was read from ('' when built in code); it only serves
-    error messages.
+    error messages. ``metadata`` is the file's provenance record, None when it has none.
     """
 
     name: str
@@ -179,6 +239,7 @@ class Problem:
     manipulators: tuple[Manipulator, ...]
     interlinks: tuple[Interlink, ...]
     goal: tuple[GoalItem, ...]
+    metadata: Metadata | None = None
     source: str = field(default="", compare=False)
 
     def cable(self, cable_id: str) -> Cable:

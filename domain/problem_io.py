@@ -23,6 +23,7 @@ from domain.model import (
     Interlink,
     InterlinkEnd,
     Manipulator,
+    Metadata,
     Problem,
     Reach,
     ReferencePoint,
@@ -131,6 +132,7 @@ class _Builder:
             manipulators=tuple(manipulators),
             interlinks=tuple(interlinks),
             goal=goal,
+            metadata=None if p.metadata is None else Metadata.from_data(p.metadata.model_dump()),
             source=self.source,
         )
 

@@ -166,6 +166,34 @@ class GoalIn(_Strict):
     reference: Id = Field(description="id of a reference point of that cable")
 
 
+ParameterValue = bool | int | float | str | list[float]
+"""A generator parameter: a number, a string, a flag or a list of numbers."""
+
+
+class MetadataIn(_Strict):
+    """Where a problem comes from (``dlotamp generate``) and what is known about it."""
+
+    family: Annotated[str, Field(min_length=1)] = Field(
+        description="generator family (bay, chain, hanging, crossing, scale, needs-two, "
+        "infeasible) or another provenance tag such as paper"
+    )
+    seed: int | None = Field(
+        default=None, description="seed the problem was generated from; null when hand-made"
+    )
+    parameters: dict[str, ParameterValue] = Field(
+        default_factory=dict,
+        description="the drawn parameters, name -> number, string, flag or list of numbers "
+        "(units as in docs/generate.md)",
+    )
+    expected: Literal["feasible", "infeasible"] | None = Field(
+        default=None,
+        description="feasible or infeasible when known by construction; null when unknown",
+    )
+    reason: str | None = Field(
+        default=None, description="why the expected verdict holds; null when none is known"
+    )
+
+
 class ProblemIn(_Strict):
     """A dlotamp problem file (docs/format.md)."""
 
@@ -192,6 +220,11 @@ class ProblemIn(_Strict):
         default=None,
         description="reference points to clamp by the end of the plan; default (omitted or "
         "null): every reference point of every cable",
+    )
+    metadata: MetadataIn | None = Field(
+        default=None,
+        description="provenance (family, seed, parameters) and expected verdict; optional, "
+        "ignored by planners and the validator",
     )
 
 

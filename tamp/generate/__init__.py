@@ -1,0 +1,150 @@
+"""Seeded scenario generators (``dlotamp generate FAMILY -n N --seed S -o DIR``).
+
+Every family is a plain function ``(rng, options) -> Draft`` named in :data:`FAMILIES` by
+module path and function name and imported only when asked for, like
+:data:`tamp.planner.PLANNERS`. :func:`generate_problem` runs it with a ``random.Random``
+seeded from the family, the seed and an attempt number; a draw that does not make a valid
+scenario (:class:`~tamp.generate.builder.Reject`) is drawn again with the next attempt, so
+the output depends on (family, seed, options) only: same seed, same bytes.
+
+Problem ``i`` of ``generate_problems(family, n, seed)`` is ``generate_problem(family,
+seed + i)``: any one problem of a suite can be regenerated alone.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import random
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from tamp.generate.builder import GenerationError, ProblemData, Reject, load
+
+__all__ = [
+    "FAMILIES",
+    "Draft",
+    "GenerationError",
+    "Generated",
+    "Options",
+    "generate_problem",
+    "generate_problems",
+]
+
+log = logging.getLogger(__name__)
+
+FAMILIES: dict[str, tuple[str, str]] = {
+    "bay": ("tamp.generate.bay", "bay"),
+    "chain": ("tamp.generate.chain", "chain"),
+    "hanging": ("tamp.generate.hanging", "hanging"),
+    "crossing": ("tamp.generate.crossing", "crossing"),
+    "scale": ("tamp.generate.scale", "scale"),
+    "needs-two": ("tamp.generate.needs_two", "needs_two"),
+    "infeasible": ("tamp.generate.infeasible", "infeasible"),
+}
+"""Family name → (module, function) of its generator."""
+
+MAX_ATTEMPTS = 40
+"""Draws tried per problem before :class:`GenerationError`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Options:
+    """Options of a generator run. ``cables``: number of cables, instead of the family's
+    own draw (families with a fixed structure refuse it); None: drawn."""
+
+    cables: int | None = None
+
+
+@dataclass(slots=True)
+class Draft:
+    """What a family returns: the problem data, the drawn parameters and, when known by
+    construction, the expected verdict ('feasible' / 'infeasible') with its reason."""
+
+    problem: ProblemData
+    parameters: dict[str, Any]
+    expected: str | None = None
+    reason: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Generated:
+    """One generated problem: its family, seed, file data (with ``metadata``) and file name."""
+
+    family: str
+    seed: int
+    data: dict[str, Any] = field(compare=False)
+    options: Options = Options()
+
+    @property
+    def name(self) -> str:
+        """The problem's name (also its file stem)."""
+        return str(self.data["name"])
+
+    @property
+    def file_name(self) -> str:
+        return f"{self.name}.yaml"
+
+    @property
+    def metadata(self) -> dict[str, Any]:
+        return dict(self.data["metadata"])
+
+
+Family = Callable[[random.Random, str, Options], Draft]
+
+
+def family_function(family: str) -> Family:
+    """The generator of ``family``; KeyError naming the known families if unknown."""
+    if family not in FAMILIES:
+        raise KeyError(f"unknown family {family!r}; choose from {', '.join(FAMILIES)}")
+    module, name = FAMILIES[family]
+    func: Family = getattr(importlib.import_module(module), name)
+    return func
+
+
+def generate_problem(family: str, seed: int, options: Options = Options()) -> Generated:
+    """The problem of ``family`` for ``seed``, named ``FAMILY-SEED`` (``FAMILY-SEED-kK``
+    with ``options.cables`` K): it loads with ``load_problem`` (initial state checked) and
+    carries its ``metadata``.
+
+    Raises KeyError for an unknown family, :class:`GenerationError` for options the family
+    refuses or when :data:`MAX_ATTEMPTS` draws all fail.
+    """
+    func = family_function(family)
+    name = f"{family}-{seed}" + ("" if options.cables is None else f"-k{options.cables}")
+    reasons = []
+    for attempt in range(MAX_ATTEMPTS):
+        rng = random.Random(f"dlotamp-generate:{family}:{seed}:{attempt}")
+        try:
+            draft = func(rng, name, options)
+            params = dict(sorted(draft.parameters.items()))
+            if attempt:
+                params["attempt"] = attempt
+            metadata = {
+                "family": family,
+                "seed": seed,
+                "parameters": params,
+                "expected": draft.expected,
+                "reason": draft.reason,
+            }
+            data = draft.problem.data(metadata)
+            load(data)
+        except Reject as exc:
+            log.debug("%s attempt %d rejected: %s", name, attempt, exc)
+            reasons.append(str(exc))
+            continue
+        return Generated(family, seed, data, options)
+    raise GenerationError(
+        f"{name}: no valid scenario in {MAX_ATTEMPTS} draws (last: {reasons[-1]})"
+    )
+
+
+def generate_problems(
+    family: str, n: int, seed: int, options: Options = Options()
+) -> list[Generated]:
+    """``n`` problems of ``family`` for seeds ``seed`` … ``seed + n - 1`` (see
+    :func:`generate_problem`); ValueError for ``n < 1``."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    return [generate_problem(family, seed + i, options) for i in range(n)]

@@ -1,0 +1,215 @@
+"""``dlotamp generate``: deterministic, loadable problems; metadata; the constructed verdicts
+hold by geometry; the shipped suites are what their index commands make."""
+
+from __future__ import annotations
+
+import pickle
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from domain import load_problem
+from domain.initial import check_initial_state
+from domain.model import Metadata
+from domain.problem_io import problem_from_data
+from domain.state import interlink_status
+from domain.validate import validate_plan
+from tamp import plan
+from tamp.cli.main import main
+from tamp.generate import FAMILIES, GenerationError, Options, generate_problem
+from tamp.generate.builder import goal_state
+from tamp.generate.needs_two import witness
+from tamp.generate.writer import problem_text
+from tamp.planner import PlanStatus
+
+ROOT = Path(__file__).parents[1]
+SUITES = ROOT / "problems" / "suites"
+SMALL = [f for f in FAMILIES if f != "scale"]
+
+
+def text(family: str, seed: int, cables: int | None = None) -> str:
+    return problem_text(generate_problem(family, seed, Options(cables)))
+
+
+@pytest.mark.parametrize("family", SMALL)
+def test_same_seed_same_bytes_other_seed_other_bytes(family: str) -> None:
+    assert text(family, 3) == text(family, 3)
+    assert text(family, 3) != text(family, 4)
+
+
+@pytest.mark.parametrize("family", SMALL)
+@pytest.mark.parametrize("seed", [0, 1, 7])
+def test_every_family_loads_with_its_initial_state_checked(
+    family: str, seed: int, tmp_path: Path
+) -> None:
+    path = tmp_path / "p.yaml"
+    path.write_text(text(family, seed))
+    problem = load_problem(path)  # raises on a taut interlink or segment
+    assert problem.metadata is not None
+    assert (problem.metadata.family, problem.metadata.seed) == (family, seed)
+    assert problem.name == f"{family}-{seed}"
+
+
+def test_scale_has_the_asked_cables_and_many_interlinks() -> None:
+    generated = generate_problem("scale", 0, Options(cables=10))
+    problem = problem_from_data(generated.data)
+    check_initial_state(problem)
+    assert len(problem.cables) == 10
+    assert 4 <= len(problem.manipulators) <= 8
+    assert len(problem.interlinks) >= 18  # 9 neighbour pairs x 2 bays at least
+
+
+def test_metadata_round_trips_through_the_file(tmp_path: Path) -> None:
+    generated = generate_problem("bay", 2)
+    path = tmp_path / "bay.yaml"
+    path.write_text(problem_text(generated))
+    problem = load_problem(path)
+    assert problem.metadata is not None
+    assert problem.metadata.to_data() == generated.metadata
+    assert problem.metadata == Metadata.from_data(yaml.safe_load(path.read_text())["metadata"])
+    assert pickle.loads(pickle.dumps(problem)) == problem
+    assert problem.metadata.parameter("cables") == len(problem.cables)
+
+
+def test_a_problem_without_metadata_has_none() -> None:
+    assert load_problem(ROOT / "problems" / "tutorial.yaml").metadata is None
+
+
+def test_bad_metadata_is_refused_at_its_field(tmp_path: Path) -> None:
+    data = generate_problem("hanging", 0).data
+    data["metadata"] = {**data["metadata"], "expected": "maybe"}
+    with pytest.raises(Exception, match=r"metadata\.expected"):
+        problem_from_data(data, "x.yaml")
+
+
+def infeasible_problems(count: int) -> dict[str, list]:
+    """Generated infeasible problems by kind."""
+    by_kind: dict[str, list] = {}
+    for seed in range(count):
+        generated = generate_problem("infeasible", seed)
+        problem = problem_from_data(generated.data)
+        by_kind.setdefault(str(problem.metadata.parameter("kind")), []).append(problem)
+    return by_kind
+
+
+def test_the_infeasible_reasons_hold_by_geometry() -> None:
+    by_kind = infeasible_problems(12)
+    assert set(by_kind) == {"ring", "torn-goal", "out-of-reach"}
+    for problem in by_kind["torn-goal"]:
+        assert problem.metadata.expected == "infeasible"
+        # the interlink's ends are reference points; in the goal they sit in their clamps
+        link = problem.interlinks[0]
+        ends = []
+        for end in link.ends:
+            ref = next(r for r in problem.cable(end.cable).reference_points if r.s == end.s)
+            ends.append(problem.clamp(ref.clamp).pose.position)
+        assert np.linalg.norm(ends[0] - ends[1]) >= link.length
+        status = interlink_status(problem, goal_state(problem).shapes)
+        assert not status[0].slack
+    for problem in by_kind["out-of-reach"]:
+        reachable = [
+            k.id
+            for k in problem.clamps
+            if any(m.can_reach(k.pose.position) for m in problem.manipulators)
+        ]
+        assert len(reachable) < len(problem.clamps)
+        assert all(m.reach is not None for m in problem.manipulators)
+    for problem in by_kind["ring"]:
+        assert len(problem.manipulators) < len(problem.cables)
+        rest = check_initial_state(problem)
+        for link in problem.interlinks:
+            for end, other in (link.ends, link.ends[::-1]):
+                (ref,) = problem.cable(end.cable).reference_points
+                assert ref.s == end.s
+                clamp = problem.clamp(ref.clamp).pose.position
+                gap = np.linalg.norm(clamp - rest.shapes[other.cable].point(other.s))
+                assert gap >= link.length
+
+
+def test_needs_two_witness_validates_and_no_proper_subset_of_clamps_does() -> None:
+    problem = problem_from_data(generate_problem("needs-two", 1).data)
+    assert problem.metadata.expected == "feasible"
+    assert validate_plan(problem, witness(problem)).valid
+    refs = [g.reference for g in problem.goal]
+    for ref in refs:
+        others = [r for r in refs if r != ref]
+        status = interlink_status(problem, goal_state(problem, references=others).shapes)
+        assert not all(st.slack for st in status)
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_the_heuristic_planner_does_not_solve_needs_two(seed: int) -> None:
+    problem = problem_from_data(generate_problem("needs-two", seed).data)
+    result = plan(problem, "heuristic")
+    assert result.status is not PlanStatus.SOLVED
+
+
+def test_a_fixed_structure_family_refuses_cables() -> None:
+    with pytest.raises(GenerationError, match="--cables"):
+        generate_problem("needs-two", 0, Options(cables=3))
+
+
+def test_cli_writes_index_and_refuses_to_overwrite(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "suite"
+    assert main(["-q", "generate", "hanging", "-n", "2", "--seed", "5", "-o", str(out)]) == 0
+    index = yaml.safe_load((out / "index.yaml").read_text())
+    assert index["format"] == "dlotamp-suite/1"
+    assert [p["file"] for p in index["problems"]] == ["hanging-5.yaml", "hanging-6.yaml"]
+    assert [p["seed"] for p in index["problems"]] == [5, 6]
+    before = (out / "hanging-5.yaml").read_bytes()
+    assert main(["-q", "generate", "hanging", "--seed", "5", "-o", str(out)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["-q", "generate", "hanging", "--seed", "5", "-o", str(out), "--force"]) == 0
+    assert (out / "hanging-5.yaml").read_bytes() == before
+    assert len(yaml.safe_load((out / "index.yaml").read_text())["commands"]) == 2
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["nope"], ["bay", "-n", "0"], ["bay", "--cables", "0"]],
+)
+def test_cli_bad_arguments_exit_2_with_one_line(argv: list[str], tmp_path: Path, capsys) -> None:
+    assert main(["generate", *argv, "-o", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("dlotamp: error:") and "\n" not in err
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("suite", ["smoke", pytest.param("scale", marks=pytest.mark.slow)])
+def test_shipped_suite_is_what_its_index_commands_make(suite: str, tmp_path: Path) -> None:
+    index = yaml.safe_load((SUITES / suite / "index.yaml").read_text())
+    assert index["format"] == "dlotamp-suite/1"
+    for command in index["commands"]:
+        words = shlex.split(command)
+        assert words[:2] == ["dlotamp", "generate"]
+        words[words.index("-o") + 1] = str(tmp_path)
+        assert main(["-q", *words[1:], "--force"]) == 0
+    shipped = {e["file"] for e in index["problems"]}
+    assert shipped == {p.name for p in (SUITES / suite).glob("*.yaml")} - {"index.yaml"}
+    for name in shipped:
+        assert (tmp_path / name).read_bytes() == (SUITES / suite / name).read_bytes(), name
+
+
+def test_families_suite_covers_every_family_with_its_expected_verdicts() -> None:
+    index = yaml.safe_load((SUITES / "families" / "index.yaml").read_text())
+    entries = index["problems"]
+    assert {e["family"] for e in entries} == set(FAMILIES)
+    assert 25 <= len(entries) <= 40
+    for e in entries:
+        md = load_problem(SUITES / "families" / e["file"], geometry=False).metadata
+        assert md is not None and (md.family, md.seed, md.expected) == (
+            e["family"],
+            e["seed"],
+            e["expected"],
+        )
+
+
+def test_paper_suite_holds_copies_of_the_shipped_problems() -> None:
+    index = yaml.safe_load((SUITES / "paper" / "index.yaml").read_text())
+    for e in index["problems"]:
+        copy = SUITES / "paper" / e["file"]
+        assert copy.read_bytes() == (ROOT / "problems" / e["file"]).read_bytes()
+        assert load_problem(copy, geometry=False).name == e["name"]
