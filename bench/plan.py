@@ -12,11 +12,10 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
-from domain import load_problem, validate_plan
-from tamp import PlannerConfig, plan
+from tamp import PlannerConfig
+from tamp.suite import RowStatus, load_suites, make_tasks, run_task
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -39,28 +38,23 @@ def main(argv: list[str] | None = None) -> int:
     print(header)
     print("-" * len(header))
     medians: dict[str, float] = {}
-    for path in paths:
-        problem = load_problem(path)
-        times = []
-        for _ in range(max(args.repeats, 1)):
-            t0 = time.perf_counter()
-            result = plan(problem, args.planner, config)
-            times.append(time.perf_counter() - t0)
+    tasks = make_tasks(paths, load_suites(paths), [args.planner], config)
+    for path, task in zip(paths, tasks, strict=True):
+        # each repeat is one run of the suite runner in this process (serial executor)
+        rows = [run_task(task) for _ in range(max(args.repeats, 1))]
+        times = [r.time_s for r in rows]
         medians[path.stem] = statistics.median(times)
-        st = result.stats
-        valid = "-"
-        if result.plan is not None:
-            valid = "yes" if validate_plan(problem, result.plan).valid else "NO"
-        res = st.get("resolutions", {})
+        row = rows[-1]
+        c = row.counters
+        valid = "-" if not row.success else "yes" if row.valid else "NO"
         print(
-            f"{path.stem:<14} {'yes' if result.success else 'no':<4} {valid:<6} "
-            f"{medians[path.stem]:>7.3f} {min(times):>7.3f} {st.get('action_sets', 0):>5} "
-            f"{st.get('actions', 0):>8} {st.get('shape_solves', 0):>7} "
-            f"{st.get('cache_hits', 0):>6} {res.get('single_step', 0):>7} "
-            f"{res.get('reposition', 0):>6}"
+            f"{path.stem:<14} {'yes' if row.success else 'no':<4} {valid:<6} "
+            f"{medians[path.stem]:>7.3f} {min(times):>7.3f} {row.action_sets:>5} "
+            f"{row.actions:>8} {row.shape_solves:>7} {c.get('cache_hits', 0):>6} "
+            f"{c.get('resolutions.single_step', 0):>7} {c.get('resolutions.reposition', 0):>6}"
         )
-        if not result.success:
-            print(f"  reason: {result.reason[:200]}")
+        if row.status is not RowStatus.SOLVED:
+            print(f"  reason: {row.reason[:200]}")
     if args.plot is not None:
         plot_medians(medians, args.planner, args.plot)
         print(f"wrote {args.plot}")

@@ -109,7 +109,7 @@ def test_bench_exits_1_when_a_returned_plan_is_invalid(
     monkeypatch.setattr(tamp.suite, "plan", _invalid_planner)
     assert main(["bench", str(example), "--json"]) == 1
     (row,) = json.loads(capsys.readouterr().out)["rows"]
-    assert row["status"] == "solved" and row["success"] and not row["valid"]
+    assert row["status"] == "invalid-plan" and row["success"] and not row["valid"]
 
 
 def test_bench_rows_of_an_infeasible_and_a_feasible_problem(

@@ -7,11 +7,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from domain import load_plan, load_problem, validate_plan
+from domain import InputError, load_plan, load_problem, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem
+from domain.plan import Plan
 from domain.state import InterlinkStatus, interlink_status
 from tamp.cli.output import info, print_json, refuse_inputs, write_bytes, write_plan
+from tamp.planner import PlanResult
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_SIGINT, EXIT_BROKEN_PIPE, EXIT_SIGTERM = 130, 141, 143
@@ -119,7 +121,7 @@ def check_data(problem: Problem, links: Sequence[InterlinkStatus]) -> dict[str, 
 def cmd_validate(args: argparse.Namespace) -> int:
     """Validate a plan; print the report (or JSON with --json)."""
     problem = load_problem(args.problem)
-    plan = load_plan(args.plan)
+    plan = _read_plan(problem, args.plan)
     report = validate_plan(problem, plan, motion_samples=args.motion_samples, source=args.plan)
     if args.json:
         print_json(report.to_data())
@@ -135,11 +137,49 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return EXIT_OK if report.valid else EXIT_NEGATIVE
 
 
+def _read_plan(problem: Problem, path: str) -> Plan:
+    """The plan file at ``path``: JSON / YAML (SPEC §3), or a PDDL plan of the symbolic
+    domain (``.pddl``, or text of ``(operator args)`` lines such as Fast Downward's
+    ``sas_plan``) mapped to action sets by the operator table."""
+    from domain.symbolic.plan_text import is_pddl_plan_file
+
+    if not is_pddl_plan_file(path):
+        return load_plan(path)
+    from tamp.symbolic.action_sets import load_pddl_plan
+
+    return load_pddl_plan(problem, path)
+
+
+def _pddl_plan_text(problem: Problem, result: PlanResult, planner: str) -> str:
+    """``plan --format pddl``: the symbolic plan of ``result`` as PDDL plan text."""
+    from domain.symbolic.operators import Step
+    from domain.symbolic.plan_text import format_pddl_plan
+
+    assert result.plan is not None
+    steps = tuple(
+        Step.of(op, ids)
+        for op, *ids in (line.strip("()").split() for line in result.stats["symbolic_plan"])
+    )
+    head = f"plan of {problem.name} by {planner}: {len(result.plan.action_sets)} action sets"
+    return format_pddl_plan(problem, steps, head)
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     """Plan, validate the plan, write the plan file, print a summary (or JSON)."""
     from tamp.planner import PlannerConfig, plan
 
-    out = Path(args.output or Path("out") / f"{Path(args.problem).stem}.plan.json")
+    suffix = ".plan.pddl" if args.format == "pddl" else ".plan.json"
+    out = Path(args.output or Path("out") / f"{Path(args.problem).stem}{suffix}")
+    if args.format == "pddl":
+        from tamp.symbolic.planner import is_symbolic_planner
+
+        if not is_symbolic_planner(args.planner):
+            raise InputError(
+                "--format",
+                "",
+                f"pddl needs a symbolic planner (fd, pyperplan, up:ENGINE); "
+                f"{args.planner}'s plans are not sequences of operators",
+            )
     refuse_inputs([out], [("problem", args.problem)])
     problem = load_problem(args.problem)
     config = PlannerConfig(
@@ -148,7 +188,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
     result = plan(problem, planner=args.planner, config=config)
     report = None if result.plan is None else validate_plan(problem, result.plan)
-    if result.plan is not None:
+    if result.plan is not None and args.format == "pddl":
+        write_bytes(out, _pddl_plan_text(problem, result, args.planner).encode())
+    elif result.plan is not None:
         write_plan(result.plan, out)
     if args.json:
         print_json(
@@ -169,7 +211,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     else:
         for line in result.trace:
             print(f"  | {line}")
-        stats = ", ".join(f"{k}={v}" for k, v in result.stats.items() if not isinstance(v, dict))
+        stats = ", ".join(
+            f"{k}={v}" for k, v in result.stats.items() if not isinstance(v, (dict, list))
+        )
         if result.plan is None or report is None:
             print(f"no plan found for {problem.name} ({result.status.value}): {result.reason}")
         else:
@@ -202,9 +246,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_pddl(args: argparse.Namespace) -> int:
     """Write the symbolic domain and problem as PDDL."""
-    from domain.pddl import write_pddl
     from tamp.planner import PlannerConfig
-    from tamp.symbolic_reposition import heuristic_oracle
+    from tamp.symbolic.certify import export_pddl
+    from tamp.symbolic.rules import heuristic_oracle
 
     out = Path(args.output)
     refuse_inputs([out / "domain.pddl", out / "problem.pddl"], [("problem", args.problem)])
@@ -212,6 +256,6 @@ def cmd_pddl(args: argparse.Namespace) -> int:
     info(args, f"certifying the geometric facts of {problem.name}")
     # the oracle of --planner fd, so the files hold the facts (chains, targets) FD needs
     oracle = heuristic_oracle(problem, PlannerConfig())
-    for path in write_pddl(problem, out, oracle=oracle):
+    for path in export_pddl(problem, out, oracle):
         print(f"wrote {path}")
     return EXIT_OK

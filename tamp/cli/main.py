@@ -23,12 +23,12 @@ from tamp.cli.commands import (
     cmd_render,
     cmd_validate,
 )
-from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
+from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.output import progress
 from tamp.cli.suite import cmd_bench, cmd_report, setup_bench, setup_report
-from tamp.planner import PLANNERS
+from tamp.planner import PLANNER_PATTERNS, PLANNERS, get_planner
 
 
 def _positive_seconds(text: str) -> float:
@@ -52,6 +52,21 @@ def _count(text: str) -> int:
     if not 0 <= value <= MAX_MOTION_SAMPLES:
         raise argparse.ArgumentTypeError(f"must be between 0 and {MAX_MOTION_SAMPLES}, got {value}")
     return value
+
+
+def _planner_name(text: str) -> str:
+    """argparse type of --planner: a registered planner, or a name of a pattern
+    (``up:ENGINE``) whose planner exists (an unknown engine: the installed ones listed)."""
+    if text in PLANNERS:
+        return text
+    if any(text.startswith(prefix) for prefix in PLANNER_PATTERNS):
+        try:
+            get_planner(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return text
+    names = ", ".join([*sorted(PLANNERS), *(f"{p}ENGINE" for p in PLANNER_PATTERNS)])
+    raise argparse.ArgumentTypeError(f"invalid choice: {text!r} (choose from {names})")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -123,12 +138,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p = command("plan", cmd_plan, "plan a problem and write the plan file")
     p.add_argument("problem")
-    p.add_argument("--planner", default="heuristic", choices=sorted(PLANNERS))
+    p.add_argument(
+        "--planner",
+        default="heuristic",
+        type=_planner_name,
+        metavar="NAME",
+        help=f"{', '.join(sorted(PLANNERS))} or up:ENGINE (an installed unified-planning "
+        "engine, with the refinement loop of fd); default heuristic",
+    )
     p.add_argument(
         "-o",
         "--output",
         metavar="PLAN.json",
-        help="plan file to write (default out/<problem>.plan.json)",
+        help="plan file to write (default out/<problem>.plan.json, .plan.pddl with --format pddl)",
+    )
+    p.add_argument(
+        "--format",
+        choices=("json", "pddl"),
+        default="json",
+        help="plan file format: json (SPEC) or pddl, the '(operator args)' lines VAL reads "
+        "(symbolic planners only); default json",
     )
     p.add_argument(
         "--time-limit",

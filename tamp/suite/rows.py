@@ -1,0 +1,187 @@
+"""The row of a benchmark run: one problem × planner × seed, as plain facts.
+
+The row vocabulary is declared once here: :class:`RowStatus` (the planner's
+:class:`~tamp.planner.PlanStatus` values plus ``invalid-plan``) and the fields of
+:class:`Row`, from which the JSON form (:meth:`Row.to_data`, :func:`row_from_data`), the
+text table and the results files are derived.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from tamp.planner import PlanStatus
+
+BENCH_FORMAT = "dlotamp-bench/1"
+"""The ``format`` of a results document (``dlotamp bench -o RESULTS.json``)."""
+
+
+class RowStatus(enum.Enum):
+    """How one task of a run ended; code branches on this, never on ``Row.reason``.
+
+    The :class:`~tamp.planner.PlanStatus` values, plus ``INVALID_PLAN``: the planner
+    returned a plan that the validator rejects. ``TIMEOUT`` is also the status of a task
+    killed at its hard wall limit, ``ERROR`` that of a task whose worker crashed or ran out
+    of memory, and ``INFEASIBLE`` that of a problem whose initial state breaks a rule.
+    """
+
+    SOLVED = PlanStatus.SOLVED.value
+    NO_PLAN = PlanStatus.NO_PLAN.value
+    TIMEOUT = PlanStatus.TIMEOUT.value
+    INVALID_PLAN = "invalid-plan"
+    ERROR = PlanStatus.ERROR.value
+    INFEASIBLE = PlanStatus.INFEASIBLE.value
+
+
+@dataclass(frozen=True, slots=True)
+class Row:
+    """One benchmark result (pickles; a worker returns it).
+
+    ``file`` is the problem file as the suite named it, ``problem`` its name; ``planner``
+    and ``seed`` say what ran. ``status`` is a :class:`RowStatus`; ``success`` is True when
+    a plan was returned and ``valid`` is the validator's verdict on it (False without a
+    plan). ``time_s`` is the planner's wall time [s] (for a task killed at its hard limit,
+    the time until it was killed). ``action_sets`` / ``actions`` count the plan (0 without
+    one); ``shape_solves`` and ``oracle_calls`` are the planner's counters (0 when it does
+    not report them). ``peak_rss_mb`` is the worker's resident-memory high-water mark after
+    the task and ``rss_growth_mb`` how much the task raised it (``ru_maxrss``, MB; a
+    persistent worker that peaked higher before shows a growth of 0). ``cables``,
+    ``interlinks`` and ``manipulators`` give the problem's size; ``family`` and ``expected``
+    (``feasible`` / ``infeasible`` / '') come from the problem's metadata. ``reason`` says
+    why a run did not solve ('' on success). ``counters`` holds every integer counter of
+    the planner's stats (nested ones as ``outer.inner``: ``cache_hits``,
+    ``resolutions.single_step``, ``expansions``...).
+    """
+
+    file: str
+    problem: str
+    planner: str
+    seed: int
+    status: RowStatus
+    success: bool
+    valid: bool
+    time_s: float
+    action_sets: int = 0
+    actions: int = 0
+    shape_solves: int = 0
+    oracle_calls: int = 0
+    peak_rss_mb: float = 0.0
+    rss_growth_mb: float = 0.0
+    cables: int = 0
+    interlinks: int = 0
+    manipulators: int = 0
+    family: str = ""
+    expected: str = ""
+    reason: str = ""
+    counters: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.status, RowStatus):
+            raise TypeError(f"status must be a RowStatus, got {self.status!r}")
+
+    @property
+    def invalid_plan(self) -> bool:
+        """True when the planner returned a plan that the validator rejects."""
+        return self.status is RowStatus.INVALID_PLAN
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        """What a resumed run matches on: (problem file, planner, seed)."""
+        return (self.file, self.planner, self.seed)
+
+    def facts(self) -> tuple[Any, ...]:
+        """The row without what varies between runs: what two executors must agree on.
+
+        Times, memory and the reason's text vary; so do shape solves and oracle calls,
+        which depend on what a worker's caches already hold and, on a timeout, on how far
+        the search got."""
+        return (
+            self.file,
+            self.problem,
+            self.planner,
+            self.seed,
+            self.status,
+            self.valid,
+            self.action_sets,
+            self.actions,
+        )
+
+    def to_data(self) -> dict[str, Any]:
+        """The row as plain JSON data (status by value)."""
+        data = {f: getattr(self, f) for f in ROW_FIELDS}
+        data["status"] = self.status.value
+        data["counters"] = dict(self.counters)
+        return data
+
+
+ROW_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Row))
+"""The fields of :class:`Row`, in order (the keys of its JSON form)."""
+
+
+def row_from_data(data: Any, where: str) -> Row:
+    """The :class:`Row` of JSON data written by :meth:`Row.to_data`.
+
+    Raises ValueError naming ``where`` (e.g. ``results.jsonl: line 3``) and the field for a
+    missing or unknown field, a wrong type or an unknown status.
+    """
+    if not isinstance(data, dict):
+        raise ValueError(f"{where}: a row must be an object, got {type(data).__name__}")
+    unknown = sorted(set(data) - set(ROW_FIELDS))
+    if unknown:
+        raise ValueError(f"{where}: unknown row field {unknown[0]!r}")
+    values: dict[str, Any] = {}
+    for f in fields(Row):
+        if f.name not in data:
+            raise ValueError(f"{where}: missing row field {f.name!r}")
+        value = data[f.name]
+        if f.name == "counters":
+            if not isinstance(value, dict) or not all(
+                isinstance(k, str) and _has_type(v, "int") for k, v in value.items()
+            ):
+                raise ValueError(f"{where}: counters: expected names to integers, got {value!r}")
+        elif f.name == "status":
+            try:
+                value = RowStatus(value)
+            except ValueError:
+                known = ", ".join(s.value for s in RowStatus)
+                raise ValueError(f"{where}: status: {value!r} is not one of {known}") from None
+        elif not _has_type(value, f.type):
+            raise ValueError(f"{where}: {f.name}: expected {f.type}, got {value!r}")
+        values[f.name] = float(value) if f.type == "float" else value
+    return Row(**values)
+
+
+def _has_type(value: Any, kind: object) -> bool:
+    if kind == "bool":
+        return isinstance(value, bool)
+    if kind == "int":
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind == "float":
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    return isinstance(value, str)
+
+
+def results_data(rows: Sequence[Row]) -> dict[str, Any]:
+    """The results document of a run: ``{"format": "dlotamp-bench/1", "rows": [...]}``."""
+    return {"format": BENCH_FORMAT, "rows": [r.to_data() for r in rows]}
+
+
+def format_table(rows: Sequence[Row]) -> str:
+    """The rows as a fixed-width text table, one line per row under a header.
+
+    ``valid`` reads ``-`` when there is no plan to validate.
+    """
+    lines = [
+        f"{'problem':<18}{'planner':<11}{'status':<14}{'valid':>5}{'time s':>8}{'sets':>6}"
+        f"{'actions':>8}{'solves':>8}{'oracle':>8}  reason"
+    ]
+    for r in rows:
+        valid = "-" if not r.success else "yes" if r.valid else "NO"
+        lines.append(
+            f"{r.problem:<18}{r.planner:<11}{r.status.value:<14}{valid:>5}{r.time_s:>8.2f}"
+            f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}  {r.reason}"
+        )
+    return "\n".join(lines)

@@ -1,0 +1,102 @@
+"""The report of a results file: the growth-exponent fit recovers a known exponent, the
+coverage counts follow the rows, and ``dlotamp report`` writes the page and its figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tamp.cli import main
+from tamp.suite import ResultsWriter, Row, RowStatus, read_results
+from tamp.suite.figures import fit_exponent
+from tamp.suite.report import coverage, write_report
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def synthetic(planner: str, n: int, status: RowStatus, **kw: object) -> Row:
+    """A row of a problem with ``n`` cables and ``2n`` interlinks, time 0.01·n^2.5 s."""
+    values: dict = dict(  # type: ignore[type-arg]
+        file=f"p{n}.yaml",
+        problem=f"p{n}",
+        planner=planner,
+        seed=0,
+        status=status,
+        success=status in (RowStatus.SOLVED, RowStatus.INVALID_PLAN),
+        valid=status is RowStatus.SOLVED,
+        time_s=0.01 * n**2.5,
+        action_sets=n,
+        actions=2 * n,
+        shape_solves=10 * n,
+        oracle_calls=n,
+        cables=n,
+        interlinks=2 * n,
+        family="bay" if n % 2 else "chain",
+        expected="feasible",
+    )
+    values.update(kw)
+    return Row(**values)  # type: ignore[arg-type]
+
+
+def test_the_fit_recovers_a_known_exponent() -> None:
+    sizes = [2, 4, 8, 16, 32]
+    fit = fit_exponent(sizes, [0.003 * n**1.7 for n in sizes])
+    assert fit is not None and fit.points == 5
+    assert fit.exponent == pytest.approx(1.7, abs=1e-9)
+    assert fit.prefactor == pytest.approx(0.003, rel=1e-9)
+    assert fit_exponent([3, 3, 3], [1.0, 2.0, 3.0]) is None  # one size: no slope
+    assert fit_exponent([1, 2], [0.0, 1.0]) is None  # a zero time is left out
+
+
+def rows() -> list[Row]:
+    out = [synthetic("heuristic", n, RowStatus.SOLVED) for n in (2, 3, 4, 6, 8)]
+    out += [synthetic("tamp", n, RowStatus.SOLVED, action_sets=max(n - 1, 1)) for n in (2, 3, 4)]
+    out.append(synthetic("tamp", 6, RowStatus.TIMEOUT, time_s=60.0))
+    out.append(
+        synthetic("tamp", 8, RowStatus.NO_PLAN, expected="infeasible", file="q.yaml", problem="q")
+    )
+    return out
+
+
+def test_coverage_counts_follow_the_rows() -> None:
+    c = coverage(rows(), "tamp")
+    assert (c.tasks, c.solved, c.valid) == (5, 3, 3)
+    assert (c.feasible_solved, c.feasible) == (3, 4)
+    assert (c.infeasible_proven, c.infeasible) == (1, 1)
+    assert c.by_status["timeout"] == 1 and c.by_status["error"] == 0
+
+
+def test_report_writes_the_page_and_figures(tmp_path: Path) -> None:
+    results = tmp_path / "r.jsonl"
+    with ResultsWriter(results, {"suites": ["synthetic"], "time_limit_s": 60.0}) as w:
+        for row in rows():
+            w.write(row)
+    out = tmp_path / "report"
+    written = write_report(read_results(results), out, source=str(results))
+    names = sorted(p.name for p in written)
+    assert names == sorted(
+        ["report.md", "report.html", "time_vs_size.png", "plan_quality.png", "effort.png"]
+        + ["coverage_by_family.png"]
+    )
+    for path in written:
+        if path.suffix == ".png":
+            assert path.read_bytes().startswith(PNG)
+    md = (out / "report.md").read_text()
+    assert "| heuristic | 5 | 5 | 5 | 5/5 | - |" in md
+    assert "| tamp | 5 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 |" in md
+    assert "heuristic against cables: t ∝ n^2.50 (5 runs)" in md
+    for name in ("time_vs_size.png", "plan_quality.png", "effort.png", "coverage_by_family.png"):
+        assert f"]({name})" in md and f'src="{name}"' in (out / "report.html").read_text()
+
+
+def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    results = tmp_path / "r.jsonl"
+    with ResultsWriter(results, {}) as w:
+        for row in rows():
+            w.write(row)
+    assert main(["report", str(results), "-o", str(tmp_path / "out")]) == 0
+    assert f"wrote {tmp_path / 'out' / 'report.md'}" in capsys.readouterr().out
+    (tmp_path / "bad.jsonl").write_text('{"format": "dlotamp-bench/1"}\n')
+    assert main(["report", str(tmp_path / "bad.jsonl"), "-o", str(tmp_path / "x")]) == 2
+    assert "bad.jsonl: line 1: not a dlotamp-results/1 header" in capsys.readouterr().err
