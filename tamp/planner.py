@@ -172,28 +172,41 @@ Planner = Callable[[Problem, PlannerConfig], PlanResult]
 
 PLANNERS: dict[str, tuple[str, str]] = {
     "heuristic": ("tamp.heuristic", "plan_heuristic"),
-    "fd": ("tamp.symbolic_planner", "plan_fd"),
-    "pyperplan": ("tamp.symbolic_planner", "plan_pyperplan"),
+    "fd": ("tamp.symbolic.planner", "plan_fd"),
+    "pyperplan": ("tamp.symbolic.planner", "plan_pyperplan"),
     "tamp": ("tamp.search", "plan_tamp"),
 }
 """Planner name → (module path, function name), imported lazily by :func:`plan`."""
 
+PLANNER_PATTERNS: dict[str, tuple[str, str]] = {
+    "up:": ("tamp.symbolic.planner", "up_planner"),
+}
+"""Planner name prefix → (module path, factory name): ``PREFIX + REST`` is the planner the
+factory returns for ``REST`` (``up:NAME``: the unified-planning engine NAME with geometric
+refinement); the factory raises ValueError listing what ``REST`` may be."""
+
 
 def get_planner(name: str) -> Planner:
-    """The planner function registered as ``name``.
+    """The planner function registered as ``name``, or made by a :data:`PLANNER_PATTERNS`
+    factory for a name with its prefix.
 
     Raises TypeError when ``name`` is not a string and ValueError listing the known names
-    when it is not registered.
+    when it is neither registered nor of a pattern (or the pattern's factory refuses the
+    rest of it, e.g. an engine that is not installed).
     """
     if not isinstance(name, str):
         raise TypeError(f"planner must be a planner name (str), got {type(name).__name__}")
-    try:
+    if name in PLANNERS:
         module_path, func_name = PLANNERS[name]
-    except KeyError:
-        known = ", ".join(sorted(PLANNERS))
-        raise ValueError(f"unknown planner {name!r}; known planners: {known}") from None
-    func: Planner = getattr(importlib.import_module(module_path), func_name)
-    return func
+        func: Planner = getattr(importlib.import_module(module_path), func_name)
+        return func
+    for prefix, (module_path, factory_name) in PLANNER_PATTERNS.items():
+        if name.startswith(prefix):
+            factory = getattr(importlib.import_module(module_path), factory_name)
+            made: Planner = factory(name[len(prefix) :])
+            return made
+    known = ", ".join([*sorted(PLANNERS), *(f"{p}NAME" for p in PLANNER_PATTERNS)])
+    raise ValueError(f"unknown planner {name!r}; known planners: {known}")
 
 
 def plan(

@@ -3,7 +3,7 @@ never outlive the run, faithful statuses, progress stages and API type errors (i
 
 The engine tests put a stand-in Fast Downward driver first on ``PYTHONPATH`` (a package
 ``up_fast_downward`` whose ``downward/fast-downward.py`` starts a grandchild and sleeps, or
-exits with a code), so the real engine child (:mod:`tamp.engine_child`) and the real kill
+exits with a code), so the real engine child (:mod:`tamp.symbolic.engine_child`) and the real kill
 path are exercised on an engine that is still running when the signal comes.
 """
 
@@ -26,11 +26,11 @@ import pytest
 import tamp.planner
 from domain import load_problem
 from domain.model import Problem
-from domain.pddl import write_pddl
 from domain.progress import reporting
-from domain.symbolic_facts import GeometricOracle
 from tamp import PlannerConfig, PlanStatus, plan
 from tamp.planner import NO_LIMIT_S, Deadline
+from tamp.symbolic.certify import export_pddl
+from tamp.symbolic.oracle import GeometricOracle
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -72,7 +72,7 @@ def _group(pgid: int) -> list[int]:
 
 
 def _engine_children(pid: int) -> list[int]:
-    """Pids of the engine children (``tamp/engine_child.py``) of process ``pid``."""
+    """Pids of the engine children (``tamp/symbolic/engine_child.py``) of process ``pid``."""
     out = []
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
@@ -195,7 +195,7 @@ def test_an_engine_crash_is_an_error(
 def test_an_engine_timeout_kills_its_process_group(
     two_cables: Problem, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from tamp import symbolic_planner
+    from tamp.symbolic import planner as symbolic_planner
 
     monkeypatch.setenv("PYTHONPATH", str(_fake_fd(tmp_path / "fake", _SLEEPING_FD)))
     engine_tmp = tmp_path / "engine-tmp"
@@ -314,7 +314,7 @@ def test_progress_stages_name_the_long_work(two_cables: Problem, tmp_path: Path)
         heuristic = plan(two_cables, "heuristic")
     pddl = _Recorder()
     with reporting(pddl):
-        write_pddl(two_cables, tmp_path)
+        export_pddl(two_cables, tmp_path)
     facts = symbolic.stats["candidate_facts"]
     assert [name for name, _ in pddl.stages] == [
         "ordering reference chains",

@@ -19,11 +19,12 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 
 from domain import InputError, load_problem, validate_plan
 from domain.model import Problem
-from domain.pddl import certified_facts, write_pddl
 from domain.plan import Plan
-from domain.symbolic import OPERATORS, Step, build_up_problem, symbolic_environment
-from domain.symbolic_facts import GeometricOracle
-from tamp.refinement import to_action_sets
+from domain.symbolic import Step, build_up_problem, symbolic_environment
+from domain.symbolic.pddl import write_pddl
+from tamp.symbolic.action_sets import to_action_sets
+from tamp.symbolic.certify import certified_facts, export_pddl
+from tamp.symbolic.oracle import GeometricOracle
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,7 +36,7 @@ def two_cables() -> Problem:
 
 @pytest.fixture(scope="module")
 def written(two_cables: Problem, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
-    return write_pddl(two_cables, tmp_path_factory.mktemp("pddl"))
+    return export_pddl(two_cables, tmp_path_factory.mktemp("pddl"))
 
 
 def _pyperplan_plan(domain: Path, problem: Path) -> list[str]:
@@ -67,7 +68,7 @@ def _steps(lines: list[str]) -> tuple[Step, ...]:
     out = []
     for line in lines:
         name, *values = line.split()
-        out.append(Step(name, tuple(zip(OPERATORS[name], values, strict=True))))
+        out.append(Step.of(name, values))
     return tuple(out)
 
 

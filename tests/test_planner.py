@@ -18,8 +18,8 @@ PROBLEMS = Path(__file__).parents[1] / "problems"
 
 def test_registry_names_the_three_planners_lazily() -> None:
     assert PLANNERS["heuristic"] == ("tamp.heuristic", "plan_heuristic")
-    assert PLANNERS["fd"] == ("tamp.symbolic_planner", "plan_fd")
-    assert PLANNERS["pyperplan"] == ("tamp.symbolic_planner", "plan_pyperplan")
+    assert PLANNERS["fd"] == ("tamp.symbolic.planner", "plan_fd")
+    assert PLANNERS["pyperplan"] == ("tamp.symbolic.planner", "plan_pyperplan")
     assert callable(get_planner("heuristic"))
 
 

@@ -30,9 +30,9 @@ from domain.checks import Violation
 from domain.errors import read_document
 from domain.problem_io import problem_from_data
 from domain.render import draw_state, render, render_png
-from domain.render_gif import plan_titles, render_gif
-from domain.render_html import render_html, scene_traces
-from domain.render_scene import SLACK_COLOR, TAUT_COLOR, scene_of
+from domain.render.gif import plan_titles, render_gif
+from domain.render.html import render_html, scene_traces
+from domain.render.scene import SLACK_COLOR, TAUT_COLOR, scene_of
 from domain.shapes import BC, CableShape, Piece
 from domain.state import ManipulatorState, State
 from geometry import Pose

@@ -15,13 +15,14 @@ import pytest
 from domain import load_problem, validate_plan
 from domain.model import Problem, Tolerances
 from domain.plan import ClampCable, GraspCable, RepositionManipulator
-from domain.symbolic import Step, build_up_problem, candidate_certificates
-from domain.symbolic_facts import Certificate, GeometricOracle
-from domain.symbolic_topology import flank_refs, near_grips
+from domain.symbolic import Certificate, Step, build_up_problem, candidate_certificates
+from domain.symbolic.topology import flank_refs, near_grips
 from tamp.planner import PlannerConfig, PlanStatus, plan
-from tamp.refinement import RefinementOptions, to_action_sets
-from tamp.symbolic_planner import plan_symbolic
-from tamp.symbolic_reposition import control_law_rule, ref_list_rule
+from tamp.symbolic.action_sets import to_action_sets
+from tamp.symbolic.oracle import GeometricOracle
+from tamp.symbolic.planner import plan_symbolic
+from tamp.symbolic.refinement import RefinementOptions
+from tamp.symbolic.rules import control_law_rule, ref_list_rule
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -137,8 +138,8 @@ _RUN = """
 import json, math, warnings; warnings.simplefilter("ignore")
 from domain import load_problem
 from tamp.planner import PlannerConfig
-from tamp.refinement import RefinementOptions
-from tamp.symbolic_planner import plan_symbolic
+from tamp.symbolic.planner import plan_symbolic
+from tamp.symbolic.refinement import RefinementOptions
 p = load_problem("problems/single_step.yaml")
 opts = RefinementOptions(max_rounds=2, eager=False)
 r = plan_symbolic(p, "pyperplan", PlannerConfig(time_limit_s=math.inf, trace=True), opts)
@@ -226,9 +227,11 @@ def test_round_bound_is_reported(two_cables: Problem) -> None:
 
 
 def test_domain_never_imports_tamp() -> None:
-    names = ("symbolic.py", "symbolic_steps.py", "symbolic_facts.py", "symbolic_topology.py")
-    for name in (*names, "pddl.py"):
-        tree = ast.parse((ROOT / "domain" / name).read_text())
+    paths = sorted((ROOT / "domain" / "symbolic").glob("*.py"))
+    assert len(paths) >= 7
+    for path in paths:
+        name = path.name
+        tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
                 assert not (node.module or "").startswith("tamp"), name

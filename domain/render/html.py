@@ -2,7 +2,7 @@
 
 One self-contained HTML file (plotly.js embedded, nothing fetched from the network) with a
 slider and a play button over the states: the initial one and the one after each action set.
-Each state is the :class:`domain.render_scene.Scene` of the pictures, with the same colours:
+Each state is the :class:`domain.render.scene.Scene` of the pictures, with the same colours:
 slack interlinks green, taut ones red (paper Fig. 1). Hovering shows every id.
 """
 
@@ -17,7 +17,7 @@ import plotly.graph_objects as go
 
 from domain.atomic import write_text_atomic
 from domain.model import Problem
-from domain.render_scene import MARKER_STYLES, Bounds, Scene, scene_bounds, scene_of
+from domain.render.scene import MARKER_STYLES, Bounds, Scene, scene_bounds, scene_of
 from domain.state import State
 
 PLOTLY_SYMBOLS = {"^": "cross", "s": "square", "x": "x", "D": "diamond"}

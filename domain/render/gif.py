@@ -24,7 +24,7 @@ from domain.checks import INITIAL, Violation
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
 from domain.render import state_figure
-from domain.render_scene import (
+from domain.render.scene import (
     CABLE_COLORS,
     DPI,
     MARKER_STYLES,

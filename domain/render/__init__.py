@@ -7,8 +7,8 @@ view (z up, equal aspect) beside an x–z side view, where the sag reads best. m
 used through its object API on an Agg canvas: no pyplot, no display, no global state.
 
 :func:`render`, the command line's entry, writes by the suffix of ``out``: ``.png`` one
-state; ``.gif`` a frame per state (:mod:`domain.render_gif`); ``.html`` an interactive view
-with a slider over the states (:mod:`domain.render_html`); no suffix: ``out.png``, and with a
+state; ``.gif`` a frame per state (:mod:`domain.render.gif`); ``.html`` an interactive view
+with a slider over the states (:mod:`domain.render.html`); no suffix: ``out.png``, and with a
 plan ``out.gif`` and ``out.html`` too. ``step`` K picks **the state after action set K**,
 0-based as the validator numbers sets (``set 1: interlink l1 … is taut`` is the state of
 ``step=1``); ``step=-1`` is the initial state; no step: the final state of a plan, the
@@ -36,7 +36,7 @@ from domain.atomic import write_bytes_atomic
 from domain.errors import InputError
 from domain.model import Problem
 from domain.plan import Plan
-from domain.render_scene import (
+from domain.render.scene import (
     DPI,
     MARKER_STYLES,
     SIZE,
@@ -268,8 +268,8 @@ def render_outputs(
     Raises :class:`InputError` as :func:`render` does.
     """
     # imported here: these modules build on this one (and plotly is slow to import)
-    from domain.render_gif import gif_bytes, plan_titles
-    from domain.render_html import html_text
+    from domain.render.gif import gif_bytes, plan_titles
+    from domain.render.html import html_text
     from domain.shapes import Mechanics
     from domain.state import initial_state
     from domain.validate import validate_plan

@@ -1,4 +1,4 @@
-"""The reposition rule of the symbolic planners: the heuristic planner's control law.
+"""The rules of the symbolic planners' oracle: the heuristic planner's control law and list.
 
 The symbolic domain's ``safe_lifting(r, g)`` certifies "aligning r while a neighbour's grip g
 is repositioned in the same set is valid"; the continuous target of that reposition is what
@@ -18,19 +18,19 @@ from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable
 from domain.shapes import Mechanics
 from domain.state import State
-from domain.symbolic_facts import GeometricOracle, ListRule, RepositionRule
 from geometry import Pose
 from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cables
 from tamp.heuristic.geometric import compute_geometric_resolution
 from tamp.heuristic.memory import Context, Memory, Step, simulate
 from tamp.heuristic.ref_points import determine_ref_points_to_align
 from tamp.planner import Deadline, PlannerConfig
+from tamp.symbolic.oracle import GeometricOracle, ListRule, RepositionRule
 
 
 def control_law_rule(
     problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
 ) -> RepositionRule:
-    """A :data:`domain.symbolic_facts.RepositionRule` that runs paper Algorithm 5.
+    """A :data:`tamp.symbolic.oracle.RepositionRule` that runs paper Algorithm 5.
 
     For a step (grasps, moves) in which ``manipulator`` holds a grip of a neighbouring cable,
     the rule moves that manipulator by the control law until the interlinks the moves make
@@ -74,7 +74,7 @@ def control_law_rule(
 def ref_list_rule(
     problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
 ) -> ListRule:
-    """A :data:`domain.symbolic_facts.ListRule` that runs paper Algorithm 4.
+    """A :data:`tamp.symbolic.oracle.ListRule` that runs paper Algorithm 4.
 
     For a step (grasps, moves) in which ``manipulator`` grasps a grip of a neighbouring cable
     to lift it, the rule simulates the step without that grasp (as the heuristic planner

@@ -3,7 +3,7 @@
 :func:`scene_of` turns a state into cables (polylines per piece, dashed when a piece has no
 equilibrium), markers (supports, clamps in use / free, reference points, manipulators
 holding / free) and interlinks coloured green when slack and red when taut (paper eq. 7).
-:mod:`domain.render` draws scenes with matplotlib, :mod:`domain.render_html` with plotly.
+:mod:`domain.render` draws scenes with matplotlib, :mod:`domain.render.html` with plotly.
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
-"""A symbolic engine in its own process group: ``python -P tamp/engine_child.py`` (internal).
+"""A symbolic engine in its own process group: ``python -P tamp/symbolic/engine_child.py``
+(internal).
 
-A standalone script (standard library only; pyperplan imported when needed), so the child
-does not pay for importing dlotamp's geometry or unified-planning's engines (seconds).
+A standalone script (standard library only; pyperplan or unified-planning imported when
+needed), so the child does not pay for importing dlotamp's geometry or, for Fast Downward
+and pyperplan, unified-planning's engines (seconds).
 
 Reads ``{"engine": NAME, "domain": PDDL, "problem": PDDL, "workdir": DIR}`` as JSON on stdin
 and writes ``{"plan": [[action, [object, ...]], ...]}`` (PDDL names) or ``{"reason": "...",
@@ -9,9 +11,10 @@ and writes ``{"plan": [[action, [object, ...]], ...]}`` (PDDL names) or ``{"reas
 Fast Downward driver shipped with ``up-fast-downward`` (LAMA-first), ``pyperplan`` runs
 pyperplan (weighted A*, h_add), each on files in ``workdir`` and configured as
 unified-planning's engines of the same names run them, without the cost of importing
-unified-planning.
+unified-planning; ``up:NAME`` reads the files with unified-planning's PDDL reader and solves
+them with its one-shot planner ``NAME``.
 
-The parent (:mod:`tamp.symbolic_planner`) starts this process in a new session, with
+The parent (:mod:`tamp.symbolic.planner`) starts this process in a new session, with
 ``PYTHONHASHSEED=0`` (pyperplan grounds through hash-ordered sets: the same plan in every
 run) and ``TMPDIR=workdir``, a temporary directory it owns, and at the end, on its time
 limit or on any exception (Ctrl-C, SIGTERM turned into KeyboardInterrupt) kills the whole
@@ -93,6 +96,46 @@ def solve_pyperplan(domain: str, problem: str, workdir: Path) -> dict[str, Any]:
     return {"plan": [[name, args] for name, *args in steps]}
 
 
+UP_STATUS = {
+    "UNSOLVABLE_PROVEN": "no-plan",
+    "UNSOLVABLE_INCOMPLETELY": "no-plan",
+    "TIMEOUT": "timeout",
+}
+"""unified-planning result status of a planless run → its status here; any other is an
+error (out of memory, internal error, unsupported problem)."""
+
+
+def solve_unified_planning(engine: str, domain: str, problem: str, workdir: Path) -> dict[str, Any]:
+    """Read the PDDL texts (files in ``workdir``) with unified-planning's PDDL reader and solve
+    them with its one-shot planner ``engine``: {'plan': [...]} in the files' PDDL names, or
+    {'reason': ..., 'status': ...}; an exception of the engine is an error, not a crash."""
+    (workdir / "domain.pddl").write_text(domain)
+    (workdir / "problem.pddl").write_text(problem)
+    try:
+        from unified_planning.io import PDDLReader
+        from unified_planning.shortcuts import get_environment
+
+        env = get_environment()
+        env.credits_stream = None
+        env.error_used_name = False
+        model = PDDLReader(environment=env).parse_problem(
+            str(workdir / "domain.pddl"), str(workdir / "problem.pddl")
+        )
+        with env.factory.OneshotPlanner(name=engine) as planner:
+            result = planner.solve(model)
+    except Exception as exc:  # reported to the parent as an engine failure
+        return {"reason": f"{engine} failed: {exc}", "status": "error"}
+    status = result.status.name
+    if result.plan is not None and status.startswith("SOLVED"):
+        steps = [
+            [a.action.name, [str(p.object().name) for p in a.actual_parameters]]
+            for a in result.plan.actions
+        ]
+        return {"plan": steps}
+    why = f"{engine} ended with status {status}"
+    return {"reason": why, "status": UP_STATUS.get(status, "error")}
+
+
 def watch_parent(workdir: Path, parent: int, period_s: float = 0.2) -> threading.Thread:
     """Start (and return) a daemon thread that, once this process is orphaned (``parent``
     died without cleaning up), kills the rest of its process group, removes ``workdir``
@@ -147,10 +190,13 @@ def main() -> None:
     parent = os.getppid()
     watcher = watch_parent(workdir, parent)
     try:
-        if request["engine"] == "fast-downward":
-            answer = solve_fast_downward(request["domain"], request["problem"], workdir)
+        engine, texts = request["engine"], (request["domain"], request["problem"])
+        if engine == "fast-downward":
+            answer = solve_fast_downward(*texts, workdir)
+        elif engine.startswith("up:"):
+            answer = solve_unified_planning(engine[3:], *texts, workdir)
         else:
-            answer = solve_pyperplan(request["domain"], request["problem"], workdir)
+            answer = solve_pyperplan(*texts, workdir)
         json.dump(answer, sys.stdout)
     finally:
         if os.getppid() != parent:  # orphaned: let the watcher clean up before exiting

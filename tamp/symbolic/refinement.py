@@ -7,10 +7,10 @@ The loop of PDDLStream's focused algorithm with the plan validator as the final 
 1. build the unified-planning model with every candidate certificate not yet refuted;
 2. a symbolic engine returns a sequential plan, or none (→ "no plan", with the reason);
 3. the oracle certifies the facts that plan relies on; a false one is refuted, go to 1;
-4. the plan becomes action sets (:func:`to_action_sets`) and :func:`validate_plan` replays it;
-   valid → done; otherwise the certificates of the first failing set are refuted *in the
-   plan's real context* (a certificate is judged from the initial state plus its premises,
-   the plan may reach that step another way), go to 1.
+4. the plan becomes action sets (:func:`~tamp.symbolic.action_sets.to_action_sets`) and
+   :func:`validate_plan` replays it; valid → done; otherwise the certificates of the first
+   failing set are refuted *in the plan's real context* (a certificate is judged from the
+   initial state plus its premises, the plan may reach that step another way), go to 1.
 
 Every round refutes at least one fact, so the loop ends; it is also bounded by
 ``max_rounds`` and by one :class:`~tamp.planner.Deadline` that every loop checks (candidate
@@ -29,20 +29,17 @@ from typing import Any
 
 from domain.checks import state_violations
 from domain.model import Problem
-from domain.plan import (
-    Action,
-    ClampCable,
-    GraspCable,
-    Plan,
-    ReleaseManipulator,
-    RepositionManipulator,
-)
+from domain.plan import Plan
 from domain.progress import stage
-from domain.symbolic import Step, all_candidates, build_up_problem
-from domain.symbolic_facts import GEOMETRIC, Certificate, GeometricOracle
+from domain.symbolic.model import build_up_problem
+from domain.symbolic.operators import Step
+from domain.symbolic.streams import GEOMETRIC, Certificate
 from domain.validate import validate_plan
 from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus
-from tamp.symbolic_reposition import heuristic_oracle
+from tamp.symbolic.action_sets import to_action_sets
+from tamp.symbolic.certify import all_candidates
+from tamp.symbolic.oracle import GeometricOracle
+from tamp.symbolic.rules import heuristic_oracle
 
 log = logging.getLogger(__name__)
 
@@ -90,83 +87,19 @@ class RefinementOptions:
             raise ValueError(f"max_rounds must be >= 1, got {self.max_rounds}")
 
 
-@dataclass(frozen=True, slots=True)
-class ActionSets:
-    """A plan's action sets and, for each set, the symbolic steps it came from."""
-
-    sets: tuple[tuple[Action, ...], ...]
-    origin: tuple[tuple[Step, ...], ...]
-
-
-def to_action_sets(steps: tuple[Step, ...], oracle: GeometricOracle) -> ActionSets | str:
-    """Turn a sequential symbolic plan into action sets, or say why it cannot be done.
-
-    Geometric steps (clamps, lifts) each start a set, except that ``clamp_second``,
-    ``clamp_second_after`` and ``clamp_lifting`` join the set their partner opened. A grasp or
-    a release changes no shape, so it joins the previous set when that set neither involves
-    its manipulator nor moves its cable (the grasp then takes the pose the cable had before
-    that set, which is the pose it keeps). A ``reposition`` goes to the grip's lift pose, a
-    ``reposition_start`` to the target ``safe_lifting`` of its partner was judged with.
-    """
-    sets: list[list[Action]] = []
-    origin: list[list[Step]] = []
-    moved: list[set[str]] = []
-    for i, step in enumerate(steps):
-        partner = steps[i + 1] if i + 1 < len(steps) else None
-        action = _primitive(step, partner, oracle)
-        if isinstance(action, str):
-            return action
-        op = step.operator
-        neutral = op in ("grasp", "grasp_held", "release")
-        joins = op in ("clamp_second", "clamp_second_after", "clamp_lifting")
-        if sets and (joins or (neutral and _independent(sets[-1], moved[-1], step))):
-            sets[-1].append(action)
-            origin[-1].append(step)
-        else:
-            sets.append([action])
-            origin.append([step])
-            moved.append(set())
-        if not neutral:
-            moved[-1].add(step["c"])
-    return ActionSets(tuple(map(tuple, sets)), tuple(map(tuple, origin)))
-
-
-def _independent(actions: list[Action], moved: set[str], step: Step) -> bool:
-    return step["c"] not in moved and all(a.manipulator != step["m"] for a in actions)
-
-
-def _primitive(step: Step, partner: Step | None, oracle: GeometricOracle) -> Action | str:
-    op = step.operator
-    if op in ("grasp", "grasp_held"):
-        return GraspCable(step["m"], step["c"], step["g"])
-    if op in ("release", "release_held", "release_listed"):
-        return ReleaseManipulator(step["m"])
-    if op == "reposition_start":
-        if partner is None or partner.operator != "clamp_lifting":
-            return f"{step} is not followed by its clamp_lifting"
-        pose = oracle.lifting_pose(partner["r"], step["g"])
-        if pose is None:
-            return f"grip {step['g']} has no reposition target beside {partner['r']}"
-        return RepositionManipulator(step["m"], pose)
-    if op == "reposition":
-        pose = oracle.lift_pose(step["g"])
-        if pose is None:
-            return f"grip {step['g']} has no lift pose"
-        return RepositionManipulator(step["m"], pose)
-    return ClampCable(step["m"], step["c"], step["k"])
-
-
 @dataclass
 class _Run:
     """The mutable bookkeeping of one refinement run (counters for the stats).
 
     ``refuted``: facts excluded from the model; ``in_context``: those the validator refuted
-    in a plan's real context (they stay refuted when the context phase re-admits the others).
+    in a plan's real context (they stay refuted when the context phase re-admits the others);
+    ``steps``: the symbolic plan of the valid plan, once there is one.
     """
 
     refuted: dict[Certificate, str] = field(default_factory=dict)
     in_context: set[Certificate] = field(default_factory=set)
     context_phase: bool = False
+    steps: tuple[Step, ...] = ()
     trace: list[str] = field(default_factory=list)
     rounds: int = 0
     candidates: int = 0
@@ -211,6 +144,7 @@ def refine(
         log.info("%s: no plan (%s): %s", name, status.value, reason)
         return PlanResult(None, status, reason, stats, trace)
     stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
+    stats["symbolic_plan"] = [f"({' '.join((s.operator, *s.values))})" for s in run.steps]
     plan = Plan(plan.problem, plan.action_sets, dict(stats))
     return PlanResult(plan, PlanStatus.SOLVED, "", stats, trace)
 
@@ -351,6 +285,7 @@ def _check(
     report = validate_plan(problem, plan)
     run.validate_s += time.perf_counter() - tv
     if report.valid:
+        run.steps = steps
         run.trace.append(f"  valid: {len(plan.action_sets)} action sets")
         return plan, ""
     first = min(v.step for v in report.violations if v.step is not None)

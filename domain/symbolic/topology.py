@@ -3,7 +3,7 @@
 Pure functions of the problem data (no shapes): the grips that may clamp a reference, the
 grips that may be grasped, the references flanking a grip and the interlinked neighbours
 of a cable. They fix the static facts ``near``, ``open`` and ``flanks`` of
-:mod:`domain.symbolic` and which certificates are candidates.
+:mod:`domain.symbolic.model` and which certificates are candidates.
 """
 
 from __future__ import annotations

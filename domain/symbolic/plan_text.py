@@ -1,0 +1,146 @@
+"""Sequential plans of the symbolic domain as PDDL text, the ``(operator args)`` form VAL reads.
+
+One step per line, ``(clamp m1 c1 c1g1 c1r1 k1)``; ``;`` starts a comment; names are
+case-insensitive; an IPC step prefix ``N:`` is allowed. Fast Downward writes its
+``sas_plan`` in this form. Names are the PDDL names UP's writer gives the problem's ids and
+the operators (lower case, renamed where PDDL requires), so a plan read or written here
+matches the files of ``dlotamp pddl``. The operator table
+(:data:`~domain.symbolic.operators.OPERATORS`) gives the arity and parameter types.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from unified_planning.io import PDDLWriter
+
+from domain.errors import InputError, _read_bytes
+from domain.model import Problem
+from domain.symbolic.model import build_up_problem
+from domain.symbolic.operators import OPERATORS, Step
+
+_STEP = re.compile(r"^(?:\d+(?:\.\d*)?\s*:\s*)?\(\s*([^\s()]+)((?:\s+[^\s()]+)*)\s*\)$")
+"""One step: optional ``N:`` prefix, then ``(name arg …)``."""
+
+
+@dataclass(frozen=True, slots=True)
+class PddlNames:
+    """The PDDL names of a problem's model: ``objects`` PDDL name → (id, type),
+    ``operators`` PDDL name → operator name, and the inverse maps ``object_name`` (id → PDDL
+    name) and ``operator_name`` (operator → PDDL name)."""
+
+    objects: dict[str, tuple[str, str]]
+    operators: dict[str, str]
+    object_name: dict[str, str]
+    operator_name: dict[str, str]
+
+
+def pddl_names(problem: Problem) -> PddlNames:
+    """The names UP's PDDL writer gives the objects and operators of ``problem``'s model."""
+    model = build_up_problem(problem, ())
+    writer = PDDLWriter(model)
+    writer.get_domain()  # the writer names items as it writes them
+    writer.get_problem()
+    objects = {writer.get_pddl_name(o): (o.name, o.type.name) for o in model.all_objects}
+    operators = {writer.get_pddl_name(a): a.name for a in model.actions}
+    return PddlNames(
+        objects,
+        operators,
+        {i: name for name, (i, _) in objects.items()},
+        {op: name for name, op in operators.items()},
+    )
+
+
+def parse_pddl_plan(
+    problem: Problem, text: str, source: str, names: PddlNames | None = None
+) -> tuple[tuple[Step, ...], tuple[int, ...]]:
+    """The steps of the PDDL plan ``text`` of ``problem`` and the line number of each.
+
+    ``names`` are the model's PDDL names (:func:`pddl_names` by default). Raises
+    :class:`InputError` naming ``source`` and the line ("line 3") for a line that is not one
+    step, an unknown operator, a wrong number of arguments, an unknown object or one of the
+    wrong type.
+    """
+    names = names if names is not None else pddl_names(problem)
+    steps: list[Step] = []
+    lines: list[int] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split(";", 1)[0].strip()
+        if not line:
+            continue
+        where = f"line {number}"
+        match = _STEP.match(line)
+        if match is None:
+            raise InputError(source, where, f"not a plan step '(operator args)': {line!r}")
+        name, values = match.group(1).lower(), match.group(2).lower().split()
+        operator = names.operators.get(name)
+        if operator is None:
+            known = ", ".join(sorted(names.operators))
+            raise InputError(source, where, f"unknown operator {name!r}; known: {known}")
+        params = OPERATORS[operator].parameters
+        if len(values) != len(params):
+            wanted = " ".join(p for p, _ in params)
+            raise InputError(
+                source,
+                where,
+                f"{name} takes {len(params)} arguments ({wanted}), got {len(values)}",
+            )
+        ids = []
+        for (param, kind), value in zip(params, values, strict=True):
+            found = names.objects.get(value)
+            if found is None:
+                raise InputError(source, where, f"unknown object {value!r} (parameter {param})")
+            if found[1] != kind:
+                raise InputError(
+                    source,
+                    where,
+                    f"{value!r} is a {found[1]}, parameter {param} of {name} takes a {kind}",
+                )
+            ids.append(found[0])
+        steps.append(Step.of(operator, ids))
+        lines.append(number)
+    return tuple(steps), tuple(lines)
+
+
+def read_pddl_plan(problem: Problem, path: str | Path) -> tuple[tuple[Step, ...], tuple[int, ...]]:
+    """:func:`parse_pddl_plan` of the file at ``path``; InputError naming the file when it
+    cannot be read (not a regular file, too large, not UTF-8) or holds a bad step."""
+    source = str(path)
+    try:
+        text = _read_bytes(path, source).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(source, "", f"not UTF-8 text: {exc.reason}") from None
+    return parse_pddl_plan(problem, text, source)
+
+
+def format_pddl_plan(
+    problem: Problem, steps: tuple[Step, ...], comment: str = "", names: PddlNames | None = None
+) -> str:
+    """The PDDL text of ``steps``: one ``(operator args)`` line each in the model's PDDL
+    names (:func:`pddl_names` by default), after ``comment`` as ``;`` lines. KeyError for a
+    step whose operator or ids are not of ``problem``'s model."""
+    names = names if names is not None else pddl_names(problem)
+    head = [f"; {line}".rstrip() for line in comment.splitlines()]
+    body = [
+        "("
+        + " ".join([names.operator_name[s.operator], *(names.object_name[v] for v in s.values)])
+        + ")"
+        for s in steps
+    ]
+    return "\n".join([*head, *body]) + "\n"
+
+
+def is_pddl_plan_file(path: str | Path) -> bool:
+    """True when the plan file at ``path`` is a PDDL plan rather than a JSON / YAML plan
+    file: its suffix is ``.pddl``, or its first character that is not blank is ``(`` or ``;``
+    (Fast Downward's ``sas_plan`` has no suffix). False for a file that cannot be read (the
+    plan reader then says why)."""
+    if Path(path).suffix.lower() == ".pddl":
+        return True
+    try:
+        head = _read_bytes(path, str(path)).lstrip()[:1]
+    except InputError:
+        return False
+    return head in (b"(", b";")
