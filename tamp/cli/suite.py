@@ -11,7 +11,7 @@ from typing import Any
 
 from domain import InputError
 from tamp.cli.output import info, plain, print_json, refuse_inputs, write_bytes
-from tamp.planner import PLANNERS, PlannerConfig
+from tamp.planner import PlannerConfig, get_planner
 
 EXIT_OK, EXIT_NEGATIVE = 0, 1
 
@@ -102,10 +102,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     for name in planners or [""]:
-        if name not in PLANNERS:
-            raise InputError(
-                "--planners", "", f"unknown planner {name!r}; choose from {', '.join(PLANNERS)}"
-            )
+        try:
+            get_planner(name)
+        except ValueError as exc:
+            raise InputError("--planners", "", str(exc)) from None
     out = Path(args.output) if args.output else None
     stream = out is not None and out.suffix == ".jsonl"
     if args.resume and not stream:

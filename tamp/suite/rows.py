@@ -174,14 +174,16 @@ def format_table(rows: Sequence[Row]) -> str:
 
     ``valid`` reads ``-`` when there is no plan to validate.
     """
+    wp = max([len("problem"), *(len(r.problem) for r in rows)]) + 2
+    wn = max([len("planner"), *(len(r.planner) for r in rows)]) + 2
     lines = [
-        f"{'problem':<18}{'planner':<11}{'status':<14}{'valid':>5}{'time s':>8}{'sets':>6}"
+        f"{'problem':<{wp}}{'planner':<{wn}}{'status':<14}{'valid':>5}{'time s':>8}{'sets':>6}"
         f"{'actions':>8}{'solves':>8}{'oracle':>8}  reason"
     ]
     for r in rows:
         valid = "-" if not r.success else "yes" if r.valid else "NO"
         lines.append(
-            f"{r.problem:<18}{r.planner:<11}{r.status.value:<14}{valid:>5}{r.time_s:>8.2f}"
+            f"{r.problem:<{wp}}{r.planner:<{wn}}{r.status.value:<14}{valid:>5}{r.time_s:>8.2f}"
             f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}  {r.reason}"
         )
     return "\n".join(lines)

@@ -17,7 +17,7 @@ from typing import Any
 from domain import InputError, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem
-from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus
+from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus, get_planner
 from tamp.suite.rows import Row, RowStatus
 
 log = logging.getLogger(__name__)
@@ -29,13 +29,15 @@ class Task:
 
     ``entry`` is the planner's :data:`~tamp.planner.PLANNERS` entry (module path, function
     name) in the process that made the task; a worker whose registry lacks the name learns
-    it from here, so a planner registered at run time (a test's) runs in workers too.
+    it from here, so a planner registered at run time (a test's) runs in workers too. It is
+    None for a name of a :data:`~tamp.planner.PLANNER_PATTERNS` prefix (``up:NAME``), which
+    every process resolves alike.
     """
 
     file: str
     problem: Problem
     planner: str
-    entry: tuple[str, str]
+    entry: tuple[str, str] | None
     config: PlannerConfig
 
     @property
@@ -45,9 +47,11 @@ class Task:
 
 
 def make_task(file: str, problem: Problem, planner: str, config: PlannerConfig) -> Task:
-    """The task of one problem × planner; ValueError for a planner name not registered."""
+    """The task of one problem × planner; ValueError for a planner name that is neither
+    registered nor of a registered pattern (:func:`tamp.planner.get_planner` decides)."""
     if planner not in PLANNERS:
-        raise ValueError(f"unknown planner {planner!r}; known planners: {', '.join(PLANNERS)}")
+        get_planner(planner)
+        return Task(file, problem, planner, None, config)
     return Task(file, problem, planner, PLANNERS[planner], config)
 
 
@@ -58,7 +62,8 @@ def run_task(task: Task) -> Row:
     The initial state is checked first (an infeasible one gives an ``infeasible`` row and no
     planner runs); a returned plan is validated once, here.
     """
-    PLANNERS.setdefault(task.planner, task.entry)
+    if task.entry is not None:
+        PLANNERS.setdefault(task.planner, task.entry)
     problem = task.problem
     peak_before = _peak_rss_mb()
     try:
