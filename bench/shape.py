@@ -2,7 +2,11 @@
 
 Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S]``. Prints one table over a
 fixed seeded set of random feasible, non-taut boundary conditions (half planar, half 3D)
-for rods of the project's typical ranges, and the accuracy on the paper's Fig. 2 case.
+for rods of the project's typical ranges, the speed-ups over scipy's ``solve_bvp`` on the
+planar cases (issue 12 targets), the success counts and the accuracy on the paper's Fig. 2
+case, and the shape memo's and similarity cache's hit rates when the shipped plans are
+replayed (``memo``: pieces reused / pieces needed). Times are the CPU time of the solving
+thread (the machine may be shared).
 """
 
 from __future__ import annotations
@@ -13,10 +17,12 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from geometry import Pose, RodParams, Shape, ShapeCache, SolverOptions, solve_segment
+from geometry.compiled import wait_for_compiles
 from geometry.guess import guess_tangents
 from geometry.mesh import make_mesh
 from geometry.pontryagin import solve_eq12
@@ -92,9 +98,10 @@ def moved(case: Case, rng: np.random.Generator) -> Pose:
 
 
 def timed(fun: Callable[[], Shape]) -> tuple[Shape, float]:
-    t0 = time.perf_counter()
+    """``fun()`` and the CPU time [s] of this thread it took (robust on a shared machine)."""
+    t0 = time.thread_time()
     out = fun()
-    return out, time.perf_counter() - t0
+    return out, time.thread_time() - t0
 
 
 def bvp_cold(case: Case) -> tuple[bool, float, float]:
@@ -108,7 +115,7 @@ def bvp_cold(case: Case) -> tuple[bool, float, float]:
     t0v, t1v = plane(case.start.tangent), plane(case.end.tangent)
     th0, th1 = math.atan2(t0v[1], t0v[0]), math.atan2(t1v[1], t1v[0])
     chord = plane(case.end.position - case.start.position)
-    t_start = time.perf_counter()
+    t_start = time.thread_time()
     mesh = make_mesh(100, 0.0)
     tang = guess_tangents(
         np.array([t0v[0], 0, t0v[1]]),
@@ -127,7 +134,7 @@ def bvp_cold(case: Case) -> tuple[bool, float, float]:
     res = solve_eq12(
         np.zeros(2), th0, chord, th1, rod.length, k1, rod.weight, guess, 101, max_nodes=5000
     )
-    elapsed = time.perf_counter() - t_start
+    elapsed = time.thread_time() - t_start
     if not res.success:
         return False, elapsed, math.inf
     mine = solve_segment(case.start, case.end, rod)
@@ -154,6 +161,36 @@ def fig2_accuracy() -> tuple[float, float, float]:
     return float(err_p), float(err_3), float(r[:, 1].min())
 
 
+def compiled_status() -> str:
+    """Which CasADi functions run compiled (``name(discretisation)=True``)."""
+    return ", ".join(f"{k}={v}" for k, v in sorted(wait_for_compiles(0.0).items()))
+
+
+def scenario_caches() -> list[str]:
+    """Rows of the memo and similarity-cache counters of replaying every shipped plan
+    (``problems/*.plan.json``) with motion checks, one :class:`Mechanics` per plan."""
+    from domain import load_plan, load_problem, validate_plan
+    from domain.shapes import Mechanics
+
+    root = Path(__file__).resolve().parent.parent / "problems"
+    rows = []
+    for plan_path in sorted(root.glob("*.plan.json")):
+        problem_path = root / plan_path.name.replace(".plan.json", ".yaml")
+        if not problem_path.is_file():
+            continue
+        problem = load_problem(problem_path)
+        mech = Mechanics(problem)
+        validate_plan(problem, load_plan(plan_path), motion_samples=5, mechanics=mech)
+        st = mech.stats()
+        memo_rate = st["shape_memo_hits"] / max(1, st["shape_memo_hits"] + st["shape_solves"])
+        sim = st["similarity_hits"] / max(1, st["similarity_hits"] + st["similarity_misses"])
+        rows.append(f"{plan_path.name:<28}{st['shape_solves']:>7}{memo_rate:>8.0%}"
+                    f"{st['shape_memo_size']:>7}{st['shape_memo_evictions']:>7}"
+                    f"{st['similarity_hits']:>6}/{st['similarity_misses']:<6}"
+                    f"{sim:>6.0%}")  # fmt: skip
+    return rows
+
+
 def _stats(times: list[float]) -> str:
     if not times:
         return f"{'-':>9} {'-':>9}"
@@ -171,6 +208,7 @@ def main() -> None:
     load_start = os.getloadavg()[0]
     for c in cases[:4]:  # build the CasADi functions and warm the caches of numpy/scipy
         solve_segment(c.start, c.end, c.rod)
+    wait_for_compiles()
     rows: dict[str, dict[str, list[float]]] = {}
     counts: dict[str, list[int]] = {}
     cache = ShapeCache()
@@ -233,8 +271,20 @@ def main() -> None:
         if r["bvp"]:
             print(f"{label:<8}{'solve_bvp eq.(12) cold':<24}{f'{bvp_ok}/{n}':>10} "
                   f"{_stats(r['bvp'])}")  # fmt: skip
-    ratio = np.median(rows["planar"]["bvp"]) / np.median(rows["planar"]["cold"])
-    print(f"planar cold speed-up over solve_bvp (median/median): {ratio:.1f}x")
+    bvp = float(np.median(rows["planar"]["bvp"]))
+    targets = (("planar", "cold", 40.0), ("3D", "cold", 8.0), ("3D", "warm", 30.0))
+    for label, kind, target in targets:
+        ratio = bvp / float(np.median(rows[label][kind]))
+        print(f"{label} {kind} speed-up over solve_bvp (median/median): {ratio:.1f}x "
+              f"(target >= {target:g}x)")  # fmt: skip
+    cold_ok = sum(counts[k][1] for k in counts)
+    warm_ok = sum(counts[k][3] for k in counts)
+    n_all = sum(counts[k][0] for k in counts)
+    print(
+        f"success: cold {cold_ok}/{n_all}, warm {warm_ok}/{n_all}; solve_bvp "
+        f"{counts['planar'][5]}/{counts['planar'][0]} (converged and within 1% L of ours)"
+    )
+    print(f"native (compiled) functions: {compiled_status()}")
     dev = np.array(warm_dev)
     print(f"warm re-solve vs cold solve of the moved BC: median max difference {np.median(dev):.1e}"
           f" m; {int(np.sum(dev > 1e-3))}/{dev.size} on another branch (> 1 mm apart)")  # fmt: skip
@@ -242,6 +292,10 @@ def main() -> None:
         print(f"solve_bvp vs ours where both converged, median max deviation: "
               f"{np.median(bvp_dev):.2e} m")  # fmt: skip
     print(f"cache counters: {cache.stats()}")
+    print(f"{'shipped plan (replayed)':<28}{'solves':>7}{'memo':>8}{'size':>7}{'evict':>7}"
+          f"{'similarity hit/miss':>20}")  # fmt: skip
+    for row in scenario_caches():
+        print(row)
     err_p, err_3, zmin = fig2_accuracy()
     print(f"paper Fig. 2 case (L = 5 m) vs eq. (12) at 1e-9: planar path {1e3 * err_p:.2f} mm, "
           f"3D path {1e3 * err_3:.2f} mm; lowest point z = {zmin:.4f} m")  # fmt: skip

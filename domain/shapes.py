@@ -4,12 +4,13 @@ A cable with boundary conditions at arc lengths s_1 < … < s_k is cut into clam
 segments [s_i, s_{i+1}] and the two hanging ends [0, s_1] and [s_k, L]. Each piece is solved
 by :mod:`geometry`, warm-started from the same piece of the previous state so that
 quasi-static motion follows one branch of equilibria; a piece whose boundary poses did not
-change is not solved again (memo keyed on the exact poses).
+change is not solved again (a bounded LRU memo keyed on the exact poses, :data:`MEMO_SIZE`).
 """
 
 from __future__ import annotations
 
 import logging
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -18,6 +19,13 @@ from domain.model import Cable, Problem
 from geometry import Pose, Shape, ShapeCache, ShapeReason, solve_hanging, solve_segment
 
 log = logging.getLogger(__name__)
+
+MEMO_SIZE = 50_000
+"""Default bound of a :class:`Mechanics` memo, in pieces (least recently used go first):
+a few hundred bytes of key and piece each plus the shapes they hold (about 30 kB for a
+3D segment), so a long suite stays within a few hundred MB however many states it visits."""
+
+_MemoKey = tuple[object, ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,7 +152,10 @@ class Mechanics:
     """Solves cable shapes for one problem, with memo, similarity cache and counters.
 
     Mutable on purpose: it is the cache of a planning or validation run. ``solves`` counts
-    calls into the geometry solvers, ``memo_hits`` pieces reused without a solve.
+    calls into the geometry solvers (``cable_solves`` per cable id), ``memo_hits`` pieces
+    reused without a solve, ``memo_evictions`` memo entries dropped to keep at most
+    ``memo_size`` (an int >= 1, default :data:`MEMO_SIZE`; least recently used first).
+    :meth:`stats` reports them.
 
     Which equilibrium a cable is in depends on how it got there, so reuse is history-aware:
     a piece whose end poses did not change since the previous state is kept; a piece inside
@@ -157,7 +168,50 @@ class Mechanics:
     cache: ShapeCache = field(default_factory=ShapeCache)
     solves: int = 0
     memo_hits: int = 0
-    _memo: dict[tuple[object, ...], tuple[Piece, Shape | None]] = field(default_factory=dict)
+    memo_size: int = MEMO_SIZE
+    memo_evictions: int = 0
+    cable_solves: dict[str, int] = field(default_factory=dict)
+    _memo: OrderedDict[_MemoKey, tuple[Piece, Shape | None]] = field(default_factory=OrderedDict)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.memo_size, bool) or not isinstance(self.memo_size, int):
+            raise TypeError(f"memo_size must be an int, got {type(self.memo_size).__name__}")
+        if self.memo_size < 1:
+            raise ValueError(f"memo_size must be >= 1, got {self.memo_size}")
+
+    def stats(self) -> dict[str, int]:
+        """Counters of the run: ``shape_solves``, ``shape_memo_hits``, ``shape_memo_size``
+        (entries now), ``shape_memo_evictions`` and the similarity cache's ``similarity_hits``,
+        ``similarity_misses`` and ``similarity_warm_starts``."""
+        cache = self.cache.stats()
+        return {
+            "shape_solves": self.solves,
+            "shape_memo_hits": self.memo_hits,
+            "shape_memo_size": len(self._memo),
+            "shape_memo_evictions": self.memo_evictions,
+            "similarity_hits": cache["hits"],
+            "similarity_misses": cache["misses"],
+            "similarity_warm_starts": cache["warm_starts"],
+        }
+
+    def _count_solve(self, cable: str) -> None:
+        self.solves += 1
+        self.cable_solves[cable] = self.cable_solves.get(cable, 0) + 1
+
+    def _recall(self, key: _MemoKey) -> Piece | None:
+        hit = self._memo.get(key)
+        if hit is None:
+            return None
+        self._memo.move_to_end(key)
+        self.memo_hits += 1
+        return hit[0]
+
+    def _remember(self, key: _MemoKey, piece: Piece, guess: Shape | None) -> None:
+        # the guess is kept alive with the entry so that its id in the key stays unique
+        self._memo[key] = (piece, guess)
+        while len(self._memo) > self.memo_size:
+            self._memo.popitem(last=False)
+            self.memo_evictions += 1
 
     def cable_shape(
         self, cable: Cable, bcs: tuple[BC, ...], previous: CableShape | None = None
@@ -235,10 +289,9 @@ class Mechanics:
         self, cable: Cable, a: float, b: float, left: Pose, right: Pose, guess: Shape | None
     ) -> Piece:
         key = ("seg", cable.id, a, b, _pose_key(left), _pose_key(right), id(guess))
-        hit = self._memo.get(key)
+        hit = self._recall(key)
         if hit is not None:
-            self.memo_hits += 1
-            return hit[0]
+            return hit
         chord = float(np.linalg.norm(right.position - left.position))
         ratio = self.problem.tolerances.taut_ratio
         shape = None
@@ -247,7 +300,7 @@ class Mechanics:
         if chord >= ratio * (b - a):
             reason = f"chord {chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
         else:
-            self.solves += 1
+            self._count_solve(cable.id)
             solved = solve_segment(left, right, cable.rod(b - a), guess, cache=self.cache)
             if solved.success:
                 shape = solved
@@ -266,18 +319,17 @@ class Mechanics:
             reason=reason,
             no_equilibrium=failed,
         )
-        self._memo[key] = (piece, guess)  # the guess is kept alive so its id stays unique
+        self._remember(key, piece, guess)
         return piece
 
     def _hanging(
         self, cable: Cable, a: float, b: float, pose: Pose, backwards: bool, guess: Shape | None
     ) -> Piece:
         key = ("hang", cable.id, a, b, backwards, _pose_key(pose), id(guess))
-        hit = self._memo.get(key)
+        hit = self._recall(key)
         if hit is not None:
-            self.memo_hits += 1
-            return hit[0]
-        self.solves += 1
+            return hit
+        self._count_solve(cable.id)
         start = pose.reversed() if backwards else pose
         solved = solve_hanging(start, cable.rod(b - a), guess, cache=self.cache)
         shape: Shape | None = solved
@@ -297,7 +349,7 @@ class Mechanics:
             reason=reason,
             no_equilibrium=shape is None,
         )
-        self._memo[key] = (piece, guess)
+        self._remember(key, piece, guess)
         return piece
 
 

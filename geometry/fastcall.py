@@ -27,6 +27,11 @@ class BufferedFunction:
             if fun.nnz_out(i) != int(np.prod(self._out_shapes[i])):
                 raise ValueError(f"output {i} of {fun.name()} must be dense")
 
+    @property
+    def in_shapes(self) -> list[tuple[int, int]]:
+        """The ``(rows, columns)`` of every input."""
+        return list(self._in_shapes)
+
     def _buffers(self) -> tuple[list[Array], list[Array], object]:
         local = self._local
         if not hasattr(local, "ev"):
@@ -37,15 +42,23 @@ class BufferedFunction:
                 buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
             for i, a in enumerate(outs):
                 buf.set_res(i, memoryview(a))  # type: ignore[call-arg, arg-type]
-            local.buf, local.ev, local.ins, local.outs = buf, ev, ins, outs
+            # views in CasADi's column-major layout: copying in and out is one assignment
+            local.ins = [_view(a, s) for a, s in zip(ins, self._in_shapes, strict=True)]
+            local.outs = [_view(a, s) for a, s in zip(outs, self._out_shapes, strict=True)]
+            local.buf, local.ev = buf, ev
         return local.ins, local.outs, local.ev
 
     def __call__(self, *args: Array) -> tuple[Array, ...]:
         ins, outs, ev = self._buffers()
         for dst, src in zip(ins, args, strict=True):
-            dst[:] = np.reshape(src, -1, order="F")
+            try:
+                dst[...] = src
+            except ValueError:  # another layout of the same size, e.g. a column (k, 1)
+                dst[...] = np.reshape(src, dst.shape, order="F")
         ev()  # type: ignore[operator]
-        return tuple(
-            o.reshape(s, order="F").copy() if s[1] != 1 else o.copy()
-            for o, s in zip(outs, self._out_shapes, strict=True)
-        )
+        return tuple(o.copy() for o in outs)
+
+
+def _view(flat: Array, shape: tuple[int, int]) -> Array:
+    """``flat`` as a column-major ``shape`` view, or itself for a column vector."""
+    return flat if shape[1] == 1 else flat.reshape(shape, order="F")

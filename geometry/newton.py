@@ -22,14 +22,15 @@ import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import casadi as ca
 import numpy as np
 from scipy.linalg import lapack
 
-from geometry.fastcall import BufferedFunction
+from geometry.compiled import CompiledFunction
 from geometry.rotations import Array
+from geometry.tridiagonal import Solved, tridiagonal_with_inertia
 
 log = logging.getLogger(__name__)
 
@@ -127,9 +128,14 @@ class _Factor:
 
 
 @lru_cache(maxsize=32)
-def _pivot_function(rows: int, n: int) -> BufferedFunction:
+def _pivot_function(rows: int, n: int) -> CompiledFunction:
     """CasADi function: lower-banded ``(rows, n)`` symmetric matrix -> its LDLᵀ pivots
-    (no pivoting), ``O(n·bw²)`` operations without Python overhead."""
+    (no pivoting), ``O(n·bw²)`` operations without Python overhead (compiled when a C
+    compiler is available)."""
+    return CompiledFunction("ldl_pivots", (rows, n), partial(_pivot_graph, rows, n))
+
+
+def _pivot_graph(rows: int, n: int) -> ca.Function:
     band = ca.SX.sym("band", rows, n)
     bw = rows - 1
     low: dict[tuple[int, int], ca.SX] = {}
@@ -144,7 +150,7 @@ def _pivot_function(rows: int, n: int) -> BufferedFunction:
             for k in range(max(0, i - bw), j):
                 acc = acc - low[i, k] * low[j, k] * piv[k]
             low[i, j] = acc / dj
-    return BufferedFunction(ca.Function("ldl_pivots", [band], [ca.vertcat(*piv)]))
+    return ca.Function("ldl_pivots", [band], [ca.vertcat(*piv)])
 
 
 def reduced_negative_count(hband: Array, jac: Array) -> int:
@@ -241,8 +247,13 @@ def newton_kkt(
     x0: Array,
     lam0: Array,
     options: NewtonOptions = DEFAULT_NEWTON,
+    tridiagonal_kkt: bool = False,
 ) -> NewtonResult:
     """Minimise ``f`` subject to ``c = 0`` from ``(x0, lam0)``.
+
+    ``tridiagonal_kkt``: a tridiagonal ``H`` with two constraints is factored and solved
+    by one compiled call per shift (:func:`geometry.tridiagonal.tridiagonal_with_inertia`)
+    instead of LAPACK.
 
     Returns a :class:`NewtonResult`; non-convergence (iteration limit, failed line search,
     singular constraints) is reported in it, never raised. ``stable`` at convergence is the
@@ -259,18 +270,33 @@ def newton_kkt(
         f, g, hband, c, jac = evaluate(x, lam)
         if not (np.isfinite(f) and _finite(g, hband)):
             return NewtonResult(x, lam, False, it, None, "non-finite energy or derivatives")
-        factored = _factor_with_inertia(hband, jac, options)
-        if factored is None:
-            return NewtonResult(x, lam, False, it, None, "inertia correction failed")
-        fac, y_j, shift = factored
+        y_g: Array | None = None
+        y_j: Array | None
+        fac: _Factor | Solved
+        if tridiagonal_kkt and hband.shape[0] == 2 and m == 2:
+            solved = tridiagonal_with_inertia(
+                hband, jac, g, options.first_shift, options.inertia_control
+            )
+            if solved is None:
+                return NewtonResult(x, lam, False, it, None, "inertia correction failed")
+            fac, y_j, shift, y_g = solved
+        else:
+            factored = _factor_with_inertia(hband, jac, options)
+            if factored is None:
+                return NewtonResult(x, lam, False, it, None, "inertia correction failed")
+            fac, y_j, shift = factored
         stable_here: bool | None = shift == 0.0
         if not options.inertia_control and not fac.positive_definite:
             stable_here = None
         try:
-            if m and y_j is None:
+            if y_g is not None:
+                pass
+            elif m and y_j is None:
+                assert isinstance(fac, _Factor)
                 both = fac.solve(np.column_stack([g, jac.T]))
                 y_g, y_j = both[:, 0], both[:, 1:]
             else:
+                assert isinstance(fac, _Factor)
                 y_g = fac.solve(g)
             if m:
                 assert y_j is not None

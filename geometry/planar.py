@@ -17,9 +17,12 @@ the paper's optimal-control problem eq. (11) in 2D; its Pontryagin form, eq. (12
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache, partial
 
+import casadi as ca
 import numpy as np
 
+from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
 from geometry.rotations import Array
@@ -64,6 +67,49 @@ def _gradient(theta: Array, mesh: Mesh, pi_g: float) -> Array:
     return grad
 
 
+@lru_cache(maxsize=64)
+def _segment_parameters(mesh: Mesh) -> Array:
+    """The mesh part ``(3N+2,)`` of the parameter vector: 1/h, b, gravity weights."""
+    out = np.concatenate([1.0 / mesh.h, mesh.b, mesh.gravity])
+    out.setflags(write=False)
+    return out
+
+
+def _segment_graph(n_segments: int, merit: bool) -> ca.Function:
+    """The planar segment's ``(x, λ, par) -> (f, g, band (2, n), c, J)`` (or, for the line
+    search, ``(x, par) -> (f, c)``); ``par`` = (Δx, Δz, Π, θ₀, θ_N, 1/h, b, gravity)."""
+    n = n_segments - 1
+    x, lam = ca.SX.sym("x", n), ca.SX.sym("lam", 2)
+    par = ca.SX.sym("par", 5 + 3 * n_segments + 2)
+    inv_h = par[5 : 5 + n_segments]
+    b = par[5 + n_segments : 6 + 2 * n_segments]
+    weight = par[2] * par[6 + 2 * n_segments :]
+    theta = ca.vertcat(par[3], x, par[4])
+    cos, sin = ca.cos(theta), ca.sin(theta)
+    d = theta[1:] - theta[:-1]
+    dh = d * inv_h
+    f = 0.5 * ca.dot(d, dh) + ca.dot(weight, sin)
+    c = ca.vertcat(ca.dot(b, cos) - par[0], ca.dot(b, sin) - par[1])
+    if merit:
+        return ca.Function("planar_merit", [x, par], [f, c])
+    w_in, b_in, cos_in, sin_in = weight[1:-1], b[1:-1], cos[1:-1], sin[1:-1]
+    g = w_in * cos_in + dh[:-1] - dh[1:]
+    diag = inv_h[:-1] + inv_h[1:] - ((w_in + lam[1] * b_in) * sin_in + lam[0] * b_in * cos_in)
+    off = ca.vertcat(-inv_h[1:-1], 0)
+    band = ca.densify(ca.vertcat(diag, off))
+    jac = ca.densify(ca.horzcat(-b_in * sin_in, b_in * cos_in).T)
+    return ca.Function("planar_full", [x, lam, par], [f, g, band, c, jac])
+
+
+@lru_cache(maxsize=16)
+def planar_functions(n_segments: int) -> tuple[CompiledFunction, CompiledFunction]:
+    """The compiled (when possible) full and merit functions of the planar segment."""
+    return (
+        CompiledFunction("planar_full", (n_segments,), partial(_segment_graph, n_segments, False)),
+        CompiledFunction("planar_merit", (n_segments,), partial(_segment_graph, n_segments, True)),
+    )
+
+
 def solve_planar_segment(
     theta: Array,
     chord: Array,
@@ -79,44 +125,25 @@ def solve_planar_segment(
     L, in the (horizontal, z) coordinates of the plane; ``lam`` an initial multiplier guess.
     """
     theta = np.array(theta, dtype=float)
-    b, inv_h = mesh.b, 1.0 / mesh.h
-    weight = pi_g * mesh.gravity
-    b_in, w_in = b[1:-1], weight[1:-1]
-    template = _band(theta, mesh, np.zeros(theta.size), free_end=False)
+    full_fn, merit_fn = planar_functions(mesh.n_segments)
     chord2 = np.asarray(chord, dtype=float)
-    # the evaluation is inlined (one cos, one sin, no temporaries beyond need): the Newton
-    # iteration of a warm planar re-solve costs a few dozen numpy calls in total
+    par = np.concatenate([chord2, [pi_g, theta[0], theta[-1]], _segment_parameters(mesh)])
+    n = theta.size - 2
 
     def evaluate(x: Array, lm: Array) -> tuple[float, Array, Array, Array, Array]:
-        theta[1:-1] = x
-        cos, sin = np.cos(theta), np.sin(theta)
-        d = theta[1:] - theta[:-1]
-        dh = d * inv_h
-        f = 0.5 * float(d @ dh) + float(weight @ sin)
-        g = w_in * cos[1:-1] + dh[:-1] - dh[1:]
-        cos_in, sin_in = cos[1:-1], sin[1:-1]
-        band = template.copy()
-        band[0] -= (w_in + lm[1] * b_in) * sin_in + lm[0] * b_in * cos_in
-        c = np.array([b @ cos, b @ sin]) - chord2
-        jac = np.empty((2, x.size))
-        np.multiply(b_in, sin_in, out=jac[0])
-        jac[0] *= -1.0
-        np.multiply(b_in, cos_in, out=jac[1])
-        return f, g, band, c, jac
+        f, g, band, c, jac = full_fn(x, lm, par)
+        return float(f[0]), g, band.reshape(2, n), c, jac
 
     def merit(x: Array) -> tuple[float, Array]:
-        theta[1:-1] = x
-        cos, sin = np.cos(theta), np.sin(theta)
-        d = theta[1:] - theta[:-1]
-        f = 0.5 * float(d @ (d * inv_h)) + float(weight @ sin)
-        return f, np.array([b @ cos, b @ sin]) - chord2
+        f, c = merit_fn(x, par)
+        return float(f[0]), c
 
     def full(x: Array) -> Array:
         theta[1:-1] = x
         return theta
 
     lam0 = np.zeros(2) if lam is None else np.asarray(lam, dtype=float)
-    res = newton_kkt(evaluate, merit, theta[1:-1].copy(), lam0, options)
+    res = newton_kkt(evaluate, merit, theta[1:-1].copy(), lam0, options, tridiagonal_kkt=True)
     out = full(res.x).copy()
     return PlanarSolution(out, res.lam, _energy(out, mesh, pi_g), res)
 

@@ -16,7 +16,8 @@ each ``p_i`` without touching the physics. Quaternions avoid the Euler-angle sin
 the paper's eq. (11) at vertical tangents.
 
 The NLP's functions are generated with CasADi once per number of segments (lazily, the
-mesh weights are parameters) and reused.
+mesh weights are parameters), compiled to native code and cached per machine
+(:mod:`geometry.compiled`).
 """
 
 from __future__ import annotations
@@ -24,13 +25,13 @@ from __future__ import annotations
 import logging
 import threading
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from geometry.fastcall import BufferedFunction
+from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import (
     DEFAULT_NEWTON,
@@ -164,39 +165,11 @@ def _assembled_derivatives(
     return ca.vertcat(*grad), ca.densify(ca.vertcat(*flat))
 
 
-@dataclass(frozen=True, slots=True, eq=False)
-class RodFunctions:
-    """CasADi functions of the segment NLP on one mesh (see module docstring)."""
-
-    n_segments: int
-    n: int
-    full: BufferedFunction
-    merit: BufferedFunction
-    nlp: dict[str, Any]
-    _ipopt: list[Any]
-    _lock: threading.Lock
-
-    def ipopt(self) -> Any:
-        """The IPOPT solver of the same NLP, built on first use."""
-        with self._lock:
-            if not self._ipopt:
-                opts: dict[str, Any] = {
-                    "ipopt.print_level": 0,
-                    "print_time": False,
-                    "ipopt.sb": "yes",
-                    # a failure is reported in the result: no CasADi warnings on stderr
-                    "show_eval_warnings": False,
-                    "calc_lam_p": False,
-                    "ipopt.tol": 1e-10,
-                    "ipopt.max_iter": 300,
-                }
-                self._ipopt.append(ca.nlpsol("rod_ipopt", "ipopt", self.nlp, opts))
-            return self._ipopt[0]
-
-
 @lru_cache(maxsize=16)
-def rod_functions(n_segments: int) -> RodFunctions:
-    """Build (once per ``n_segments``) the CasADi functions of the 3D segment."""
+def rod_graph(n_segments: int) -> dict[str, Any]:
+    """The symbolic NLP of the 3D segment on ``n_segments`` elements (built once per N):
+    ``x``, ``lam``, ``par`` and the outputs ``f`` (energy), ``grad``, ``band`` (lower band
+    of the Lagrangian Hessian, ``(8n,)`` row-major), ``c`` (end constraint), ``jac``."""
     n = 4 * (n_segments - 1)
     x = ca.SX.sym("x", n)
     lam = ca.SX.sym("lam", 3)
@@ -224,11 +197,66 @@ def rod_functions(n_segments: int) -> RodFunctions:
     c = ca.vertcat(*chord)
     grad, band = _assembled_derivatives(quats, lam, inv_h, g_w, b_w, par)
     jac = ca.densify(ca.jacobian(c, x))
-    outputs = ca.cse([energy, grad, band, c, jac])
-    full = BufferedFunction(ca.Function("rod_full", [x, lam, par], outputs))
-    merit = BufferedFunction(ca.Function("rod_merit", [x, par], [energy, c]))
-    nlp = {"x": x, "p": par, "f": energy, "g": c}
-    return RodFunctions(n_segments, n, full, merit, nlp, [], threading.Lock())
+    f, grad, band, c, jac = ca.cse([energy, grad, band, c, jac])
+    return {"x": x, "lam": lam, "par": par, "f": f, "grad": grad, "band": band, "c": c,
+            "jac": jac}  # fmt: skip
+
+
+def _full_function(n_segments: int) -> ca.Function:
+    g = rod_graph(n_segments)
+    outs = [g["f"], g["grad"], g["band"], g["c"], g["jac"]]
+    return ca.Function("rod_full", [g["x"], g["lam"], g["par"]], outs)
+
+
+def _merit_function(n_segments: int) -> ca.Function:
+    g = rod_graph(n_segments)
+    return ca.Function("rod_merit", [g["x"], g["par"]], [g["f"], g["c"]])
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RodFunctions:
+    """Numeric functions of the segment NLP on one mesh (see module docstring), compiled
+    when a C compiler is available (:mod:`geometry.compiled`)."""
+
+    n_segments: int
+    n: int
+    full: CompiledFunction
+    merit: CompiledFunction
+    _ipopt: list[Any]
+    _lock: threading.Lock
+
+    @property
+    def nlp(self) -> dict[str, Any]:
+        """The symbolic NLP ``{x, p, f, g}`` (built on first use, once per mesh)."""
+        g = rod_graph(self.n_segments)
+        return {"x": g["x"], "p": g["par"], "f": g["f"], "g": g["c"]}
+
+    def ipopt(self) -> Any:
+        """The IPOPT solver of the same NLP, built on first use."""
+        with self._lock:
+            if not self._ipopt:
+                opts: dict[str, Any] = {
+                    "ipopt.print_level": 0,
+                    "print_time": False,
+                    "ipopt.sb": "yes",
+                    # a failure is reported in the result: no CasADi warnings on stderr
+                    "show_eval_warnings": False,
+                    "calc_lam_p": False,
+                    "ipopt.tol": 1e-10,
+                    "ipopt.max_iter": 300,
+                }
+                self._ipopt.append(ca.nlpsol("rod_ipopt", "ipopt", self.nlp, opts))
+            return self._ipopt[0]
+
+
+@lru_cache(maxsize=16)
+def rod_functions(n_segments: int) -> RodFunctions:
+    """The numeric functions of the 3D segment (once per ``n_segments``; nothing is built
+    until first called, and nothing symbolic when the compiled ones are cached)."""
+    n = 4 * (n_segments - 1)
+    full = CompiledFunction("rod_full", (n_segments,), partial(_full_function, n_segments))
+    merit = CompiledFunction("rod_merit", (n_segments,), partial(_merit_function, n_segments))
+    return RodFunctions(n_segments, n, full, merit, [], threading.Lock())
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,271 @@
+"""CasADi functions compiled to native code once per machine, kept in a user cache.
+
+A :class:`CompiledFunction` is called like a :class:`~geometry.fastcall.BufferedFunction`.
+On its first call it looks for a shared library of the function in the cache directory
+(:func:`cache_dir`), keyed by the dlotamp and CasADi versions, the function's name, its
+discretisation and the source of the module that builds it. When one is there (and its
+checksum matches) it is loaded and the symbolic graph is never built: a fresh process pays
+a file load, not the ~1 s of building the graphs. Otherwise the function is built and
+evaluated by CasADi's virtual machine at once, while a background thread generates C code
+(``casadi.CodeGenerator``), compiles it with the C compiler and writes the library to the
+cache atomically; the compiled function replaces the interpreted one when it is ready and
+gives the same outputs (the same operations in the same order; checked on a probe input
+before the swap, else the interpreted function stays).
+
+Environment: ``DLOTAMP_CACHE_DIR`` (cache directory, default ``$XDG_CACHE_HOME/dlotamp``
+or ``~/.cache/dlotamp``); ``DLOTAMP_CC`` (the compiler, default ``$CC``, else ``gcc``;
+``none`` or an empty value disables compiling). Without a usable compiler the interpreted
+functions are used, which a DEBUG log line says. Nothing happens at import time.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import logging
+import os
+import shutil
+import subprocess
+import tempfile
+import threading
+import time
+import weakref
+from collections.abc import Callable
+from functools import partial
+from importlib import metadata
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from geometry.fastcall import BufferedFunction
+from geometry.rotations import Array
+
+log = logging.getLogger(__name__)
+
+CACHE_ENV = "DLOTAMP_CACHE_DIR"
+COMPILER_ENV = "DLOTAMP_CC"
+COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
+"""Flags of the compile: -O1 gives nearly all of -O2's speed in a quarter of its time."""
+COMPILE_TIMEOUT_S = 600.0
+_SUFFIX = ".so"
+
+
+def cache_dir() -> Path:
+    """The directory of compiled functions: ``$DLOTAMP_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/dlotamp``, else ``~/.cache/dlotamp`` (created when first written)."""
+    explicit = os.environ.get(CACHE_ENV)
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "dlotamp"
+
+
+def compiler() -> str | None:
+    """The C compiler's path from ``$DLOTAMP_CC`` / ``$CC`` / ``gcc``, or None when it is
+    disabled (``none`` or empty) or not found."""
+    name = os.environ.get(COMPILER_ENV, os.environ.get("CC", "gcc")).strip()
+    if not name or name.lower() == "none":
+        return None
+    return shutil.which(name)
+
+
+def _version(dist: str) -> str:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def entry_key(name: str, parts: tuple[object, ...], builder: Callable[..., object]) -> str:
+    """The cache key of one function: a digest of the versions, the name, ``parts`` (the
+    discretisation) and the source file of ``builder``'s module."""
+    target = builder.func if isinstance(builder, partial) else builder
+    try:
+        source = inspect.getsourcefile(target)
+    except TypeError:
+        source = None
+    digest = hashlib.sha256()
+    for item in (_version("dlotamp"), ca.CasadiMeta.version(), name, repr(parts), COMPILE_FLAGS):
+        digest.update(repr(item).encode())
+    if source is not None:
+        digest.update(Path(source).read_bytes())
+    return f"{name}-{digest.hexdigest()[:24]}"
+
+
+def _checksum(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename (a reader sees the
+    old file or the new one, never a part)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as out:
+            out.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load_entry(key: str, name: str) -> ca.Function | None:
+    """The compiled function of cache entry ``key``, or None when it is missing or corrupt
+    (checksum mismatch, unloadable library: the entry is then removed, to be rebuilt)."""
+    lib = cache_dir() / (key + _SUFFIX)
+    check = lib.with_suffix(".sha256")
+    try:
+        if not lib.is_file() or not check.is_file():
+            return None
+        if check.read_text().strip() != _checksum(lib):
+            raise ValueError("checksum mismatch")
+        return ca.external(name, str(lib))
+    except (OSError, RuntimeError, ValueError) as err:
+        log.debug("cache entry %s is unusable (%s): rebuilding it", lib, err)
+        for path in (lib, check):
+            path.unlink(missing_ok=True)
+        return None
+
+
+def compile_entry(fun: ca.Function, key: str, cc: str) -> ca.Function:
+    """Generate C for ``fun``, compile it with ``cc`` and store it as cache entry ``key``;
+    returns the loaded compiled function. Raises ``OSError`` / ``RuntimeError`` /
+    ``subprocess.SubprocessError`` when generating, compiling or loading fails."""
+    folder = cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    _remove_stale_builds(folder)
+    with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as tmp:
+        # a fixed source name: the library's bytes do not depend on the temporary folder
+        gen = ca.CodeGenerator(f"{fun.name()}.c", {"with_header": False})
+        gen.add(fun)
+        gen.generate(tmp + os.sep)
+        out = Path(tmp) / (key + _SUFFIX)
+        subprocess.run(
+            [cc, *COMPILE_FLAGS, f"{fun.name()}.c", "-o", out.name, "-lm"],
+            cwd=tmp,
+            # the compiler's own temporary files stay in the build folder, so a process killed
+            # mid-build leaves nothing in the caller's TMPDIR (stale builds are removed later)
+            env={**os.environ, "TMPDIR": tmp},
+            check=True,
+            capture_output=True,
+            timeout=COMPILE_TIMEOUT_S,
+        )
+        data = out.read_bytes()
+    lib = folder / (key + _SUFFIX)
+    _write_atomic(lib, data)
+    _write_atomic(lib.with_suffix(".sha256"), hashlib.sha256(data).hexdigest().encode())
+    return ca.external(fun.name(), str(lib))
+
+
+def _remove_stale_builds(folder: Path, age_s: float = 3600.0) -> None:
+    """Remove build folders older than ``age_s`` (left by a process that exited mid-build)."""
+    now = time.time()
+    for old in folder.glob(".build-*"):
+        try:
+            if now - old.stat().st_mtime > age_s:
+                shutil.rmtree(old, ignore_errors=True)
+        except OSError:
+            pass
+
+
+def _same_outputs(a: BufferedFunction, b: BufferedFunction) -> bool:
+    """Equal outputs (to 1e-12 relative, NaN where NaN) of two functions of one signature on
+    a seeded probe input."""
+    rng = np.random.default_rng(12)
+    args = [rng.uniform(0.5, 1.5, int(np.prod(s))).reshape(s) for s in a.in_shapes]
+    for x, y in zip(a(*args), b(*args), strict=True):
+        if not np.allclose(x, y, rtol=1e-12, atol=1e-12, equal_nan=True):
+            return False
+    return True
+
+
+_INSTANCES: weakref.WeakSet[CompiledFunction] = weakref.WeakSet()
+
+
+def wait_for_compiles(timeout: float | None = None) -> dict[str, bool]:
+    """Wait for the background compiles of every function used so far (each at most
+    ``timeout`` s); returns ``{name and discretisation: native}``."""
+    return {f"{f.name}{f.parts}": f.wait(timeout) for f in list(_INSTANCES) if f.started}
+
+
+class CompiledFunction:
+    """A numeric CasADi function, native when a compiled library is cached or has been
+    built, interpreted (CasADi's VM) until then or when no compiler is available.
+
+    ``build()`` makes the symbolic ``casadi.Function`` (called at most once, only when no
+    cached library exists); ``parts`` identify the discretisation. Thread-safe; outputs as
+    :class:`~geometry.fastcall.BufferedFunction`.
+    """
+
+    def __init__(self, name: str, parts: tuple[object, ...], build: Callable[[], ca.Function]):
+        self.name = name
+        self.parts = parts
+        self._build = build
+        self._impl: BufferedFunction | None = None
+        self._native = False
+        self._lock = threading.Lock()
+        self._done = threading.Event()
+        _INSTANCES.add(self)
+
+    @property
+    def started(self) -> bool:
+        """True once the function has been called (or waited for)."""
+        return self._impl is not None
+
+    @property
+    def native(self) -> bool:
+        """True when calls run compiled code."""
+        return self._native
+
+    def __call__(self, *args: Array) -> tuple[Array, ...]:
+        impl = self._impl
+        if impl is None:
+            impl = self._resolve()
+        return impl(*args)
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait for a background compile to end (at most ``timeout`` s); returns
+        :attr:`native`."""
+        if self._impl is None:
+            self._resolve()
+        self._done.wait(timeout)
+        return self.native
+
+    def _resolve(self) -> BufferedFunction:
+        with self._lock:
+            if self._impl is not None:
+                return self._impl
+            key = entry_key(self.name, self.parts, self._build)
+            loaded = load_entry(key, self.name)
+            if loaded is not None:
+                self._impl = BufferedFunction(loaded)
+                self._native = True
+                self._done.set()
+                return self._impl
+            fun = self._build()
+            interpreted = BufferedFunction(fun)
+            self._impl = interpreted
+            cc = compiler()
+            if cc is None:
+                log.debug("no C compiler (%s): %s runs interpreted", COMPILER_ENV, self.name)
+                self._done.set()
+            else:
+                worker = threading.Thread(
+                    target=self._compile, args=(fun, key, cc, interpreted), daemon=True
+                )
+                worker.start()
+            return interpreted
+
+    def _compile(self, fun: ca.Function, key: str, cc: str, interpreted: BufferedFunction) -> None:
+        try:
+            native = BufferedFunction(compile_entry(fun, key, cc))
+            if _same_outputs(native, interpreted):
+                self._impl, self._native = native, True
+                log.debug("%s compiled with %s", self.name, cc)
+            else:
+                log.warning("compiled %s differs from the interpreted one: not used", self.name)
+        except (OSError, RuntimeError, subprocess.SubprocessError) as err:
+            log.debug("compiling %s failed (%s): it runs interpreted", self.name, err)
+        finally:
+            self._done.set()
