@@ -98,7 +98,8 @@ def _result(
         "planner": "heuristic",
         "success": plan is not None,
         "time_s": round(time.perf_counter() - t0, 4),
-        "shape_solves": ctx.mech.solves + replayed.solves,
+        # the planner's own oracle and the replay of committed sets, counted together
+        **{k: v + replayed.stats()[k] for k, v in ctx.mech.stats().items()},
         "cache_hits": ctx.mech.memo_hits + replayed.memo_hits,
         "action_sets": len(plan.action_sets) if plan else 0,
         "actions": plan.n_actions if plan else 0,
