@@ -14,8 +14,9 @@ from typing import Any
 from pydantic import ValidationError
 
 from domain.atomic import write_text_atomic
-from domain.errors import InputError, check_plain_data, from_validation_error, read_document
+from domain.errors import InputError, from_validation_error
 from domain.problem_io import pose_from
+from domain.reading import check_plain_data, read_document
 from domain.schema import PLAN_FORMAT, PlanIn
 from geometry import Pose
 
@@ -79,7 +80,7 @@ def load_plan(path: str | Path) -> Plan:
     """Read the plan file at ``path`` (JSON, or YAML for another suffix).
 
     Returns the :class:`Plan`. Raises :class:`InputError` naming the file and the field for
-    a file that cannot be read within the limits of :func:`domain.errors.read_document` or
+    a file that cannot be read within the limits of :func:`domain.reading.read_document` or
     is not a plan of SPEC §3. Ids are not checked against a problem here:
     :func:`domain.validate.validate_plan` does it.
     """
@@ -90,7 +91,7 @@ def plan_from_data(data: Any, source: str = "<data>") -> Plan:
     """Validate plain data into a :class:`Plan`.
 
     Returns the :class:`Plan`. Raises :class:`InputError` naming ``source`` and the field for
-    data beyond the limits of :func:`domain.errors.check_plain_data` or not of SPEC §3.
+    data beyond the limits of :func:`domain.reading.check_plain_data` or not of SPEC §3.
     """
     check_plain_data(data, source)
     try:

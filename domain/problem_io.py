@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from domain.errors import InputError, check_plain_data, from_validation_error, read_document
+from domain.errors import InputError, from_validation_error
 from domain.model import (
     Cable,
     Clamp,
@@ -30,6 +30,7 @@ from domain.model import (
     Support,
     Tolerances,
 )
+from domain.reading import check_plain_data, read_document
 from domain.schema import PoseIn, ProblemIn
 from geometry import Pose
 
@@ -38,7 +39,7 @@ def load_problem(path: str | Path, *, geometry: bool = True) -> Problem:
     """Read and validate the problem file at ``path`` (YAML or JSON).
 
     Returns the :class:`Problem`. Raises :class:`InputError` for a file that cannot be read
-    within the limits of :func:`domain.errors.read_document` (a regular file of at most
+    within the limits of :func:`domain.reading.read_document` (a regular file of at most
     16 MiB, nesting, integer digits, string keys, no YAML aliases) or breaks any rule of
     SPEC §2; with ``geometry=True`` (default) also when the initial state has a taut segment or
     a taut interlink (the problem is infeasible from the start).
@@ -56,7 +57,7 @@ def problem_from_data(data: Any, source: str = "<data>") -> Problem:
     """Validate plain data (as read from YAML) into a :class:`Problem`.
 
     Returns the :class:`Problem`. Raises :class:`InputError` naming ``source`` and the field
-    for data beyond the limits of :func:`domain.errors.check_plain_data` or breaking a rule
+    for data beyond the limits of :func:`domain.reading.check_plain_data` or breaking a rule
     of SPEC §2.
     """
     check_plain_data(data, source)

@@ -70,12 +70,13 @@ def test_tolerance_defaults_in_the_doc_are_the_schema_defaults() -> None:
 
 
 def test_the_limits_in_the_doc_are_the_enforced_ones() -> None:
-    from domain import errors
+    from domain import reading as errors
 
     section = FORMAT.read_text().split("## Limits", 1)[1].split("\n## ", 1)[0]
     assert f"**{errors.MAX_FILE_BYTES // 2**20} MiB** (`MAX_FILE_BYTES`)" in section
     assert f"**{errors.MAX_DEPTH} levels** deep (`MAX_DEPTH`" in section
     assert f"**{errors.MAX_INT_DIGITS} digits** (`MAX_INT_DIGITS`)" in section
+    assert f"**{errors.MAX_VALUES:,} values** (`MAX_VALUES`" in section
 
 
 def anchors(markdown: str) -> set[str]:

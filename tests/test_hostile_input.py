@@ -19,11 +19,11 @@ from typing import Any
 import pytest
 import yaml
 
-import domain.errors
+import domain.reading
 from domain import InputError, Plan, load_plan, load_problem, save_plan
-from domain.errors import MAX_DEPTH, MAX_FILE_BYTES, MAX_INT_DIGITS
 from domain.plan import plan_from_data
 from domain.problem_io import problem_from_data
+from domain.reading import MAX_DEPTH, MAX_FILE_BYTES, MAX_INT_DIGITS
 
 ROOT = Path(__file__).parents[1]
 PROBLEM = ROOT / "problems" / "two_cables.yaml"
@@ -301,7 +301,7 @@ def test_file_over_the_size_limit(tmp_path: Path, name: str, load: Loader) -> No
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc")
 def test_file_longer_than_its_stat_size(monkeypatch: pytest.MonkeyPatch) -> None:
     """A /proc file says 0 bytes; the read itself stops after the limit."""
-    monkeypatch.setattr(domain.errors, "MAX_FILE_BYTES", 64)
+    monkeypatch.setattr(domain.reading, "MAX_FILE_BYTES", 64)
     refused(load_fast, Path("/proc/self/status"), "", "larger than the limit")
 
 
@@ -501,7 +501,7 @@ def test_cli_long_integer_and_list_key(tmp_path: Path) -> None:
 def test_more_values_than_the_limit(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, load: Loader
 ) -> None:
-    monkeypatch.setattr(domain.errors, "MAX_VALUES", 1000)
+    monkeypatch.setattr(domain.reading, "MAX_VALUES", 1000)
     if name.startswith("plan"):
         text = replaced(PLAN_TEXT, '"hand-written"', json.dumps(list(range(2000))))
         field = "stats.planner"
@@ -517,9 +517,9 @@ def test_more_values_than_the_limit(
 WITHOUT_LIBYAML = """
 import sys, yaml
 yaml.__with_libyaml__ = False  # the pure-Python parser, as where libyaml is not installed
-import domain.errors
+import domain.reading
 from domain import InputError, load_problem
-assert domain.errors._Events is domain.errors._PyEvents
+assert domain.reading._Events is domain.reading._PyEvents
 for path in sys.argv[1:]:
     try:
         print(load_problem(path, geometry=False).name)

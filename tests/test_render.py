@@ -27,8 +27,8 @@ from domain import (
     validate_plan,
 )
 from domain.checks import Violation
-from domain.errors import read_document
 from domain.problem_io import problem_from_data
+from domain.reading import read_document
 from domain.render import draw_state, render, render_png
 from domain.render.gif import plan_titles, render_gif
 from domain.render.html import render_html, scene_traces

@@ -16,8 +16,9 @@ from pathlib import Path
 
 from unified_planning.io import PDDLWriter
 
-from domain.errors import InputError, _read_bytes
+from domain.errors import InputError
 from domain.model import Problem
+from domain.reading import read_bytes
 from domain.symbolic.model import build_up_problem
 from domain.symbolic.operators import OPERATORS, Step
 
@@ -109,7 +110,7 @@ def read_pddl_plan(problem: Problem, path: str | Path) -> tuple[tuple[Step, ...]
     cannot be read (not a regular file, too large, not UTF-8) or holds a bad step."""
     source = str(path)
     try:
-        text = _read_bytes(path, source).decode("utf-8")
+        text = read_bytes(path, source).decode("utf-8")
     except UnicodeDecodeError as exc:
         raise InputError(source, "", f"not UTF-8 text: {exc.reason}") from None
     return parse_pddl_plan(problem, text, source)
@@ -140,7 +141,7 @@ def is_pddl_plan_file(path: str | Path) -> bool:
     if Path(path).suffix.lower() == ".pddl":
         return True
     try:
-        head = _read_bytes(path, str(path)).lstrip()[:1]
+        head = read_bytes(path, str(path)).lstrip()[:1]
     except InputError:
         return False
     return head in (b"(", b";")

@@ -16,7 +16,8 @@ from typing import Any
 import yaml
 
 from domain.atomic import write_text_atomic
-from domain.errors import InputError, read_document
+from domain.errors import InputError
+from domain.reading import read_document
 from tamp.generate import Generated
 
 SUITE_FORMAT = "dlotamp-suite/1"

@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from domain import InputError, load_problem
-from domain.errors import read_document
 from domain.model import Problem
+from domain.reading import read_document
 from domain.schema import PROBLEM_FORMAT
 
 SUITE_FORMAT = "dlotamp-suite/1"
