@@ -49,6 +49,7 @@ BY_HAND = {
     "tutorial.yaml": [{"c1", "c2"}],  # l1: c1-c2
     "ring3.yaml": [{"c1", "c2", "c3"}],  # the ring l12, l23, l13
     "two_on_one.yaml": [{"c1", "c2"}],  # l1, l2: c1-c2
+    "hold_part_way.yaml": [{"a", "b", "c"}],  # lab: a-b; lac: a-c
 }
 
 

@@ -7,17 +7,25 @@ import pickle
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from domain import load_plan, load_problem, validate_plan
 from domain.model import Problem
-from domain.plan import ClampCable
+from domain.plan import ClampCable, GraspCable
+from domain.shapes import Mechanics
+from domain.state import initial_state
 from tamp import PlannerConfig, plan
 from tamp.planner import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
-from tamp.search.estimate import remaining_sets
+from tamp.search.beam import identities, set_signature
+from tamp.search.context import Search
+from tamp.search.estimate import relaxed_sets, remaining_sets
 from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.macros import MACROS
+from tamp.search.node import Node
+from tamp.search.oracle import Oracle
+from tamp.search.successors import candidates
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
 QUICK = PlannerConfig(time_limit_s=120)
@@ -94,8 +102,63 @@ def test_two_on_one_holds_one_cable_with_two_manipulators() -> None:
     assert max(on_c2) >= 2
 
 
+def test_hold_part_way_holds_a_cable_between_rest_and_clamp_while_another_is_clamped() -> None:
+    prob = problem("hold_part_way")
+    heuristic = plan(prob, "heuristic", QUICK)
+    assert heuristic.status is not PlanStatus.SOLVED
+    result = plan(prob, "tamp", QUICK)
+    assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
+    report = validate_plan(prob, result.plan, motion_samples=5)
+    assert report.valid
+    rest = report.states[0]
+    held_part_way = []
+    for k, actions in enumerate(result.plan.action_sets):
+        after = report.states[k + 1]
+        clampers = {a.manipulator for a in actions if isinstance(a, ClampCable)}
+        for m in after.manipulators.values():
+            if m.holding is None or not clampers - {m.id}:
+                continue
+            cable = prob.cable(m.holding[0])
+            s = cable.grip(m.holding[1]).s
+            at_rest = rest.shapes[cable.id].point(s)
+            clamp = prob.clamp(next(r.clamp for r in cable.reference_points if r.s == s))
+            away = [np.linalg.norm(m.pose.position - p) for p in (at_rest, clamp.pose.position)]
+            if min(away) > 0.02:
+                held_part_way.append((k, m.id, cable.id))
+    assert held_part_way, "no set holds a cable part-way while another cable is clamped"
+
+
+def test_the_beam_yields_distinct_sets_the_enumeration_also_yields() -> None:
+    prob = problem("six_cables")
+    mech = Mechanics(prob)
+    config = PlannerConfig()
+    exact, beam = SearchOptions(), SearchOptions(enumerate_limit=1, beam_width=5)
+    search = Search(prob, config, exact, Oracle(prob, mech), config.deadline())
+    root: Node = search.root(initial_state(prob, mech))
+    ident = identities(prob, root.state)
+
+    def sig(actions: tuple[object, ...]) -> tuple[object, ...]:
+        return set_signature(tuple(("", a) for a in actions), ident)  # type: ignore[misc]
+
+    every = [sig(c.actions) for c in candidates(prob, root, exact)]
+    few = [sig(c.actions) for c in candidates(prob, root, beam)]
+    assert len(every) == len(set(every))  # m1 and m2 are interchangeable: no swapped twins
+    # 12 grips, two free interchangeable arms: 12 single grasps and C(12, 2) pairs
+    assert len(every) == 12 + 66
+    assert 0 < len(few) <= 5 and len(set(few)) == len(few) and set(few) <= set(every)
+
+
+def test_tamp_solves_with_the_beam_alone() -> None:
+    prob = problem("six_cables")
+    result = plan_tamp(prob, QUICK, SearchOptions(enumerate_limit=1, beam_width=8))
+    assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
+    assert validate_plan(prob, result.plan).valid
+    grasps = [sum(isinstance(a, GraspCable) for a in s) for s in result.plan.action_sets]
+    assert max(grasps) == 2
+
+
 def test_shipped_tamp_plans_validate_with_motion() -> None:
-    for name in ("ring3", "two_on_one"):
+    for name in ("ring3", "two_on_one", "hold_part_way"):
         prob = problem(name)
         shipped = load_plan(PROBLEMS / f"{name}.plan.json")
         assert validate_plan(prob, shipped, motion_samples=5).valid, name
@@ -133,8 +196,10 @@ def test_estimate_never_exceeds_the_sets_left_on_an_optimal_plan(name: str) -> N
     total = len(bfs.plan.action_sets)
     for k, state in enumerate(report.states):
         holding = {m.id: m.holding for m in state.manipulators.values() if m.holding}
-        assert remaining_sets(prob, state.clamped, holding) <= total - k
+        h = remaining_sets(prob, state.clamped, holding)
+        assert relaxed_sets(prob, state.clamped, holding) <= h <= total - k
     assert remaining_sets(prob, report.states[-1].clamped, {}) == 0
+    assert relaxed_sets(prob, report.states[-1].clamped, {}) == 0
 
 
 def test_optimize_keeps_a_valid_plan_no_longer_than_the_first() -> None:
@@ -190,7 +255,14 @@ def test_macro_table_declares_each_macro_once() -> None:
 
 
 @pytest.mark.parametrize(
-    "kwargs", [{"weight": 0.5}, {"motion_samples": -1}, {"line_fractions": (1.0,)}]
+    "kwargs",
+    [
+        {"weight": 0.5},
+        {"motion_samples": -1},
+        {"line_fractions": (1.0,)},
+        {"enumerate_limit": 0},
+        {"beam_width": 0},
+    ],
 )
 def test_bad_options_raise(kwargs: dict[str, object]) -> None:
     with pytest.raises(ValueError):

@@ -18,7 +18,7 @@ from domain.progress import stage
 from tamp.search.context import Search, describe_set
 from tamp.search.node import Key, Node
 from tamp.search.repairs import repair_candidates
-from tamp.search.successors import Candidate, candidates, resolved
+from tamp.search.successors import Candidate, candidates, priority, resolved
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,9 +40,12 @@ def best_first(
     accept: Callable[[Node], bool],
     bound: Bound | None = None,
     guide: float = 0.0,
+    relaxed: bool = False,
 ) -> Node | None:
     """Search from ``root`` with priority g + ``weight``·h + ``guide``·(interlinks the
-    preview predicts taut) for a goal node that ``accept`` takes (it re-validates the plan).
+    preview predicts taut) for a goal node that ``accept`` takes (it re-validates the plan);
+    h is the relaxed estimate when ``relaxed`` is set (the first, greedy search), else the
+    rounded admissible one.
 
     Returns that node, or None when the frontier is empty, the time limit passed or the
     expansion cap was hit (``search.counters`` says which)."""
@@ -60,12 +63,8 @@ def best_first(
             search.counters["duplicates"] += 1
             return
         search.counters["generated"] += 1
-        pri = (
-            g + weight * cand.h + guide * (cand.order[0] + 0.5 * cand.order[1]),
-            cand.h,
-            *cand.order,
-        )
-        heapq.heappush(frontier, (pri, next(seq), cand, depth))
+        first, *rest = priority(cand, weight, guide, relaxed)
+        heapq.heappush(frontier, ((g + first, *rest), next(seq), cand, depth))
 
     def expand(node: Node) -> None:
         search.counters["expansions"] += 1
@@ -82,7 +81,7 @@ def best_first(
             if options.max_expansions and search.counters["expansions"] >= options.max_expansions:
                 search.counters["expansion_cap"] = 1
                 return None
-            _, _, popped, depth = heapq.heappop(frontier)
+            pri, _, popped, depth = heapq.heappop(frontier)
             cand = resolved(problem, popped, options)
             if cand is None or cand.actions is None:
                 search.counters["sampler_failed"] += 1
@@ -117,7 +116,9 @@ def best_first(
                 continue
             node = search.node(verdict.state, parent, cand.actions, cand.h, cand.reps)
             best_g[cand.key] = g
-            search.note(f"accept g={g} h={cand.h} {describe_set(cand.actions, cand.labels)}")
+            search.note(
+                f"accept g={g} h={cand.h} f={pri[0]:.2f} {describe_set(cand.actions, cand.labels)}"
+            )
             if node.h == 0:
                 if (bound is None or bound.beaten_by(node)) and accept(node):
                     return node

@@ -47,6 +47,38 @@ def unreachable_refs(problem: Problem) -> list[str]:
     return out
 
 
+def _bonuses(
+    problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
+) -> list[int]:
+    """b_m of each manipulator: 1 holding a serving grip, 0 free, −1 holding another."""
+    out = []
+    for m in problem.manipulators:
+        held = holding.get(m.id)
+        if held is None:
+            out.append(0)
+        else:
+            out.append(1 if serving_refs(problem, held[0], held[1], clamped) else -1)
+    return out
+
+
+def relaxed_sets(
+    problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
+) -> float:
+    """The bound of :func:`remaining_sets` without its rounding: (2R − Σ_m b_m) / M, at
+    least 1 while anything is held (0 at a goal state). Never above ``remaining_sets``
+    (⌊(T + b)/2⌋ ≤ (T + b)/2), so admissible too, but it falls with every clamp and every
+    serving grasp where the rounded bound stays flat for several sets: the first search
+    orders by it (a plateau of equal rounded estimates is otherwise explored breadth first).
+    """
+    left = sum(1 for g in problem.goal if g.reference not in clamped)
+    if left == 0:
+        return 1.0 if holding else 0.0
+    if not problem.manipulators:
+        return 2.0 * left
+    bonus = _bonuses(problem, clamped, holding)
+    return max(1.0, (2 * left - sum(bonus)) / len(bonus))
+
+
 def remaining_sets(
     problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
 ) -> int:
@@ -61,13 +93,7 @@ def remaining_sets(
         return 1 if holding else 0
     if not problem.manipulators:
         return 2 * left  # unsolvable anyway; any finite bound is admissible here
-    bonus = []
-    for m in problem.manipulators:
-        held = holding.get(m.id)
-        if held is None:
-            bonus.append(0)
-        else:
-            bonus.append(1 if serving_refs(problem, held[0], held[1], clamped) else -1)
+    bonus = _bonuses(problem, clamped, holding)
     t = 1
     while sum(max(0, (t + b) // 2) for b in bonus) < left:
         t += 1

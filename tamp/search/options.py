@@ -22,6 +22,9 @@ class SearchOptions:
     clamped or released. ``pose_resolution``: position rounding [m] of the duplicate key.
     ``support_radius``: largest arc distance [m] from an interlink end to a grip the
     "support grasp" macro may take. ``max_expansions``: a hard cap on expanded nodes (0: none).
+    ``enumerate_limit``: the most combinations of the manipulators' choices a node's
+    candidate sets are enumerated from; above it they are built one manipulator at a time,
+    keeping the ``beam_width`` best partial sets (:mod:`tamp.search.beam`).
     """
 
     weight: float = 2.0
@@ -34,6 +37,8 @@ class SearchOptions:
     pose_resolution: float = 0.01
     support_radius: float = 0.6
     max_expansions: int = 0
+    enumerate_limit: int = 1024
+    beam_width: int = 24
 
     def __post_init__(self) -> None:
         if not self.weight >= 1.0:
@@ -52,5 +57,9 @@ class SearchOptions:
             raise ValueError(f"pose_resolution must be > 0, got {self.pose_resolution}")
         if not self.support_radius >= 0:
             raise ValueError(f"support_radius must be >= 0, got {self.support_radius}")
+        if self.enumerate_limit < 1:
+            raise ValueError(f"enumerate_limit must be >= 1, got {self.enumerate_limit}")
+        if self.beam_width < 1:
+            raise ValueError(f"beam_width must be >= 1, got {self.beam_width}")
         if self.max_expansions < 0:
             raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")

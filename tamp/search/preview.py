@@ -10,22 +10,32 @@ which candidate the oracle judges first.
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_left
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from domain.model import Problem
+from domain.model import Interlink, Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
 
 PointOf = Callable[[str, float], np.ndarray]
 """(cable id, arc length) → position (3,) [m] in the state being expanded (memoised)."""
 
-Track = tuple[list[float], list[np.ndarray]]
+LinksOf = Mapping[str, Sequence[Interlink]]
+"""Cable id → the interlinks with an end on it (:func:`links_by_cable`)."""
+
+Vec = tuple[float, float, float]
+Track = tuple[list[float], list[Vec]]
 """Arc lengths of a cable's boundary conditions after a set, sorted, and their displacements."""
 
-_ZERO = np.zeros(3)
+_ZERO: Vec = (0.0, 0.0, 0.0)
+
+
+def _vec(x: np.ndarray) -> Vec:
+    a, b, c = x.tolist()
+    return (a, b, c)
 
 
 def displacements(
@@ -33,7 +43,7 @@ def displacements(
 ) -> dict[str, Track]:
     """Cable id → its boundary conditions after ``actions`` with their displacements [m],
     for the cables the set moves (others are left out: nothing on them moves)."""
-    moved: dict[str, dict[float, np.ndarray]] = {}
+    moved: dict[str, dict[float, Vec]] = {}
     removed: dict[str, set[float]] = {}
     added: dict[str, set[float]] = {}
     for a in actions:
@@ -45,16 +55,16 @@ def displacements(
             if ms.holding is not None:  # else a clamp previewed after a grasp of this set
                 removed.setdefault(a.cable, set()).add(problem.cable(a.cable).grip(ms.holding[1]).s)
             d = problem.clamp(a.clamp).pose.position - point(a.cable, ref.s)
-            moved.setdefault(a.cable, {})[ref.s] = d
+            moved.setdefault(a.cable, {})[ref.s] = _vec(d)
         elif isinstance(a, RepositionManipulator) and ms.holding is not None:
             s = problem.cable(ms.holding[0]).grip(ms.holding[1]).s
-            moved.setdefault(ms.holding[0], {})[s] = a.pose.position - ms.pose.position
+            moved.setdefault(ms.holding[0], {})[s] = _vec(a.pose.position - ms.pose.position)
         elif isinstance(a, ReleaseManipulator) and ms.holding is not None:
             s = problem.cable(ms.holding[0]).grip(ms.holding[1]).s
             removed.setdefault(ms.holding[0], set()).add(s)
     out: dict[str, Track] = {}
     for cable_id, moves in moved.items():
-        at: dict[float, np.ndarray] = {}
+        at: dict[float, Vec] = {}
         for bc in state.bcs[cable_id]:
             if bc.s not in removed.get(cable_id, set()):
                 at[bc.s] = _ZERO
@@ -66,8 +76,8 @@ def displacements(
     return out
 
 
-def predicted_shift(track: Track, s: float) -> np.ndarray:
-    """The displacement (3,) [m] of the point at ``s`` of a cable with ``track``."""
+def predicted_shift(track: Track, s: float) -> Vec:
+    """The displacement (x, y, z) [m] of the point at ``s`` of a cable with ``track``."""
     ss, ds = track
     i = bisect_left(ss, s)
     if i < len(ss) and abs(ss[i] - s) < 1e-12:
@@ -77,28 +87,48 @@ def predicted_shift(track: Track, s: float) -> np.ndarray:
     if i == len(ss):
         return ds[-1]
     t = (s - ss[i - 1]) / (ss[i] - ss[i - 1])
-    return (1 - t) * ds[i - 1] + t * ds[i]
+    (a0, a1, a2), (b0, b1, b2) = ds[i - 1], ds[i]
+    return (a0 + t * (b0 - a0), a1 + t * (b1 - a1), a2 + t * (b2 - a2))
+
+
+def links_by_cable(problem: Problem) -> dict[str, list[Interlink]]:
+    """Cable id → the interlinks with an end on it, in file order."""
+    out: dict[str, list[Interlink]] = {c.id: [] for c in problem.cables}
+    for link in problem.interlinks:
+        for cable_id in dict.fromkeys(e.cable for e in link.ends):
+            out[cable_id].append(link)
+    return out
 
 
 def risk(
-    problem: Problem, state: State, actions: Iterable[Action], point: PointOf
+    problem: Problem,
+    state: State,
+    actions: Iterable[Action],
+    point: PointOf,
+    links_of: LinksOf | None = None,
 ) -> tuple[int, float]:
-    """(interlinks predicted taut, largest predicted distance / limit) after ``actions``."""
+    """(interlinks predicted taut, largest predicted distance / limit) after ``actions``;
+    ``links_of`` (:func:`links_by_cable`) spares a scan of every interlink."""
     tracks = displacements(problem, state, actions, point)
     if not tracks:
         return 0, 0.0
+    if links_of is None:
+        links_of = links_by_cable(problem)
     margin = problem.tolerances.interlink_margin
     taut, worst = 0, 0.0
-    for link in problem.interlinks:
+    near = {link.id: link for c in tracks for link in links_of[c]}
+    for link in near.values():
         a, b = link.ends
-        if a.cable not in tracks and b.cable not in tracks:
-            continue
-        pa, pb = point(a.cable, a.s), point(b.cable, b.s)
+        pa, pb = _vec(point(a.cable, a.s)), _vec(point(b.cable, b.s))
         if a.cable in tracks:
-            pa = pa + predicted_shift(tracks[a.cable], a.s)
+            pa = _add(pa, predicted_shift(tracks[a.cable], a.s))
         if b.cable in tracks:
-            pb = pb + predicted_shift(tracks[b.cable], b.s)
-        ratio = float(np.linalg.norm(pa - pb)) / (link.length - margin)
+            pb = _add(pb, predicted_shift(tracks[b.cable], b.s))
+        ratio = math.dist(pa, pb) / (link.length - margin)
         taut += ratio >= 1.0
         worst = max(worst, ratio)
     return taut, worst
+
+
+def _add(p: Vec, d: Vec) -> Vec:
+    return (p[0] + d[0], p[1] + d[1], p[2] + d[2])

@@ -66,11 +66,12 @@ def repair_candidates(
             moves.append(RepositionManipulator(m_id, pose))
     if moves:
         actions = others + tuple(moves)
-        h, key, reps = child_of(problem, node, actions, options.pose_resolution)
+        h, relaxed, key, reps = child_of(problem, node, actions, options.pose_resolution)
         new_labels = tuple(labels[a.manipulator] for a in others) + ("partner",) * len(moves)
-        out.append(
-            (replace(cand, actions=actions, labels=new_labels, h=h, key=key, reps=reps), depth + 1)
+        fix = replace(
+            cand, actions=actions, labels=new_labels, h=h, relaxed=relaxed, key=key, reps=reps
         )
+        out.append((fix, depth + 1))
     if depth == 0:
         state = node.state
 

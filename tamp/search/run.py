@@ -46,7 +46,7 @@ def plan_tamp(
     optimize = opts.optimize if opts.optimize is not None else config.optimize
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
-        found = best_first(search, root, opts.weight, accept, guide=opts.guide)
+        found = best_first(search, root, opts.weight, accept, guide=opts.guide, relaxed=True)
         if found is None:
             return None
         search.counters["plans_found"] += 1

@@ -11,6 +11,7 @@ sampler, evaluated lazily when the search gets to them.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -25,11 +26,16 @@ from domain.plan import (
 )
 from domain.state import State
 from geometry import Pose
-from tamp.search.estimate import remaining_sets, serving_refs
+from tamp.search.beam import Chosen, beam_sets, identities, set_signature
+from tamp.search.estimate import relaxed_sets, remaining_sets, serving_refs
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.node import Key, Node, state_key
 from tamp.search.options import SearchOptions
-from tamp.search.preview import PointOf, risk
+from tamp.search.preview import LinksOf, PointOf, risk
+
+AFTER = 0.0
+"""Weight, relative to ``guide``, of the interlinks the preview predicts taut once the held
+grips are clamped (the first search's order; it ranks equal candidates in any case)."""
 
 Sampler = Callable[[], tuple[ActionSet | None, str]]
 
@@ -39,8 +45,9 @@ class Candidate:
     """An action set from ``parent`` waiting for the oracle.
 
     ``labels``: the macro (or sampler) behind each action. ``h``: the estimate of the
-    symbolic child; ``key`` and ``reps`` its duplicate key and reposition counts (None for
-    a repair whose sampler has not run). ``order``: the preview (taut now, taut after the
+    symbolic child, ``relaxed`` its unrounded form (which orders the first search);
+    ``key`` and ``reps`` its duplicate key and reposition counts (None for a repair whose
+    sampler has not run). ``order``: the preview (taut now, taut after the
     held grips are clamped, worst ratio) that orders equal estimates. ``sampler``: a
     deferred repair producing the set, or None with why it produced nothing.
     """
@@ -49,6 +56,7 @@ class Candidate:
     actions: ActionSet | None
     labels: tuple[str, ...]
     h: int
+    relaxed: float
     key: Key | None
     reps: tuple[tuple[str, int], ...]
     order: tuple[float, ...]
@@ -61,9 +69,10 @@ def child_of(
     actions: ActionSet,
     resolution: float,
     pose_of: Callable[[str, float], Pose] | None = None,
-) -> tuple[int, Key, tuple[tuple[str, int], ...]]:
-    """(estimate, duplicate key, reposition counts) of the state ``actions`` reach from
-    ``node``, computed without solving shapes (``pose_of`` memoises the node's poses)."""
+) -> tuple[int, float, Key, tuple[tuple[str, int], ...]]:
+    """(estimate, relaxed estimate, duplicate key, reposition counts) of the state
+    ``actions`` reach from ``node``, computed without solving shapes (``pose_of`` memoises
+    the node's poses)."""
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
@@ -87,15 +96,20 @@ def child_of(
             poses[a.manipulator] = a.pose
             reps[a.manipulator] = reps.get(a.manipulator, 0) + 1
     h = remaining_sets(problem, clamped, holding)
+    relaxed = relaxed_sets(problem, clamped, holding)
     key = state_key(problem, clamped, holding, {m: poses[m] for m in holding}, resolution)
-    return h, key, tuple(sorted(reps.items()))
+    return h, relaxed, key, tuple(sorted(reps.items()))
 
 
 def preview_order(
-    problem: Problem, state: State, actions: ActionSet, point: PointOf
+    problem: Problem,
+    state: State,
+    actions: ActionSet,
+    point: PointOf,
+    links_of: LinksOf | None = None,
 ) -> tuple[float, ...]:
     """(taut now, taut once the held serving grips are clamped, worst ratio now, actions)."""
-    now, worst = risk(problem, state, actions, point)
+    now, worst = risk(problem, state, actions, point, links_of)
     acting = {a.manipulator for a in actions}
     later = list(actions)
     holding = {a.manipulator: (a.cable, a.grip) for a in actions if isinstance(a, GraspCable)}
@@ -108,40 +122,77 @@ def preview_order(
             clamp = problem.cable(cable_id).reference(refs[0]).clamp
             later = [a for a in later if a.manipulator != m_id]
             later.append(ClampCable(m_id, cable_id, clamp))
-    after, _ = risk(problem, state, later, point)
+    after, _ = risk(problem, state, later, point, links_of)
     return float(now), float(after), worst, -float(len(actions))
 
 
 def candidates(problem: Problem, node: Node, options: SearchOptions) -> list[Candidate]:
-    """Every candidate action set from ``node`` (at least one manipulator acts; no grip or
-    clamp taken twice; repositions only beside a grasp or clamp), with its symbolic child."""
+    """The candidate action sets from ``node`` (at least one manipulator acts; no grip or
+    clamp taken twice; repositions only beside a grasp or clamp), with their symbolic
+    children, one per set up to swapping interchangeable manipulators.
+
+    Every such set when there are at most ``options.enumerate_limit`` combinations of the
+    manipulators' choices; otherwise the ``options.beam_width`` best ones built one
+    manipulator at a time (:mod:`tamp.search.beam`)."""
     exp = Expansion(problem, node, options)
-    per_m = [[("stay", None)] + manipulator_options(exp, m.id) for m in problem.manipulators]
-    out = []
-    for combo in itertools.product(*per_m):
-        chosen = [(label, a) for label, a in combo if a is not None]
-        if not chosen:
-            continue
-        grips = [(a.cable, a.grip) for _, a in chosen if isinstance(a, GraspCable)]
-        clamps = [a.clamp for _, a in chosen if isinstance(a, ClampCable)]
-        if len(set(grips)) < len(grips) or len(set(clamps)) < len(clamps):
-            continue
-        if (
-            not grips
-            and not clamps
-            and any(isinstance(a, RepositionManipulator) for _, a in chosen)
-        ):
-            continue  # a move serves the grasp or clamp it accompanies; alone it only wanders
-        if any(label == "support-grasp" for label, _ in chosen) and not _clamp_partner(
-            problem, node, chosen
-        ):
-            continue  # a support holds a cable while another clamps; with no one to clamp, idle
-        actions: ActionSet = tuple(a for _, a in chosen if a is not None)
-        h, key, reps = child_of(problem, node, actions, options.pose_resolution, exp.pose)
-        order = preview_order(problem, node.state, actions, exp.point)
+    per_m = [(m.id, manipulator_options(exp, m.id)) for m in problem.manipulators]
+    ident = identities(problem, node.state)
+
+    def evaluate(chosen: Chosen) -> Candidate:
+        actions: ActionSet = tuple(a for _, a in chosen)
+        h, relaxed, key, reps = child_of(problem, node, actions, options.pose_resolution, exp.pose)
+        order = preview_order(problem, node.state, actions, exp.point, exp.links_of)
         labels = tuple(label for label, _ in chosen)
-        out.append(Candidate(node, actions, labels, h, key, reps, order))
+        return Candidate(node, actions, labels, h, relaxed, key, reps, order)
+
+    def complete(chosen: Chosen) -> bool:
+        return admissible(problem, node, chosen)
+
+    if math.prod(1 + len(opts) for _, opts in per_m) > options.enumerate_limit:
+
+        def score(cand: Candidate) -> tuple[float, ...]:
+            return priority(cand, options.weight, options.guide)
+
+        beam = beam_sets(node.state, per_m, ident, options.beam_width, evaluate, score, complete)
+        return [cand for _, cand in beam]
+    out = []
+    seen: set[tuple[object, ...]] = set()
+    per_choice = [[None, *opts] for _, opts in per_m]
+    for combo in itertools.product(*per_choice):
+        chosen: Chosen = tuple(c for c in combo if c is not None)
+        if not chosen or not admissible(problem, node, chosen):
+            continue
+        sig = set_signature(chosen, ident)
+        if sig not in seen:
+            seen.add(sig)
+            out.append(evaluate(chosen))
     return out
+
+
+def priority(
+    cand: Candidate, weight: float, guide: float, relaxed: bool = True
+) -> tuple[float, ...]:
+    """The frontier's order of ``cand``, less its depth g: (w·h + guide·(interlinks the
+    preview predicts taut now + ½ · those taut once the held grips are clamped), h,
+    *preview), with h the relaxed estimate when ``relaxed`` is set, else the rounded one."""
+    order = cand.order
+    h = cand.relaxed if relaxed else cand.h
+    return (weight * h + guide * (order[0] + AFTER * order[1]), h, *order)
+
+
+def admissible(problem: Problem, node: Node, chosen: Chosen) -> bool:
+    """The successor function's rules for a complete set: no grip or clamp taken twice; a
+    reposition only beside a grasp or a clamp; a support grasp only when some manipulator
+    will hold a grip that can clamp."""
+    grips = [(a.cable, a.grip) for _, a in chosen if isinstance(a, GraspCable)]
+    clamps = [a.clamp for _, a in chosen if isinstance(a, ClampCable)]
+    if len(set(grips)) < len(grips) or len(set(clamps)) < len(clamps):
+        return False
+    if not grips and not clamps and any(isinstance(a, RepositionManipulator) for _, a in chosen):
+        return False  # a move serves the grasp or clamp it accompanies; alone it only wanders
+    if any(label == "support-grasp" for label, _ in chosen):
+        return _clamp_partner(problem, node, list(chosen))  # with no one to clamp, idle
+    return True
 
 
 def _clamp_partner(problem: Problem, node: Node, chosen: list[tuple[str, Action]]) -> bool:
@@ -165,5 +216,5 @@ def resolved(problem: Problem, cand: Candidate, options: SearchOptions) -> Candi
     actions, _ = cand.sampler()
     if actions is None:
         return None
-    h, key, reps = child_of(problem, cand.parent, actions, options.pose_resolution)
-    return replace(cand, actions=actions, h=h, key=key, reps=reps, sampler=None)
+    h, relaxed, key, reps = child_of(problem, cand.parent, actions, options.pose_resolution)
+    return replace(cand, actions=actions, h=h, relaxed=relaxed, key=key, reps=reps, sampler=None)
