@@ -59,6 +59,12 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         help="memory bound of each worker [MB] (process, dask)",
     )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--optimize",
+        action="store_true",
+        help="anytime planners (tamp) improve their plan until the time limit; write these "
+        "rows to a results file of their own (rows are keyed by problem, planner and seed)",
+    )
     p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
 
 
@@ -116,7 +122,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if out is not None:
         refuse_inputs([out], [("problem", f) for f in files])
     problems = load_suites(files)
-    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
+    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed, optimize=args.optimize)
     tasks = make_tasks(files, problems, planners, config)
     try:
         options = ExecutorOptions(
