@@ -25,7 +25,7 @@ from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.macros import MACROS
 from tamp.search.node import Node
 from tamp.search.oracle import Oracle
-from tamp.search.successors import candidates
+from tamp.search.successors import candidates, priority, rank, symbolic_child
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
 QUICK = PlannerConfig(time_limit_s=120)
@@ -146,6 +146,27 @@ def test_the_beam_yields_distinct_sets_the_enumeration_also_yields() -> None:
     # 12 grips, two free interchangeable arms: 12 single grasps and C(12, 2) pairs
     assert len(every) == 12 + 66
     assert 0 < len(few) <= 5 and len(set(few)) == len(few) and set(few) <= set(every)
+
+
+def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
+    prob = problem("six_cables")
+    mech = Mechanics(prob)
+    config, options = PlannerConfig(), SearchOptions()
+    search = Search(prob, config, options, Oracle(prob, mech), config.deadline())
+    root: Node = search.root(initial_state(prob, mech))
+    first = min(candidates(prob, root, options), key=lambda c: priority(c, 2.0, 3.0))
+    assert first.actions is not None
+    verdict = search.oracle.judge(root.id, root.state, first.actions, 0)
+    assert verdict.state is not None
+    child = search.node(verdict.state, root, first.actions, first.h, first.reps)
+    assert any(m.holding for m in child.state.manipulators.values())
+    for node in (root, child):
+        for cand in candidates(prob, node, options):
+            assert cand.actions is not None and cand.key is not None
+            clamped, holding = symbolic_child(prob, node.state, cand.actions)
+            assert frozenset(clamped) == cand.key[0]
+            assert relaxed_sets(prob, clamped, holding) == cand.relaxed
+            assert rank(cand.relaxed, cand.order, 2.0, 3.0) == priority(cand, 2.0, 3.0)
 
 
 def test_tamp_solves_with_the_beam_alone() -> None:

@@ -17,7 +17,6 @@ instances it is used for (large ones), the exact enumeration keeps it on small o
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
-from typing import TypeVar
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
@@ -27,7 +26,6 @@ Choice = tuple[str, Action]
 """(macro name, action) of one manipulator."""
 Chosen = tuple[Choice, ...]
 """A partial or complete action set, as the choices of the manipulators that act."""
-C = TypeVar("C")
 
 
 def action_signature(action: Action) -> tuple[object, ...]:
@@ -81,27 +79,26 @@ def beam_sets(
     per_m: Sequence[tuple[str, list[Choice]]],
     ident: dict[str, Hashable],
     width: int,
-    evaluate: Callable[[Chosen], C],
-    score: Callable[[C], tuple[float, ...]],
+    score: Callable[[Chosen], tuple[float, ...]],
     complete: Callable[[Chosen], bool],
-) -> list[tuple[Chosen, C]]:
+) -> list[Chosen]:
     """The at most ``width`` best complete sets (by ``score``, lowest first), built one
-    manipulator at a time over ``per_m`` (manipulator id, its options); ``evaluate`` gives
-    a partial set's candidate, ``complete`` says whether a finished set is admissible.
+    manipulator at a time over ``per_m`` (manipulator id, its options); ``score`` ranks a
+    partial set, ``complete`` says whether a finished set is admissible.
     Returns them best first; empty when no admissible set survives."""
     order = usefulness_order(state, per_m)
-    beam: list[tuple[Chosen, C]] = [((), evaluate(()))]
+    beam: list[tuple[tuple[float, ...], Chosen]] = [(score(()), ())]
     for step, i in enumerate(order):
         last = step == len(order) - 1
         _, options = per_m[i]
         seen: set[tuple[object, ...]] = set()
-        grown: list[tuple[Chosen, C]] = []
-        for chosen, cand in beam:
+        grown: list[tuple[tuple[float, ...], Chosen]] = []
+        for rank, chosen in beam:
             sig = set_signature(chosen, ident)
             if sig not in seen:
                 seen.add(sig)
                 if not last or complete(chosen):
-                    grown.append((chosen, cand))
+                    grown.append((rank, chosen))
             for choice in options:
                 if collides(chosen, choice[1]):
                     continue
@@ -112,7 +109,7 @@ def beam_sets(
                 seen.add(sig)
                 if last and not complete(longer):
                     continue
-                grown.append((longer, evaluate(longer)))
-        grown.sort(key=lambda item: score(item[1]))
+                grown.append((score(longer), longer))
+        grown.sort(key=lambda item: item[0])
         beam = grown[:width]
-    return [(chosen, cand) for chosen, cand in beam if chosen]
+    return [chosen for _, chosen in beam if chosen]

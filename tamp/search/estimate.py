@@ -26,12 +26,11 @@ def serving_refs(
     tol = problem.tolerances.grip_to_reference + 1e-12
     cable = problem.cable(cable_id)
     s_g = cable.grip(grip_id).s
+    near = [r for r in cable.reference_points if abs(r.s - s_g) <= tol and r.id not in clamped]
+    if not near:
+        return []  # most grips serve nothing: no scan of the goal for them
     goal = {g.reference for g in problem.goal if g.cable == cable_id}
-    refs = [
-        r
-        for r in cable.reference_points
-        if r.id in goal and r.id not in clamped and abs(r.s - s_g) <= tol
-    ]
+    refs = [r for r in near if r.id in goal]
     return [r.id for r in sorted(refs, key=lambda r: (abs(r.s - s_g), r.s))]
 
 

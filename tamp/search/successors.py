@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 
 from domain.model import Problem
@@ -76,21 +76,16 @@ def child_of(
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
-    clamped = set(state.clamped)
-    holding = {m.id: m.holding for m in state.manipulators.values() if m.holding is not None}
-    poses: dict[str, Pose] = {m: state.manipulators[m].pose for m in holding}
+    clamped, holding = symbolic_child(problem, state, actions)
+    poses: dict[str, Pose] = {}
     reps = dict(node.reps)
+    for m in holding:
+        poses[m] = state.manipulators[m].pose
     for a in actions:
         if isinstance(a, GraspCable):
-            holding[a.manipulator] = (a.cable, a.grip)
             poses[a.manipulator] = pose_of(a.cable, problem.cable(a.cable).grip(a.grip).s)
             reps[a.manipulator] = 0
-        elif isinstance(a, ClampCable):
-            clamped.add(problem.clamp_owner(a.clamp)[1].id)
-            holding.pop(a.manipulator, None)
-            reps.pop(a.manipulator, None)
-        elif isinstance(a, ReleaseManipulator):
-            holding.pop(a.manipulator, None)
+        elif isinstance(a, ClampCable | ReleaseManipulator):
             reps.pop(a.manipulator, None)
         elif isinstance(a, RepositionManipulator):
             poses[a.manipulator] = a.pose
@@ -99,6 +94,24 @@ def child_of(
     relaxed = relaxed_sets(problem, clamped, holding)
     key = state_key(problem, clamped, holding, {m: poses[m] for m in holding}, resolution)
     return h, relaxed, key, tuple(sorted(reps.items()))
+
+
+def symbolic_child(
+    problem: Problem, state: State, actions: Iterable[Action]
+) -> tuple[set[str], dict[str, tuple[str, str]]]:
+    """(clamped references, manipulator id → held (cable, grip)) after ``actions`` from
+    ``state``: the part of the child that needs neither shapes nor poses."""
+    clamped = set(state.clamped)
+    holding = {m.id: m.holding for m in state.manipulators.values() if m.holding is not None}
+    for a in actions:
+        if isinstance(a, GraspCable):
+            holding[a.manipulator] = (a.cable, a.grip)
+        elif isinstance(a, ClampCable):
+            clamped.add(problem.clamp_owner(a.clamp)[1].id)
+            holding.pop(a.manipulator, None)
+        elif isinstance(a, ReleaseManipulator):
+            holding.pop(a.manipulator, None)
+    return clamped, holding
 
 
 def preview_order(
@@ -150,11 +163,17 @@ def candidates(problem: Problem, node: Node, options: SearchOptions) -> list[Can
 
     if math.prod(1 + len(opts) for _, opts in per_m) > options.enumerate_limit:
 
-        def score(cand: Candidate) -> tuple[float, ...]:
-            return priority(cand, options.weight, options.guide)
+        def score(chosen: Chosen) -> tuple[float, ...]:
+            # the beam's order is priority() of the evaluated candidate; a partial set
+            # needs only its two inputs (no duplicate key, no rounded estimate)
+            actions: ActionSet = tuple(a for _, a in chosen)
+            clamped, holding = symbolic_child(problem, node.state, actions)
+            relaxed = relaxed_sets(problem, clamped, holding)
+            order = preview_order(problem, node.state, actions, exp.point, exp.links_of)
+            return rank(relaxed, order, options.weight, options.guide)
 
-        beam = beam_sets(node.state, per_m, ident, options.beam_width, evaluate, score, complete)
-        return [cand for _, cand in beam]
+        beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
+        return [evaluate(chosen) for chosen in beam]
     out = []
     seen: set[tuple[object, ...]] = set()
     per_choice = [[None, *opts] for _, opts in per_m]
@@ -175,8 +194,11 @@ def priority(
     """The frontier's order of ``cand``, less its depth g: (w·h + guide·(interlinks the
     preview predicts taut now + ½ · those taut once the held grips are clamped), h,
     *preview), with h the relaxed estimate when ``relaxed`` is set, else the rounded one."""
-    order = cand.order
-    h = cand.relaxed if relaxed else cand.h
+    return rank(cand.relaxed if relaxed else cand.h, cand.order, weight, guide)
+
+
+def rank(h: float, order: tuple[float, ...], weight: float, guide: float) -> tuple[float, ...]:
+    """:func:`priority` from its inputs: the estimate ``h`` and the preview ``order``."""
     return (weight * h + guide * (order[0] + AFTER * order[1]), h, *order)
 
 
