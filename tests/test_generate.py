@@ -21,9 +21,9 @@ from tamp import plan
 from tamp.cli.main import main
 from tamp.generate import FAMILIES, GenerationError, Options, generate_problem
 from tamp.generate.builder import goal_state
-from tamp.generate.needs_two import witness
+from tamp.generate.needs_two import MOTION_SAMPLES, kind_of, witness
 from tamp.generate.writer import problem_text
-from tamp.planner import PlanStatus
+from tamp.planner import PlannerConfig, PlanStatus
 
 ROOT = Path(__file__).parents[1]
 SUITES = ROOT / "problems" / "suites"
@@ -147,6 +147,72 @@ def test_the_heuristic_planner_does_not_solve_needs_two(seed: int) -> None:
     assert result.status is not PlanStatus.SOLVED
 
 
+def test_needs_two_kind_follows_the_seed_block() -> None:
+    kinds = {seed: kind_of(seed) for seed in (-3, 0, 999, 1000, 1999, 2000, 2999, 3000, 4100)}
+    assert kinds == {
+        -3: "ring",
+        0: "ring",
+        999: "ring",
+        1000: "two-on-one",
+        1999: "two-on-one",
+        2000: "hold-part-way",
+        2999: "hold-part-way",
+        3000: "ring",
+        4100: "two-on-one",
+    }
+
+
+NEW_KINDS = {"two-on-one": 1100, "hold-part-way": 2100}
+"""A shipped seed (problems/suites/needs-two) of each planner-checked needs-two kind."""
+
+
+@pytest.mark.parametrize("kind", NEW_KINDS)
+def test_new_needs_two_kinds_are_deterministic(kind: str) -> None:
+    seed = NEW_KINDS[kind]
+    generated = generate_problem("needs-two", seed)
+    assert generated.metadata["parameters"]["kind"] == kind
+    assert generated.metadata["expected"] == "feasible"
+    shipped = SUITES / "needs-two" / f"needs-two-{seed}.yaml"
+    assert problem_text(generated).encode() == shipped.read_bytes()
+
+
+@pytest.mark.parametrize("kind", NEW_KINDS)
+def test_new_needs_two_kinds_defeat_the_heuristic_and_their_witness_replays(kind: str) -> None:
+    problem = load_problem(SUITES / "needs-two" / f"needs-two-{NEW_KINDS[kind]}.yaml")
+    assert problem.metadata is not None and problem.metadata.parameter("kind") == kind
+    assert plan(problem, "heuristic").status is not PlanStatus.SOLVED
+    found = plan(problem, "tamp", PlannerConfig(time_limit_s=20))
+    assert found.status is PlanStatus.SOLVED and found.plan is not None
+    assert validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES).valid
+    assert len(found.plan.action_sets) == problem.metadata.parameter("witness_action_sets")
+
+
+def test_two_on_one_needs_c2_lifted_in_both_bays_by_the_short_arms() -> None:
+    problem = load_problem(SUITES / "needs-two" / f"needs-two-{NEW_KINDS['two-on-one']}.yaml")
+    c2 = problem.cable("c2")
+    assert len(c2.supports) == 3
+    # clamping c1 alone tears both links to c2 at rest
+    status = interlink_status(problem, goal_state(problem, references=["c1r1"]).shapes)
+    assert [st.slack for st in status] == [False, False]
+    # only m1 reaches the clamps; m2 and m3 reach one end grip of c2 each
+    short = [m for m in problem.manipulators if m.reach is not None]
+    assert len(short) == 2
+    assert not any(m.can_reach(k.pose.position) for m in short for k in problem.clamps)
+    rest = check_initial_state(problem).shapes["c2"]
+    reached = [{g.id for g in c2.grip_points if m.can_reach(rest.point(g.s))} for m in short]
+    assert all(len(r) == 1 for r in reached) and reached[0] != reached[1]
+
+
+def test_hold_part_way_tears_a_link_whichever_cable_is_clamped_alone() -> None:
+    path = SUITES / "needs-two" / f"needs-two-{NEW_KINDS['hold-part-way']}.yaml"
+    problem = load_problem(path)
+    assert len(problem.manipulators) == 2 < len(problem.goal)
+    for item in problem.goal:
+        status = interlink_status(problem, goal_state(problem, references=[item.reference]).shapes)
+        assert not all(st.slack for st in status), item.reference
+    assert all(st.slack for st in interlink_status(problem, goal_state(problem).shapes))
+
+
 def test_a_fixed_structure_family_refuses_cables() -> None:
     with pytest.raises(GenerationError, match="--cables"):
         generate_problem("needs-two", 0, Options(cables=3))
@@ -178,7 +244,14 @@ def test_cli_bad_arguments_exit_2_with_one_line(argv: list[str], tmp_path: Path,
     assert not (tmp_path / "x").exists()
 
 
-@pytest.mark.parametrize("suite", ["smoke", pytest.param("scale", marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "suite",
+    [
+        "smoke",
+        pytest.param("scale", marks=pytest.mark.slow),
+        pytest.param("needs-two", marks=pytest.mark.slow),
+    ],
+)
 def test_shipped_suite_is_what_its_index_commands_make(suite: str, tmp_path: Path) -> None:
     index = yaml.safe_load((SUITES / suite / "index.yaml").read_text())
     assert index["format"] == "dlotamp-suite/1"

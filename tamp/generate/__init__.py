@@ -1,7 +1,7 @@
 """Seeded scenario generators (``dlotamp generate FAMILY -n N --seed S -o DIR``).
 
-Every family is a plain function ``(rng, options) -> Draft`` named in :data:`FAMILIES` by
-module path and function name and imported only when asked for, like
+Every family is a plain function ``(rng, name, options, seed) -> Draft`` named in
+:data:`FAMILIES` by module path and function name and imported only when asked for, like
 :data:`tamp.planner.PLANNERS`. :func:`generate_problem` runs it with a ``random.Random``
 seeded from the family, the seed and an attempt number; a draw that does not make a valid
 scenario (:class:`~tamp.generate.builder.Reject`) is drawn again with the next attempt, so
@@ -91,7 +91,9 @@ class Generated:
         return dict(self.data["metadata"])
 
 
-Family = Callable[[random.Random, str, Options], Draft]
+Family = Callable[[random.Random, str, Options, int], Draft]
+"""A family's generator: ``(rng, name, options, seed)``. Draws come from ``rng`` only; the
+seed is given for the families whose structure is chosen by seed range (``needs-two``)."""
 
 
 def family_function(family: str) -> Family:
@@ -117,7 +119,7 @@ def generate_problem(family: str, seed: int, options: Options = Options()) -> Ge
     for attempt in range(MAX_ATTEMPTS):
         rng = random.Random(f"dlotamp-generate:{family}:{seed}:{attempt}")
         try:
-            draft = func(rng, name, options)
+            draft = func(rng, name, options, seed)
             params = dict(sorted(draft.parameters.items()))
             if attempt:
                 params["attempt"] = attempt

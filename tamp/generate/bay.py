@@ -18,7 +18,7 @@ from tamp.generate.layout import (
 )
 
 
-def bay(rng: random.Random, name: str, options: Options) -> Draft:
+def bay(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """A bay scenario: 2–8 cables (or ``options.cables``), 2–3 bays, 1–3 references per bay,
     2–4 manipulators with or without reach balls. Raises Reject for a draw whose initial or
     goal state breaks a rule."""

@@ -18,7 +18,7 @@ from tamp.generate.layout import (
 )
 
 
-def chain(rng: random.Random, name: str, options: Options) -> Draft:
+def chain(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """A chain scenario: 2–5 cables (or ``options.cables``) in 1–2 bays, 1–2 references per
     bay, 2–4 interlinks between each cable and the next at drawn arc lengths (the second
     end up to 0.15 m further or back), 2–4 manipulators. Raises Reject for a draw whose

@@ -18,7 +18,7 @@ SAMPLES = 41
 """Arc-length samples per cable when looking for the closest pass of two cables."""
 
 
-def crossing(rng: random.Random, name: str, options: Options) -> Draft:
+def crossing(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """A crossing scenario: 2–4 cables (or ``options.cables``), one bay each, headings
     spread over ±45°, support heights 0.1–0.25 m apart, 1–2 references per cable clamped up
     to ±0.2 m sideways and 0.05–0.3 m up with the tangent turned up to ±20° in heading and

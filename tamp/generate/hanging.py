@@ -14,7 +14,7 @@ from tamp.generate.builder import ProblemData, load, r, require_goal_state, unif
 from tamp.generate.layout import Candidate, manipulators_around, size_links
 
 
-def hanging(rng: random.Random, name: str, options: Options) -> Draft:
+def hanging(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """A hanging scenario: 1–4 cables (or ``options.cables``) of 2–4 m, each held at s = 0
     by a support tilted 0–40° below horizontal, 1–2 references clamped where they hang but
     raised: the chord from the previous boundary condition turned 5–25° up and shortened to

@@ -36,7 +36,7 @@ from tamp.generate.needs_two import ring, ring_params
 KINDS = ("ring", "torn-goal", "out-of-reach")
 
 
-def infeasible(rng: random.Random, name: str, options: Options) -> Draft:
+def infeasible(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """An infeasible scenario of a drawn kind (:data:`KINDS`), expected ``infeasible`` with
     the reason. Raises Reject for a draw whose initial state breaks a rule or whose reason
     does not hold; GenerationError for ``options.cables``."""

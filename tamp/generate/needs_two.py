@@ -1,10 +1,18 @@
 """The ``needs-two`` family: scenarios the paper's strategies (one manipulator per cable, at
 most one clamp per cable per set) cannot solve, with a witness that a richer strategy can.
+The kind is chosen by the seed's block of :data:`KIND_BLOCK` seeds (:func:`kind_of`):
 
-Each is a ring of 3 or 4 cables (every pair interlinked at the midpoints), built so that
-clamping any proper subset of the references, the others' cables at rest, tears an
-interlink; the witness plan grasps every
-reference and clamps them all in one set, and it is validated before the problem is kept.
+- ``ring`` (seeds 0–999, 3000–3999, …; negative seeds too): a ring of 3 or 4 cables, every
+  pair interlinked at the midpoints, built so that clamping any proper subset of the
+  references, the others' cables at rest, tears an interlink; the witness plan grasps every
+  reference and clamps them all in one set, and it is validated before the problem is kept.
+- ``two-on-one`` (1000–1999, …; :mod:`tamp.generate.two_on_one`): a taut interlink beyond a
+  clamped point of a held cable needs a second manipulator on that cable (paper §VII).
+- ``hold-part-way`` (2000–2999, …; :mod:`tamp.generate.part_way`): a cable tied to two
+  others must be held half-way up while one of them is clamped.
+
+The two planner-checked kinds are kept only when the heuristic planner does not solve them
+and the TAMP search's plan validates with motion samples (:func:`planner_witness`).
 """
 
 from __future__ import annotations
@@ -29,17 +37,73 @@ from tamp.generate.builder import (
     uniform,
 )
 
+KINDS = ("ring", "two-on-one", "hold-part-way")
+"""The needs-two kinds, in the order of their seed blocks."""
+
+KIND_BLOCK = 1000
+"""Seeds per block: block ``b`` (seed // KIND_BLOCK, negative seeds in block 0) makes kind
+``KINDS[b % 3]``."""
+
+WITNESS_TIME_LIMIT_S = 20.0
+"""Time budget [s] of the TAMP search that finds the witness of a planner-checked kind."""
+
+MOTION_SAMPLES = 5
+"""Intermediate states checked per action set when the witness is validated."""
+
+
+def kind_of(seed: int) -> str:
+    """The needs-two kind of ``seed`` (see :data:`KIND_BLOCK`)."""
+    return KINDS[max(seed, 0) // KIND_BLOCK % len(KINDS)]
+
+
+def needs_two(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
+    """A needs-two scenario of the kind of ``seed`` (:func:`kind_of`), expected feasible.
+    Raises Reject when a draw misses the kind's property or its witness fails;
+    GenerationError for ``options.cables``."""
+    if options.cables is not None:
+        raise GenerationError("needs-two has a fixed number of cables; drop --cables")
+    kind = kind_of(seed)
+    if kind == "two-on-one":
+        from tamp.generate.two_on_one import two_on_one
+
+        return two_on_one(rng, name)
+    if kind == "hold-part-way":
+        from tamp.generate.part_way import hold_part_way
+
+        return hold_part_way(rng, name)
+    return _ring_kind(rng, name)
+
+
+def planner_witness(problem: Problem) -> int:
+    """Check that the paper's heuristic planner does not solve ``problem`` and that the TAMP
+    search (:data:`WITNESS_TIME_LIMIT_S`) finds a plan that validates with
+    :data:`MOTION_SAMPLES` motion samples; returns that plan's number of action sets.
+    Raises Reject naming the check that fails."""
+    from tamp import plan
+    from tamp.planner import PlannerConfig, PlanStatus
+
+    heuristic = plan(problem, "heuristic")
+    if heuristic.status is PlanStatus.SOLVED:
+        raise Reject("the heuristic planner solves it")
+    found = plan(problem, "tamp", PlannerConfig(time_limit_s=WITNESS_TIME_LIMIT_S))
+    if found.status is not PlanStatus.SOLVED or found.plan is None:
+        raise Reject(f"the TAMP search finds no witness ({found.status.name}: {found.reason})")
+    report = validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES)
+    if not report.valid:
+        raise Reject(f"the TAMP witness fails: {report.violations[0].message}")
+    return len(found.plan.action_sets)
+
+
 RING_SIZES = (3, 4)
 """Cables of a ring (every pair interlinked)."""
 
 
-def needs_two(rng: random.Random, name: str, options: Options) -> Draft:
-    """A needs-two scenario: a ring of 3 or 4 cables of 2–3 m in one bay each, every pair
-    tied at the midpoints, one manipulator per cable: every midpoint must be clamped in one
-    set (three or four clamps in one set). Raises Reject when a draw
-    misses the property or the witness fails; GenerationError for ``options.cables``."""
-    if options.cables is not None:
-        raise GenerationError("needs-two has a fixed number of cables; drop --cables")
+def _ring_kind(rng: random.Random, name: str) -> Draft:
+    """A ring of 3 or 4 cables of 2–3 m in one bay each, every pair tied at the midpoints,
+    one manipulator per cable: every midpoint must be clamped in one set (three or four
+    clamps in one set). Raises Reject when a draw misses the property or the witness fails.
+    Its parameters carry no ``kind`` (``variant`` says ring3 / ring4), so the ring files
+    made before the other kinds existed keep their bytes."""
     n = rng.choice(RING_SIZES)
     data = ProblemData(name)
     params = {"variant": f"ring{n}", **ring_params(rng, n)}

@@ -17,7 +17,7 @@ from tamp.generate.layout import (
 )
 
 
-def scale(rng: random.Random, name: str, options: Options) -> Draft:
+def scale(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
     """A scale scenario: 10–40 cables (or ``options.cables``), 2–3 bays with one reference
     each, 40–100 interlinks (fewer when the neighbours offer fewer places) at the references
     and between them, 4–8 manipulators. Raises Reject for a draw whose initial or goal
