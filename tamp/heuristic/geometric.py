@@ -179,9 +179,8 @@ def compute_geometric_resolution(
     status = {st.id: st for st in interlink_status(problem, chain.shapes)}
     left = _pressing(ctx, chain, movers, status, 0.0)
     detail = ", ".join(sorted(left)) or describe(_cable_faults(ctx, chain, movers))
-    return Attempt(
-        None, f"repositioning {cables} failed after {n_iter} iterations ({detail} still taut)"
-    )
+    why = f"{detail} still taut" if detail else "no interlink reached the control law's slack"
+    return Attempt(None, f"repositioning {cables} failed after {n_iter} iterations ({why})")
 
 
 def _advance(
