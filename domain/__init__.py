@@ -1,4 +1,4 @@
-"""The problem: model, file I/O, state, actions, validator (SPEC §2–§4)."""
+"""The problem: model, file I/O, state, actions, validator (docs/format.md)."""
 
 from domain.checks import Violation
 from domain.errors import InputError

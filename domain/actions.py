@@ -1,4 +1,4 @@
-"""The four primitive actions of SPEC §4 as transitions (state, action set) → new state.
+"""The four primitive actions of docs/format.md as transitions (state, action set) → new state.
 
 An action set is applied at once: every precondition is checked against the state before
 the set, then the effects are applied. Grasps and releases take effect at the start of the
@@ -64,7 +64,7 @@ class Outcome:
 
 
 def preconditions(problem: Problem, state: State, actions: ActionSet, step: int) -> list[Violation]:
-    """Every precondition of SPEC §4 that ``actions`` break in ``state``; empty if none."""
+    """Every precondition of docs/format.md that ``actions`` break in ``state``; empty if none."""
     out: list[Violation] = []
 
     def fail(action: Action, ids: tuple[str, ...], msg: str) -> None:

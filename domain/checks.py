@@ -1,4 +1,4 @@
-"""Geometric checks of a state (SPEC §4, "after each set"): taut pieces, interlinks, reach."""
+"""Geometric checks of a state after each set (docs/format.md): taut pieces, interlinks, reach."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ class Violation:
     """One broken rule.
 
     ``kind``: 'precondition', 'taut', 'no_equilibrium', 'interlink', 'reach', 'goal',
-    'holding', 'unstable'. SPEC §1 makes a segment without equilibrium as wrong as a taut
+    'holding', 'unstable'. docs/format.md makes a segment without equilibrium as wrong as a taut
     one; 'taut' is the physical verdict (chord ≥ taut_ratio · arc), 'no_equilibrium' the
     numerical one (the shape solver found none: did not converge, or parameters beyond
     its range).

@@ -1,4 +1,4 @@
-"""The geometric rules of SPEC §2 on the initial state: no taut segment, every interlink slack."""
+"""The initial state's geometric rules (docs/format.md): no taut segment, every interlink slack."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The problem model of SPEC §2 (paper §III-A) as frozen, slotted dataclasses.
+"""The problem model of docs/format.md (paper §III-A) as frozen, slotted dataclasses.
 
 Every object here is immutable data; nothing in this module computes shapes. Arc lengths are
 in metres from the cable's start, stiffnesses in N·m², weights in N/m.
@@ -17,7 +17,7 @@ from geometry import Pose, RodParams
 
 @dataclass(frozen=True, slots=True)
 class Tolerances:
-    """Thresholds of SPEC §1–§4.
+    """Thresholds of docs/format.md.
 
     ``taut_ratio``: a segment is taut when chord ≥ taut_ratio · arc length.
     ``interlink_margin``: an interlink is satisfied iff distance < length − margin [m].
@@ -226,7 +226,7 @@ class Metadata:
 
 @dataclass(frozen=True, slots=True)
 class Problem:
-    """A complete installation problem (SPEC §2).
+    """A complete installation problem (docs/format.md).
 
     ``source`` is the file the problem was read from ('' when built in code); it only serves
     error messages. ``metadata`` is the file's provenance record, None when it has none.

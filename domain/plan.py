@@ -1,4 +1,4 @@
-"""Plans (SPEC §3, paper eq. 9): a sequence of action sets of the four primitive actions.
+"""Plans (docs/format.md, paper eq. 9): a sequence of action sets of the four primitive actions.
 
 The action classes carry the paper's names (§III-C); their ``action`` tag is the one of the
 plan file. ``AlignReferencePoint`` is a planner macro and never appears here.
@@ -81,7 +81,7 @@ def load_plan(path: str | Path) -> Plan:
 
     Returns the :class:`Plan`. Raises :class:`InputError` naming the file and the field for
     a file that cannot be read within the limits of :func:`domain.reading.read_document` or
-    is not a plan of SPEC §3. Ids are not checked against a problem here:
+    is not a plan of docs/format.md. Ids are not checked against a problem here:
     :func:`domain.validate.validate_plan` does it.
     """
     return plan_from_data(read_document(path), str(path))
@@ -91,7 +91,7 @@ def plan_from_data(data: Any, source: str = "<data>") -> Plan:
     """Validate plain data into a :class:`Plan`.
 
     Returns the :class:`Plan`. Raises :class:`InputError` naming ``source`` and the field for
-    data beyond the limits of :func:`domain.reading.check_plain_data` or not of SPEC §3.
+    data beyond the limits of :func:`domain.reading.check_plain_data` or not of docs/format.md.
     """
     check_plain_data(data, source)
     try:
@@ -146,7 +146,7 @@ def action_to_data(action: Action) -> dict[str, Any]:
 
 
 def plan_to_data(plan: Plan) -> dict[str, Any]:
-    """The plan-file form of ``plan`` (SPEC §3)."""
+    """The plan-file form of ``plan`` (docs/format.md)."""
     return {
         "format": PLAN_FORMAT,
         "problem": plan.problem,

@@ -1,4 +1,4 @@
-"""Reading problem files (SPEC §2): shape checks by the schema, then the cross-field rules.
+"""Reading problem files (docs/format.md): shape checks by the schema, then the cross-field rules.
 
 Every rule raises :class:`~domain.errors.InputError` naming the file and the field path.
 The geometric rules (initial interlink slack, taut initial segments) need shape solves and
@@ -41,8 +41,8 @@ def load_problem(path: str | Path, *, geometry: bool = True) -> Problem:
     Returns the :class:`Problem`. Raises :class:`InputError` for a file that cannot be read
     within the limits of :func:`domain.reading.read_document` (a regular file of at most
     16 MiB, nesting, integer digits, string keys, no YAML aliases) or breaks any rule of
-    SPEC §2; with ``geometry=True`` (default) also when the initial state has a taut segment or
-    a taut interlink (the problem is infeasible from the start).
+    docs/format.md; with ``geometry=True`` (default) also when the initial state has a taut
+    segment or a taut interlink (the problem is infeasible from the start).
     """
     data = read_document(path)
     problem = problem_from_data(data, str(path))
@@ -58,7 +58,7 @@ def problem_from_data(data: Any, source: str = "<data>") -> Problem:
 
     Returns the :class:`Problem`. Raises :class:`InputError` naming ``source`` and the field
     for data beyond the limits of :func:`domain.reading.check_plain_data` or breaking a rule
-    of SPEC §2.
+    of docs/format.md.
     """
     check_plain_data(data, source)
     try:
@@ -81,7 +81,7 @@ def pose_from(source: str, where: str, pose: PoseIn) -> Pose:
 
 
 class _Builder:
-    """Applies the cross-field rules of SPEC §2 while converting to the frozen model."""
+    """Applies the cross-field rules of docs/format.md while converting to the frozen model."""
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -185,7 +185,7 @@ class _Builder:
         refs: list[ReferencePoint],
         supports: list[Support],
     ) -> None:
-        """Two boundary conditions never share an arc length (SPEC §2).
+        """Two boundary conditions never share an arc length (docs/format.md).
 
         Supports and reference points (clamped later) are boundary conditions; so is a grip
         point while grasped, hence a grip point may not sit on a support nor on another grip.

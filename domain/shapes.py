@@ -1,4 +1,4 @@
-"""Whole-cable shapes from per-segment solves (SPEC §1, paper §IV): the geometric oracle.
+"""Whole-cable shapes from per-segment solves (docs/format.md, paper §IV): the geometric oracle.
 
 A cable with boundary conditions at arc lengths s_1 < … < s_k is cut into clamped–clamped
 segments [s_i, s_{i+1}] and the two hanging ends [0, s_1] and [s_k, L]. Each piece is solved
@@ -49,8 +49,8 @@ class Piece:
     Cable arc length s maps to shape arc length ``origin + s``, or ``origin - s`` when
     ``reversed`` (the hanging end before the first BC is solved from that BC backwards). A
     piece may cover only part of its shape: after a grasp splits a piece, both halves are
-    restrictions of the shape they were cut from (the shape does not change, SPEC §4).
-    ``taut`` marks a piece that breaks the taut rule of SPEC §1, which holds in two cases
+    restrictions of the shape they were cut from (the shape does not change, docs/format.md).
+    ``taut`` marks a piece that breaks the taut rule of docs/format.md, which holds in two cases
     told apart by ``no_equilibrium``: False, the chord is too long (a physical verdict);
     True, the solver found no equilibrium (a numerical failure, ``reason`` says which).
     ``chord`` is the end-to-end distance [m] of a clamped–clamped piece. Without a shape,

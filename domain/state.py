@@ -69,7 +69,7 @@ class InterlinkStatus:
 
     @property
     def slack(self) -> bool:
-        """Paper eq. (7) with the margin of SPEC §1: distance < length − margin."""
+        """Paper eq. (7) with the margin of docs/format.md: distance < length − margin."""
         return self.distance < self.limit
 
 

@@ -1,4 +1,4 @@
-"""The plan validator (SPEC §4, paper §III-D): replay a plan and report every violation."""
+"""The plan validator (docs/format.md, paper §III-D): replay a plan and report every violation."""
 
 from __future__ import annotations
 
@@ -114,7 +114,7 @@ def validate_plan(
     mechanics: Mechanics | None = None,
     source: str = "<plan>",
 ) -> Report:
-    """Replay ``plan`` on ``problem`` and check SPEC §4 after every action set.
+    """Replay ``plan`` on ``problem`` and check docs/format.md after every action set.
 
     With ``motion_samples`` N > 0 (an int, at most :data:`MAX_MOTION_SAMPLES`), states at
     N − 1 intermediate points of every set's motion are checked too (the paper checks only

@@ -1,4 +1,4 @@
-"""Non-dimensional, gravity-aligned form of a boundary-value problem (SPEC §1 similarity).
+"""Non-dimensional, gravity-aligned form of a boundary-value problem (docs/format.md similarity).
 
 Translation and rotation about the gravity axis map solutions to solutions (paper §IV,
 properties 1–2), and dividing lengths by L leaves a problem that depends only on the scaled

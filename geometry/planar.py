@@ -2,7 +2,7 @@
 
 Non-dimensional (L = 1, EI = 1, gravity number Π = wL³/EI). The unknowns are the tangent
 angles ``θ_i`` at the mesh nodes (from the in-plane horizontal towards +z). The energy of
-SPEC §1 restricted to a plane with zero twist is discretised as
+docs/format.md restricted to a plane with zero twist is discretised as
 
     E = Σ_k (θ_{k+1} − θ_k)² / (2 h_k) + Π Σ_j γ_j sin θ_j,
 

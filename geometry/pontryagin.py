@@ -8,7 +8,7 @@ into the two-point BVP eq. (12) for ``(x, y, θ, p1, p2, p3)``:
     p1' = 0,       p2' = −L W_g,  p3' = L (p1 sin θ − p2 cos θ).
 
 (The paper's ``y`` is our ``z``.) With ``k1 = EI·L/2`` and ``W_g = w`` this is the physical
-energy of SPEC §1. Solved here with ``scipy.integrate.solve_bvp``; used as an independent
+energy of docs/format.md. Solved here with ``scipy.integrate.solve_bvp``; used as an independent
 reference in tests and as the comparison in ``bench/shape.py``. Not used by the planners.
 """
 

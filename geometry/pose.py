@@ -1,4 +1,4 @@
-"""Boundary poses and rod parameters (SPEC §1)."""
+"""Boundary poses and rod parameters (docs/format.md)."""
 
 from __future__ import annotations
 
@@ -56,7 +56,7 @@ def _unit(x: float, y: float, z: float) -> Array:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Pose:
-    """Position [m] and material frame of a cable cross-section (SPEC §1).
+    """Position [m] and material frame of a cable cross-section (docs/format.md).
 
     ``position`` and ``tangent`` are 3 numbers each (any sequence or array of shape
     ``(3,)``); ``tangent`` is normalised on construction and may have any finite length of at
@@ -137,7 +137,7 @@ class Pose:
 
 @dataclass(frozen=True, slots=True)
 class RodParams:
-    """Physical constants of a cable (SPEC §1).
+    """Physical constants of a cable (docs/format.md).
 
     length ``L`` [m], bending stiffness ``EI`` [N·m²] and torsional stiffness ``GJ`` [N·m²]
     in ``(0, MAX_PARAMETER]``, weight per unit length ``w`` [N/m] in ``[0, MAX_PARAMETER]``
@@ -166,7 +166,7 @@ class RodParams:
 
     @property
     def gravity_number(self) -> float:
-        """Π = w·L³/EI, the similarity invariant of gravity against bending (SPEC §1); +inf
+        """Π = w·L³/EI, the similarity invariant of gravity against bending (docs/format.md); +inf
         when the quotient overflows (a stiffness of a few 1e-324)."""
         return self.weight * self.length**3 / self.bending_stiffness
 

@@ -5,7 +5,7 @@ quaternions ``p_i`` (4 each) of the material frames at the interior nodes; the c
 frames at ``s = 0`` and ``s = 1`` are parameters, so the boundary conditions hold exactly at
 nodes. With ``r_k = conj(p_k) ⊗ p_{k+1} / (|p_k| |p_{k+1}|)`` and ``v_k`` its vector part,
 ``2 v_k / h_k`` is the Darboux vector at the midpoint (curvature components 1, 2 and twist
-component 3 in the material frame), and the energy of SPEC §1 is
+component 3 in the material frame), and the energy of docs/format.md is
 
     E = Σ_k (2/h_k) (v₁² + v₂² + γ v₃²) + Π Σ_j γ_j t_z,j + (μ/2) Σ_i (|p_i|² − 1)²,
 

@@ -2,7 +2,7 @@
 
 Quaternions are ``(w, x, y, z)`` arrays of shape ``(..., 4)``. The rotation ``R(q)`` maps the
 body frame onto the world frame; its columns are the material directors ``d1, d2, d3 = t``
-of a cable cross-section (SPEC §1).
+of a cable cross-section (docs/format.md).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 VERTICAL_TOL = 1e-9
-"""Below this horizontal tangent norm the roll reference switches from +z to +x (SPEC §1)."""
+"""Below this horizontal tangent norm the roll reference switches from +z to +x (docs/format.md)."""
 
 
 def quat_multiply(p: Array, q: Array) -> Array:
@@ -118,7 +118,7 @@ def quats_from_frames(r: Array) -> Array:
 
 def roll_reference(t: Array) -> Array:
     """Zero-roll director of unit tangents ``t`` ``(..., 3)``: the projection of +z onto the
-    plane normal to ``t``, or of +x where ``t`` is vertical (SPEC §1). Shape ``(..., 3)``."""
+    plane normal to ``t``, or of +x where ``t`` is vertical (docs/format.md). Shape ``(..., 3)``."""
     t = np.asarray(t, dtype=float)
     ez = np.broadcast_to(np.array([0.0, 0.0, 1.0]), t.shape)
     ex = np.broadcast_to(np.array([1.0, 0.0, 0.0]), t.shape)
@@ -141,7 +141,7 @@ def frames_from_tangent_roll(t: Array, roll: Array | float) -> Array:
 
 
 def roll_of_frames(r: Array) -> Array:
-    """Roll angles [rad] in ``(-π, π]`` of material frames ``(..., 3, 3)`` (SPEC §1)."""
+    """Roll angles [rad] in ``(-π, π]`` of material frames ``(..., 3, 3)`` (docs/format.md)."""
     t = r[..., :, 2]
     d1 = r[..., :, 0]
     e = roll_reference(t)

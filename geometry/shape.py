@@ -55,7 +55,7 @@ class Shape:
     ``success`` is False with ``reason`` a :class:`ShapeReason` (taut, no equilibrium, did
     not converge) and a human ``message`` when there is no usable equilibrium; the arrays then
     hold the last iterate (or a straight line for a taut request). ``energy`` [J] is the
-    energy of SPEC §1 with the height measured from z = 0; ``stable`` says whether the
+    energy of docs/format.md with the height measured from z = 0; ``stable`` says whether the
     equilibrium is a strict local minimum (reduced Hessian positive definite; for a planar
     solution, against perturbations in its plane), ``None`` if not determined. ``end`` is the
     requested end pose of a segment, the computed one of a hanging end. ``end_force`` ``(3,)``
@@ -273,7 +273,7 @@ class Shape:
         """Pose of the cross-section at arc length ``s`` [m], in the :class:`Pose` convention.
 
         The roll is the number that reproduces this material frame; it jumps by π where the
-        tangent passes through the vertical, because its reference does (SPEC §1)."""
+        tangent passes through the vertical, because its reference does (docs/format.md)."""
         s = real_number(s, "s")
         frame = self.frames(s)[0]
         return Pose(self.points(s)[0], frame[:, 2], float(roll_of_frames(frame)))

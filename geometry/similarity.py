@@ -1,4 +1,4 @@
-"""Memo and warm-start cache of shape solutions in non-dimensional form (SPEC §1).
+"""Memo and warm-start cache of shape solutions in non-dimensional form (docs/format.md).
 
 A solution of the canonical problem (:mod:`geometry.canonical`) serves every problem with
 the same invariants: translated, rotated about gravity, or scaled in length with

@@ -1,5 +1,5 @@
 """Public shape solvers: ``solve_segment`` (clamped–clamped) and ``solve_hanging``
-(clamped–free), SPEC §1 and §6.
+(clamped–free), docs/format.md and §6.
 
 Each call checks its arguments, puts the problem in canonical non-dimensional form
 (:mod:`geometry.canonical`), asks the cache, picks the exact planar path when the boundary
@@ -109,7 +109,7 @@ def solve_segment(
     cache: ShapeCache | None = None,
 ) -> Shape:
     """Equilibrium of a clamped–clamped segment of arc length ``rod.length`` from ``start``
-    to ``end`` (SPEC §1 energy, minimised).
+    to ``end`` (docs/format.md energy, minimised).
 
     ``guess`` (a nearby previous shape) makes the solve warm and keeps it on the guess's
     branch of equilibria. Returns a :class:`Shape`; ``success`` False means: a chord

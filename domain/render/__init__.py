@@ -1,4 +1,4 @@
-"""Pictures of system states (SPEC §5 ``dlotamp render``), in the style of paper Fig. 1.
+"""Pictures of system states (docs/format.md ``dlotamp render``), in the style of paper Fig. 1.
 
 A state shows its cables (3D curves, a colour each; a piece without equilibrium dashed),
 supports ▲, clamps (■ in use, □ free), reference points ×, manipulators (◆ holding, ◇ free)

@@ -1,4 +1,4 @@
-"""Animations of a replayed plan (SPEC §5 ``dlotamp render … -o OUT.gif``) and their titles.
+"""Animations of a replayed plan (docs/format.md ``dlotamp render … -o OUT.gif``) and their titles.
 
 A GIF has one frame per state: the initial one and the one after each action set, drawn by
 :func:`domain.render.state_figure` with axis limits fixed over the whole plan so that the

@@ -1,4 +1,4 @@
-"""An interactive 3D view of a replayed plan (SPEC §5 ``dlotamp render … -o OUT.html``).
+"""An interactive 3D view of a replayed plan (docs/format.md ``dlotamp render … -o OUT.html``).
 
 One self-contained HTML file (plotly.js embedded, nothing fetched from the network) with a
 slider and a play button over the states: the initial one and the one after each action set.

@@ -83,7 +83,7 @@ def _atom(text: str) -> Atom:
 
 
 class Primitive(enum.Enum):
-    """The primitive action (SPEC §4) an operator emits."""
+    """The primitive action (docs/format.md) an operator emits."""
 
     GRASP = "grasp"
     CLAMP = "clamp"

@@ -1,4 +1,4 @@
-"""The command line of SPEC §5. Only this module prints.
+"""The command line of docs/format.md. Only this module prints.
 
 - **Exit codes.** 0 success; 1 a negative answer (no plan found, plan invalid; for ``bench``
   a returned plan that fails validation, since "no plan" is one of its results); 2 bad input

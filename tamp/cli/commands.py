@@ -138,7 +138,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _read_plan(problem: Problem, path: str) -> Plan:
-    """The plan file at ``path``: JSON / YAML (SPEC §3), or a PDDL plan of the symbolic
+    """The plan file at ``path``: JSON / YAML (docs/format.md), or a PDDL plan of the symbolic
     domain (``.pddl``, or text of ``(operator args)`` lines such as Fast Downward's
     ``sas_plan``) mapped to action sets by the operator table."""
     from domain.symbolic.plan_text import is_pddl_plan_file

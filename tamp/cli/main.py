@@ -70,7 +70,7 @@ def _planner_name(text: str) -> str:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors and exit code 2 (SPEC §5)."""
+    """argparse with one-line errors and exit code 2 (docs/format.md)."""
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
@@ -156,8 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--format",
         choices=("json", "pddl"),
         default="json",
-        help="plan file format: json (SPEC) or pddl, the '(operator args)' lines VAL reads "
-        "(symbolic planners only); default json",
+        help="plan file format: json (docs/format.md) or pddl, the '(operator args)' lines "
+        "VAL reads (symbolic planners only); default json",
     )
     p.add_argument(
         "--time-limit",

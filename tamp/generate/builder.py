@@ -1,4 +1,4 @@
-"""The shared builder of generated problems: plain problem data (SPEC §2) assembled piece by
+"""The shared builder of generated problems: plain problem data (docs/format.md) assembled piece by
 piece, the parameter ranges every family draws from, and the shape solves a family uses to
 size interlinks and to check a goal state.
 
@@ -187,7 +187,7 @@ class ProblemData:
 def load(data: ProblemData | dict[str, Any]) -> tuple[Problem, State]:
     """The problem of ``data`` and its initial state (the checks of ``load_problem``).
 
-    Raises :class:`Reject` with the loader's message when a rule of SPEC §2 fails.
+    Raises :class:`Reject` with the loader's message when a rule of docs/format.md fails.
     """
     if isinstance(data, ProblemData):
         data = data.data()

@@ -34,7 +34,7 @@ def _pose_sig(pose: Pose) -> PoseSig:
 
 
 def boundary_motion(problem: Problem, state: State, actions: ActionSet) -> Motion:
-    """The conditions of every cable before and after ``actions`` (SPEC §4's effects): the
+    """The conditions of every cable before and after ``actions`` (docs/format.md's effects): the
     end pose is where the set leaves a condition, the start pose where its motion begins."""
     before: dict[str, list[Cond]] = {
         c: [(bc.s, bc.kind, bc.owner, _pose_sig(bc.pose), _pose_sig(bc.pose)) for bc in bcs]

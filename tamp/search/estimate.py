@@ -1,6 +1,6 @@
 """The admissible estimate of the action sets a state still needs.
 
-Facts the estimate rests on (SPEC §4): a manipulator appears at most once in a set; a clamp
+Facts the estimate rests on (docs/format.md): a manipulator appears at most once in a set; a clamp
 needs the clamping manipulator to hold a grip of that cable, so its grasp is in an earlier
 set; clamping frees the manipulator; a plan ends with every manipulator free. So in T more
 sets a manipulator clamps at most ⌊(T + b)/2⌋ references, with b = 1 when it already holds

@@ -8,7 +8,7 @@
 - :mod:`tamp.suite.results`: the JSON Lines results file (streaming, resume);
 - :mod:`tamp.suite.report`: the report (markdown, HTML, figures) of a results file.
 
-Every file is read and checked (SPEC §2 without the geometry) by :func:`load_suites` before
+Every file is read and checked (docs/format.md without the geometry) by :func:`load_suites` before
 anything runs, so a malformed file stops a run before it starts. A problem whose initial
 state is infeasible is a result, not bad input: each planner gets an ``infeasible`` row.
 A worker plans through ``tamp.suite.plan`` (looked up at each task), which a test may
