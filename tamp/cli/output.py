@@ -9,7 +9,6 @@ import enum
 import json
 import math
 import os
-import stat
 import sys
 import threading
 from collections.abc import Iterator, Sequence
@@ -76,39 +75,22 @@ def writing(path: Path) -> Iterator[None]:
         raise InputError(str(path), "", exc.strerror or str(exc)) from exc
 
 
-def in_place(path: Path) -> bool:
-    """True for an existing output that is neither a regular file nor a directory (a device
-    such as /dev/null, a FIFO): a rename would replace it, so it is written in place."""
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        return False
-    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
-
-
 def write_bytes(path: Path, data: bytes) -> None:
-    """Write an output file atomically (through a symbolic link to its target) or in place
-    (:func:`in_place`); InputError naming ``path`` if it cannot be written."""
+    """Write an output file with :func:`domain.atomic.write_bytes_atomic` (atomically, through
+    a symbolic link to its target, a device such as /dev/null in place); InputError naming
+    ``path`` if it cannot be written."""
     from domain.atomic import write_bytes_atomic
 
     with writing(path):
-        if in_place(path):
-            with open(path, "wb") as handle:
-                handle.write(data)
-        else:
-            write_bytes_atomic(os.path.realpath(path), data)
+        write_bytes_atomic(path, data)
 
 
 def write_plan(plan: Plan, path: Path) -> None:
     """Write a plan file with :func:`domain.plan.save_plan` (as :func:`write_bytes`)."""
-    from domain.plan import plan_to_data, save_plan
+    from domain.plan import save_plan
 
-    if in_place(path):
-        write_bytes(path, (json.dumps(plain(plan_to_data(plan)), indent=1) + "\n").encode())
-        return
     with writing(path):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        save_plan(plan, os.path.realpath(path))
+        save_plan(plan, path)
 
 
 class LiveBars:
