@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from domain.progress import stage
 from tamp.search.context import Search, describe_set
 from tamp.search.node import Key, Node
-from tamp.search.repairs import repair_candidates
 from tamp.search.successors import Candidate, candidates, priority, resolved
 
 
@@ -101,15 +100,7 @@ def best_first(
                     + (" (remembered): " if verdict.remembered else ": ")
                     + "; ".join(v.message for v in verdict.violations[:2])
                 )
-                fixes = repair_candidates(
-                    cand,
-                    verdict,
-                    options,
-                    search.config,
-                    search.oracle.mech,
-                    search.deadline,
-                    depth,
-                )
+                fixes = search.repairs(cand, verdict, depth)
                 for fix, fix_depth in fixes:
                     search.counters["repairs"] += 1
                     push(fix, fix_depth)

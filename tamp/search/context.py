@@ -13,7 +13,9 @@ from tamp.planner import Deadline, PlannerConfig
 from tamp.search.estimate import remaining_sets
 from tamp.search.node import Node, state_key
 from tamp.search.options import SearchOptions
-from tamp.search.oracle import Oracle
+from tamp.search.oracle import Judgement, Oracle
+from tamp.search.repairs import repair_candidates
+from tamp.search.successors import Candidate
 
 log = logging.getLogger("tamp.search")
 
@@ -53,6 +55,15 @@ class Search:
 
     def out_of_time(self) -> bool:
         return self.deadline.expired()
+
+    def repairs(
+        self, cand: Candidate, verdict: Judgement, depth: int
+    ) -> list[tuple[Candidate, int]]:
+        """:func:`tamp.search.repairs.repair_candidates` of rejected ``cand`` under this
+        search's options, config, oracle and deadline."""
+        return repair_candidates(
+            cand, verdict, self.options, self.config, self.oracle.mech, self.deadline, depth
+        )
 
     def node(
         self,

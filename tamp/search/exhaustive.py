@@ -17,7 +17,6 @@ from tamp.planner import PlannerConfig, PlanResult
 from tamp.search.context import Search, describe_set
 from tamp.search.node import Key, Node
 from tamp.search.options import SearchOptions
-from tamp.search.repairs import repair_candidates
 from tamp.search.successors import Candidate, candidates, resolved
 
 
@@ -49,15 +48,7 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
                 parent = cand.parent
                 verdict = search.oracle.judge(parent.id, parent.state, cand.actions, parent.g)
                 if verdict.state is None:
-                    fixes = repair_candidates(
-                        cand,
-                        verdict,
-                        options,
-                        search.config,
-                        search.oracle.mech,
-                        search.deadline,
-                        depth,
-                    )
+                    fixes = search.repairs(cand, verdict, depth)
                     search.counters["repairs"] += len(fixes)
                     level.extend(fixes)
                     continue

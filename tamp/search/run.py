@@ -141,7 +141,7 @@ def _result(
         "oracle_calls": oracle.calls,
         "oracle_memo_hits": oracle.memo_hits,
         "conflict_hits": oracle.conflicts.hits,
-        "shape_solves": oracle.mech.solves,
+        **oracle.mech.stats(),
         "cache_hits": oracle.mech.memo_hits,
         **{
             k: v for k, v in sorted(search.counters.items()) if k not in ("expansions", "generated")
