@@ -11,6 +11,8 @@ import math
 from numbers import Integral, Real
 from typing import TypeVar
 
+import numpy as np
+
 T = TypeVar("T")
 
 
@@ -32,6 +34,18 @@ def optional(value: object, cls: type[T], name: str) -> T | None:
     if value is None:
         return None
     return require(value, cls, name, f"a {cls.__name__} or None")
+
+
+def numeric_array(value: object, expected: str) -> np.ndarray:
+    """``value`` as a numpy array of numbers (any shape; the caller checks it);
+    :class:`ArgumentTypeError` saying ``expected`` for anything that is not numbers."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise ArgumentTypeError(f"{expected}, got {value!r:.80}") from exc
+    if raw.dtype.kind not in "iuf":
+        raise ArgumentTypeError(f"{expected}, got {value!r:.80}")
+    return raw
 
 
 def real_number(value: object, name: str) -> float:

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geometry.arguments import ArgumentTypeError, real_number
+from geometry.arguments import numeric_array, real_number
 from geometry.rotations import Array, frame_from_tangent_roll, quat_from_frame
 
 MAX_PARAMETER = 1e6
@@ -26,12 +26,7 @@ MIN_TANGENT = 1e-12
 def _vector(value: object, name: str) -> tuple[float, float, float]:
     """The 3 components of ``value`` (shape ``(3,)``) as finite floats; ArgumentTypeError
     for non-numbers, ValueError for another shape or a non-finite component."""
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:
-        raise ArgumentTypeError(f"{name} must be 3 numbers, got {value!r:.80}") from exc
-    if raw.dtype.kind not in "iuf":
-        raise ArgumentTypeError(f"{name} must be 3 numbers, got {value!r:.80}")
+    raw = numeric_array(value, f"{name} must be 3 numbers")
     if raw.shape != (3,):
         raise ValueError(f"{name} must have shape (3,), got shape {raw.shape}")
     # scalar arithmetic: on 3 numbers it is several times faster than numpy reductions

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from geometry.arguments import ArgumentTypeError, real_number
+from geometry.arguments import numeric_array, real_number
 from geometry.pose import Pose, RodParams
 from geometry.rotations import Array, frames_from_quats, roll_of_frames, tangents_from_quats
 
@@ -218,12 +218,7 @@ class Shape:
         return self._tangents
 
     def _locate(self, s: object) -> tuple[Array, Array, Array]:
-        try:
-            raw = np.asarray(s)
-        except (TypeError, ValueError) as exc:
-            raise ArgumentTypeError(f"s must be a number or a 1-D array of numbers: {exc}") from exc
-        if raw.dtype.kind not in "iuf":
-            raise ArgumentTypeError(f"s must be a number or a 1-D array of numbers, got {s!r:.80}")
+        raw = numeric_array(s, "s must be a number or a 1-D array of numbers")
         arr = np.atleast_1d(raw.astype(float, copy=False))
         if arr.ndim != 1:
             raise ValueError(f"s must be a scalar or a 1-D array, got shape {arr.shape}")
