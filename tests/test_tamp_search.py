@@ -15,6 +15,7 @@ from domain.model import Problem
 from domain.plan import ClampCable, GraspCable
 from domain.shapes import Mechanics
 from domain.state import initial_state
+from domain.symbolic.operators import Primitive
 from tamp import PlannerConfig, plan
 from tamp.planner import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
@@ -271,7 +272,7 @@ def test_trace_only_when_asked_and_result_pickles() -> None:
 def test_macro_table_declares_each_macro_once() -> None:
     names = [m.name for m in MACROS]
     assert len(names) == len(set(names))
-    assert {m.emits for m in MACROS} == {"grasp", "clamp", "reposition", "release"}
+    assert {m.emits for m in MACROS} == set(Primitive)
     assert all(m.when in ("free", "holding") and m.doc for m in MACROS)
 
 

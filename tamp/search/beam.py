@@ -87,6 +87,14 @@ def beam_sets(
     partial set, ``complete`` says whether a finished set is admissible.
     Returns them best first; empty when no admissible set survives."""
     order = usefulness_order(state, per_m)
+    part: dict[int, tuple[str, tuple[object, ...]]] = {}  # id(action) → its signature part
+    for _, choices in per_m:
+        for _, a in choices:
+            part[id(a)] = (repr(ident[a.manipulator]), action_signature(a))
+
+    def signature(chosen: Chosen) -> tuple[object, ...]:
+        return tuple(sorted(part[id(a)] for _, a in chosen))  # = set_signature(chosen, ident)
+
     beam: list[tuple[tuple[float, ...], Chosen]] = [(score(()), ())]
     for step, i in enumerate(order):
         last = step == len(order) - 1
@@ -94,7 +102,7 @@ def beam_sets(
         seen: set[tuple[object, ...]] = set()
         grown: list[tuple[tuple[float, ...], Chosen]] = []
         for rank, chosen in beam:
-            sig = set_signature(chosen, ident)
+            sig = signature(chosen)
             if sig not in seen:
                 seen.add(sig)
                 if not last or complete(chosen):
@@ -103,7 +111,7 @@ def beam_sets(
                 if collides(chosen, choice[1]):
                     continue
                 longer = (*chosen, choice)
-                sig = set_signature(longer, ident)
+                sig = signature(longer)
                 if sig in seen:
                     continue
                 seen.add(sig)

@@ -67,7 +67,7 @@ def best_first(
 
     def expand(node: Node) -> None:
         search.counters["expansions"] += 1
-        for cand in candidates(problem, node, options):
+        for cand in candidates(problem, node, options, search.index):
             push(cand)
 
     with stage("tamp search") as advance:

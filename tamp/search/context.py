@@ -11,6 +11,7 @@ from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, Repo
 from domain.state import State
 from tamp.planner import Deadline, PlannerConfig
 from tamp.search.estimate import remaining_sets
+from tamp.search.index import ProblemIndex
 from tamp.search.node import Node, state_key
 from tamp.search.options import SearchOptions
 from tamp.search.oracle import Judgement, Oracle
@@ -34,6 +35,8 @@ class Search:
     ``counters``: expansions, generated candidates, repairs, duplicates, bound prunes.
     ``clamped_ever``: every reference clamped in some accepted state (for the no-plan
     reason). ``trace``: decisions, one line each, when ``config.trace`` is set.
+    ``index``: the problem's lookup tables (:mod:`tamp.search.index`).
+    ``proof``: why no plan exists, when a necessary condition settled it before the search.
     """
 
     problem: Problem
@@ -45,7 +48,12 @@ class Search:
     clamped_ever: set[str] = field(default_factory=set)
     trace: list[str] = field(default_factory=list)
     started: float = 0.0
+    proof: str = ""
+    index: ProblemIndex = field(init=False)
     _ids: int = 0
+
+    def __post_init__(self) -> None:
+        self.index = ProblemIndex.of(self.problem)
 
     def note(self, message: str) -> None:
         """Record one decision (DEBUG log; kept when tracing)."""

@@ -25,7 +25,8 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
     or None when every level is exhausted or the time limit passed (``search.counters``)."""
     problem, options = search.problem, search.options
     seen: dict[Key, int] = {root.key: 0}
-    level: list[tuple[Candidate, int]] = [(c, 0) for c in candidates(problem, root, options)]
+    first = candidates(problem, root, options, search.index)
+    level: list[tuple[Candidate, int]] = [(c, 0) for c in first]
     search.counters["expansions"] += 1
     with stage("tamp exhaustive search") as advance:
         while level:
@@ -61,7 +62,7 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
                     continue
                 search.counters["expansions"] += 1
                 advance()
-                upcoming += [(c, 0) for c in candidates(problem, node, options)]
+                upcoming += [(c, 0) for c in candidates(problem, node, options, search.index)]
             level = upcoming
     return None
 

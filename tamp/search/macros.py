@@ -14,6 +14,11 @@ compositions of these across consecutive sets:
 - hold part-way: ``hold-part-way`` or ``lift`` of a held grip, clamps by others, then its
   own ``align-clamp``.
 - release and re-grasp elsewhere: ``release``, then a grasp of another grip.
+
+Each macro names the operators of the symbolic domain
+(:data:`domain.symbolic.operators.OPERATORS`) it realises; the primitive it emits and
+whether its manipulator is free or holding are read from those operators, so the two
+tables cannot drift apart (:func:`macro` raises at import when they disagree).
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ import numpy as np
 from domain.model import Interlink, Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
+from domain.symbolic.operators import OPERATORS, Operator, Primitive
 from geometry import Pose
 from tamp.search.estimate import serving_refs
 from tamp.search.node import Node
@@ -77,16 +83,65 @@ class Expansion:
         return bc is None or bc.kind == "grasp"
 
 
+ACTION_OF: dict[Primitive, type[Action]] = {
+    Primitive.GRASP: GraspCable,
+    Primitive.CLAMP: ClampCable,
+    Primitive.REPOSITION: RepositionManipulator,
+    Primitive.RELEASE: ReleaseManipulator,
+}
+"""The primitive action class (domain.plan) of each :class:`Primitive`."""
+
+
 @dataclass(frozen=True, slots=True)
 class Macro:
     """One entry of :data:`MACROS`: ``generate(expansion, manipulator)`` yields the actions
-    of kind ``emits`` that manipulator may take; ``when`` is 'free' or 'holding'."""
+    a manipulator may take in the next set. ``realises``: the symbolic operators
+    (:data:`domain.symbolic.operators.OPERATORS`) whose primitive the macro proposes;
+    ``emits`` (their :class:`Primitive`) and ``when`` ('free' or 'holding', their
+    ``free m`` / ``holding m g`` precondition) are derived from them by :func:`macro`."""
 
     name: str
-    emits: str
+    realises: tuple[str, ...]
+    emits: Primitive
     when: str
     doc: str
     generate: Callable[[Expansion, str], Iterator[Action]]
+
+
+def manipulator_status(op: Operator) -> str:
+    """'free' or 'holding': the precondition of ``op`` on its manipulator ``m``.
+
+    ValueError when ``op`` requires neither or both."""
+    found = {
+        a.predicate
+        for a in op.preconditions
+        if a.predicate in ("free", "holding") and a.args[:1] == ("m",)
+    }
+    if len(found) != 1:
+        raise ValueError(f"operator {op.name} needs exactly one of free m / holding m g")
+    return found.pop()
+
+
+def macro(
+    name: str, realises: tuple[str, ...], generate: Callable[[Expansion, str], Iterator[Action]]
+) -> Macro:
+    """The macro ``name`` realising the operators ``realises``, with ``emits`` and ``when``
+    derived from them and the generator's docstring as its doc.
+
+    ValueError when ``realises`` is empty, names an unknown operator, or its operators
+    disagree on the primitive they emit or on free / holding."""
+    if not realises:
+        raise ValueError(f"macro {name} realises no operator")
+    unknown = [op for op in realises if op not in OPERATORS]
+    if unknown:
+        raise ValueError(f"macro {name} realises unknown operators {', '.join(unknown)}")
+    ops = [OPERATORS[op] for op in realises]
+    emits = {op.emits for op in ops}
+    when = {manipulator_status(op) for op in ops}
+    if len(emits) != 1 or len(when) != 1:
+        detail = ", ".join(f"{o.name}: {o.emits.value} when {manipulator_status(o)}" for o in ops)
+        raise ValueError(f"macro {name} realises operators that disagree ({detail})")
+    return Macro(name, realises, emits.pop(), when.pop(), generate.__doc__ or "", generate)
 
 
 def align_grasp(exp: Expansion, m_id: str) -> Iterator[Action]:
@@ -190,13 +245,17 @@ def release(exp: Expansion, m_id: str) -> Iterator[Action]:
         yield ReleaseManipulator(m_id)
 
 
+_CLAMPS = ("clamp", "clamp_after", "clamp_first", "clamp_second", "clamp_second_after")
+_CLAMPS_WHILE_HELD = ("clamp_lifting", "clamp_beside", "clamp_held", "clamp_next")
+_ASSIST_CLAMPS = ("clamp_assist", "clamp_assist_next")
+
 MACROS: tuple[Macro, ...] = (
-    Macro("align-clamp", "clamp", "holding", align_clamp.__doc__ or "", align_clamp),
-    Macro("align-grasp", "grasp", "free", align_grasp.__doc__ or "", align_grasp),
-    Macro("support-grasp", "grasp", "free", support_grasp.__doc__ or "", support_grasp),
-    Macro("hold-part-way", "reposition", "holding", hold_part_way.__doc__ or "", hold_part_way),
-    Macro("lift", "reposition", "holding", lift.__doc__ or "", lift),
-    Macro("release", "release", "holding", release.__doc__ or "", release),
+    macro("align-clamp", _CLAMPS + _CLAMPS_WHILE_HELD + _ASSIST_CLAMPS, align_clamp),
+    macro("align-grasp", ("grasp",), align_grasp),
+    macro("support-grasp", ("grasp", "grasp_held"), support_grasp),
+    macro("hold-part-way", ("reposition_start",), hold_part_way),
+    macro("lift", ("reposition", "reposition_start"), lift),
+    macro("release", ("release", "release_held", "release_listed"), release),
 )
 """The per-manipulator macros, in the order their actions are tried."""
 

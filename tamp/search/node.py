@@ -70,16 +70,16 @@ def state_key(
     holding: Mapping[str, tuple[str, str]],
     poses: Mapping[str, Pose],
     resolution: float,
+    reach: Mapping[str, str] | None = None,
 ) -> Key:
     """The duplicate-detection key of a state: its clamped references, and for each holding
     manipulator its grip and rounded pose. Free manipulators' poses and the cables' shapes
     are left out (shapes follow from the boundary conditions the key names), and
     manipulators are named by their reach, so swapping two interchangeable ones is the
-    same state."""
-    holds = tuple(
-        sorted(
-            (repr(problem.manipulator(m).reach), holding[m][1], pose_key(poses[m], resolution))
-            for m in holding
-        )
-    )
+    same state. ``reach``: manipulator id → repr of its reach, when already tabled."""
+
+    def name(m: str) -> str:
+        return reach[m] if reach is not None else repr(problem.manipulator(m).reach)
+
+    holds = tuple(sorted((name(m), holding[m][1], pose_key(poses[m], resolution)) for m in holding))
     return frozenset(clamped), holds

@@ -25,6 +25,9 @@ class SearchOptions:
     ``enumerate_limit``: the most combinations of the manipulators' choices a node's
     candidate sets are enumerated from; above it they are built one manipulator at a time,
     keeping the ``beam_width`` best partial sets (:mod:`tamp.search.beam`).
+    ``prove_no_plan``: check the cheap necessary conditions of :mod:`tamp.search.necessary`
+    before the best-first search, and report NO_PLAN at once when one fails (the
+    exhaustive search never uses them: it is their ground truth).
     """
 
     weight: float = 2.0
@@ -39,6 +42,7 @@ class SearchOptions:
     max_expansions: int = 0
     enumerate_limit: int = 1024
     beam_width: int = 24
+    prove_no_plan: bool = True
 
     def __post_init__(self) -> None:
         if not self.weight >= 1.0:

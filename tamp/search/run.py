@@ -24,6 +24,7 @@ from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 from tamp.search.best_first import Bound, best_first
 from tamp.search.context import Search
 from tamp.search.estimate import unreachable_refs
+from tamp.search.necessary import no_plan_reason
 from tamp.search.node import Node
 from tamp.search.options import SearchOptions
 from tamp.search.oracle import Oracle
@@ -40,12 +41,19 @@ def plan_tamp(
 
     Returns a :class:`PlanResult`: SOLVED with a valid plan; INFEASIBLE when the initial
     state breaks a rule; NO_PLAN ("no plan within the strategy set") with what blocks when
-    the search space is exhausted; TIMEOUT when the time limit comes first.
+    a necessary condition fails before the search (:mod:`tamp.search.necessary`, with
+    ``options.prove_no_plan``) or the search space is exhausted; TIMEOUT when the time
+    limit comes first.
     """
     opts = options if options is not None else SearchOptions()
     optimize = opts.optimize if opts.optimize is not None else config.optimize
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
+        if opts.prove_no_plan:
+            search.proof = no_plan_reason(problem, root.state)
+            if search.proof:
+                search.note(f"proved before searching: {search.proof}")
+                return None
         found = best_first(search, root, opts.weight, accept, guide=opts.guide, relaxed=True)
         if found is None:
             return None
@@ -120,7 +128,11 @@ def _failure(search: Search, t0: float) -> PlanResult:
     if search.counters["expansion_cap"]:
         reason = f"expansion cap of {search.options.max_expansions} reached"
         return _result(search, None, PlanStatus.TIMEOUT, reason, t0)
-    reason = f"no plan within the strategy set: {search.blocking_reason()}"
+    blocks = search.blocking_reason()
+    if search.proof:
+        blocks = search.proof + ("" if blocks.startswith("no candidate") else f"; {blocks}")
+        search.counters["proved_before_search"] = 1
+    reason = f"no plan within the strategy set: {blocks}"
     search.note(reason)
     return _result(search, None, PlanStatus.NO_PLAN, reason, t0)
 

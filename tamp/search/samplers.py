@@ -76,18 +76,22 @@ def lift_poses(
     where play [m] is how far the interlink's end on this cable can rise before the link is
     taut with its partner where it is now. Empty when there is no such interlink."""
     fractions = tuple(fractions)
-    status = {st.id: st for st in interlink_status(problem, state.shapes)}
+    margin = problem.tolerances.interlink_margin
     out = []
     for link_id in influenced_links(problem, state, cable_id, s_grip):
-        st = status[link_id]
-        if st.distance < NEAR_TAUT * st.limit:
-            continue
         link = problem.interlink(link_id)
+        a, b = link.ends  # the distance of domain.state.interlink_status, for this link only
+        d = float(
+            np.linalg.norm(state.shapes[a.cable].point(a.s) - state.shapes[b.cable].point(b.s))
+        )
+        limit = link.length - margin
+        if d < NEAR_TAUT * limit:
+            continue
         here, there = link.end_on(cable_id), link.other(cable_id)
         p = state.shapes[cable_id].point(here.s)
         t = state.shapes[there.cable].point(there.s)
         horizontal = float(np.hypot(*(t - p)[:2]))
-        usable = (1 - BUFFER) * st.limit
+        usable = (1 - BUFFER) * limit
         if horizontal >= usable:
             continue
         play = math.sqrt(usable**2 - horizontal**2) + float(t[2] - p[2])

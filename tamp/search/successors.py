@@ -28,10 +28,12 @@ from domain.state import State
 from geometry import Pose
 from tamp.search.beam import Chosen, beam_sets, identities, set_signature
 from tamp.search.estimate import relaxed_sets, remaining_sets, serving_refs
+from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.node import Key, Node, state_key
 from tamp.search.options import SearchOptions
 from tamp.search.preview import LinksOf, PointOf, risk
+from tamp.search.scoring import Scorer
 
 AFTER = 0.0
 """Weight, relative to ``guide``, of the interlinks the preview predicts taut once the held
@@ -69,35 +71,47 @@ def child_of(
     actions: ActionSet,
     resolution: float,
     pose_of: Callable[[str, float], Pose] | None = None,
+    index: ProblemIndex | None = None,
 ) -> tuple[int, float, Key, tuple[tuple[str, int], ...]]:
     """(estimate, relaxed estimate, duplicate key, reposition counts) of the state
     ``actions`` reach from ``node``, computed without solving shapes (``pose_of`` memoises
-    the node's poses)."""
+    the node's poses; ``index``, the search's tables, spares the problem's scans)."""
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
-    clamped, holding = symbolic_child(problem, state, actions)
+    clamped, holding = symbolic_child(problem, state, actions, index)
     poses: dict[str, Pose] = {}
     reps = dict(node.reps)
     for m in holding:
         poses[m] = state.manipulators[m].pose
     for a in actions:
         if isinstance(a, GraspCable):
-            poses[a.manipulator] = pose_of(a.cable, problem.cable(a.cable).grip(a.grip).s)
+            s = (
+                index.grip_s[(a.cable, a.grip)]
+                if index is not None
+                else problem.cable(a.cable).grip(a.grip).s
+            )
+            poses[a.manipulator] = pose_of(a.cable, s)
             reps[a.manipulator] = 0
         elif isinstance(a, ClampCable | ReleaseManipulator):
             reps.pop(a.manipulator, None)
         elif isinstance(a, RepositionManipulator):
             poses[a.manipulator] = a.pose
             reps[a.manipulator] = reps.get(a.manipulator, 0) + 1
-    h = remaining_sets(problem, clamped, holding)
-    relaxed = relaxed_sets(problem, clamped, holding)
-    key = state_key(problem, clamped, holding, {m: poses[m] for m in holding}, resolution)
+    held_poses = {m: poses[m] for m in holding}
+    if index is None:
+        h = remaining_sets(problem, clamped, holding)
+        relaxed = relaxed_sets(problem, clamped, holding)
+        key = state_key(problem, clamped, holding, held_poses, resolution)
+    else:
+        h = index.remaining_sets(clamped, holding)
+        relaxed = index.relaxed_sets(clamped, holding)
+        key = state_key(problem, clamped, holding, held_poses, resolution, index.reach)
     return h, relaxed, key, tuple(sorted(reps.items()))
 
 
 def symbolic_child(
-    problem: Problem, state: State, actions: Iterable[Action]
+    problem: Problem, state: State, actions: Iterable[Action], index: ProblemIndex | None = None
 ) -> tuple[set[str], dict[str, tuple[str, str]]]:
     """(clamped references, manipulator id → held (cable, grip)) after ``actions`` from
     ``state``: the part of the child that needs neither shapes nor poses."""
@@ -107,7 +121,8 @@ def symbolic_child(
         if isinstance(a, GraspCable):
             holding[a.manipulator] = (a.cable, a.grip)
         elif isinstance(a, ClampCable):
-            clamped.add(problem.clamp_owner(a.clamp)[1].id)
+            owner = index.owner[a.clamp] if index is not None else problem.clamp_owner(a.clamp)
+            clamped.add(owner[1].id)
             holding.pop(a.manipulator, None)
         elif isinstance(a, ReleaseManipulator):
             holding.pop(a.manipulator, None)
@@ -139,38 +154,44 @@ def preview_order(
     return float(now), float(after), worst, -float(len(actions))
 
 
-def candidates(problem: Problem, node: Node, options: SearchOptions) -> list[Candidate]:
+def candidates(
+    problem: Problem, node: Node, options: SearchOptions, index: ProblemIndex | None = None
+) -> list[Candidate]:
     """The candidate action sets from ``node`` (at least one manipulator acts; no grip or
     clamp taken twice; repositions only beside a grasp or clamp), with their symbolic
     children, one per set up to swapping interchangeable manipulators.
 
     Every such set when there are at most ``options.enumerate_limit`` combinations of the
     manipulators' choices; otherwise the ``options.beam_width`` best ones built one
-    manipulator at a time (:mod:`tamp.search.beam`)."""
+    manipulator at a time (:mod:`tamp.search.beam`). ``index``: the search's tables of
+    ``problem`` (built here when None)."""
+    if index is None:
+        index = ProblemIndex.of(problem)
     exp = Expansion(problem, node, options)
     per_m = [(m.id, manipulator_options(exp, m.id)) for m in problem.manipulators]
     ident = identities(problem, node.state)
+    scorer = Scorer(index, node.state, exp.point)
 
     def evaluate(chosen: Chosen) -> Candidate:
         actions: ActionSet = tuple(a for _, a in chosen)
-        h, relaxed, key, reps = child_of(problem, node, actions, options.pose_resolution, exp.pose)
-        order = preview_order(problem, node.state, actions, exp.point, exp.links_of)
+        h, relaxed, key, reps = child_of(
+            problem, node, actions, options.pose_resolution, exp.pose, index
+        )
+        order = scorer.preview_order(actions)
         labels = tuple(label for label, _ in chosen)
         return Candidate(node, actions, labels, h, relaxed, key, reps, order)
 
     def complete(chosen: Chosen) -> bool:
-        return admissible(problem, node, chosen)
+        return admissible(problem, node, chosen, index)
 
     if math.prod(1 + len(opts) for _, opts in per_m) > options.enumerate_limit:
 
         def score(chosen: Chosen) -> tuple[float, ...]:
             # the beam's order is priority() of the evaluated candidate; a partial set
             # needs only its two inputs (no duplicate key, no rounded estimate)
-            actions: ActionSet = tuple(a for _, a in chosen)
-            clamped, holding = symbolic_child(problem, node.state, actions)
-            relaxed = relaxed_sets(problem, clamped, holding)
-            order = preview_order(problem, node.state, actions, exp.point, exp.links_of)
-            return rank(relaxed, order, options.weight, options.guide)
+            actions = [a for _, a in chosen]
+            relaxed = scorer.relaxed(actions)
+            return rank(relaxed, scorer.preview_order(actions), options.weight, options.guide)
 
         beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
         return [evaluate(chosen) for chosen in beam]
@@ -179,7 +200,7 @@ def candidates(problem: Problem, node: Node, options: SearchOptions) -> list[Can
     per_choice = [[None, *opts] for _, opts in per_m]
     for combo in itertools.product(*per_choice):
         chosen: Chosen = tuple(c for c in combo if c is not None)
-        if not chosen or not admissible(problem, node, chosen):
+        if not chosen or not admissible(problem, node, chosen, index):
             continue
         sig = set_signature(chosen, ident)
         if sig not in seen:
@@ -202,7 +223,9 @@ def rank(h: float, order: tuple[float, ...], weight: float, guide: float) -> tup
     return (weight * h + guide * (order[0] + AFTER * order[1]), h, *order)
 
 
-def admissible(problem: Problem, node: Node, chosen: Chosen) -> bool:
+def admissible(
+    problem: Problem, node: Node, chosen: Chosen, index: ProblemIndex | None = None
+) -> bool:
     """The successor function's rules for a complete set: no grip or clamp taken twice; a
     reposition only beside a grasp or a clamp; a support grasp only when some manipulator
     will hold a grip that can clamp."""
@@ -213,11 +236,13 @@ def admissible(problem: Problem, node: Node, chosen: Chosen) -> bool:
     if not grips and not clamps and any(isinstance(a, RepositionManipulator) for _, a in chosen):
         return False  # a move serves the grasp or clamp it accompanies; alone it only wanders
     if any(label == "support-grasp" for label, _ in chosen):
-        return _clamp_partner(problem, node, list(chosen))  # with no one to clamp, idle
+        return _clamp_partner(problem, node, list(chosen), index)  # no one to clamp: idle
     return True
 
 
-def _clamp_partner(problem: Problem, node: Node, chosen: list[tuple[str, Action]]) -> bool:
+def _clamp_partner(
+    problem: Problem, node: Node, chosen: list[tuple[str, Action]], index: ProblemIndex | None
+) -> bool:
     """True when, after ``chosen``, some manipulator holds a grip serving a reference (one
     that can clamp beside the supports)."""
     holding = {m.id: m.holding for m in node.state.manipulators.values() if m.holding}
@@ -227,6 +252,8 @@ def _clamp_partner(problem: Problem, node: Node, chosen: list[tuple[str, Action]
         elif isinstance(a, ClampCable | ReleaseManipulator):
             holding.pop(a.manipulator, None)
     clamped = node.state.clamped
+    if index is not None:
+        return any(index.serves(c, g, clamped) for c, g in holding.values())
     return any(serving_refs(problem, c, g, clamped) for c, g in holding.values())
 
 

@@ -1,0 +1,88 @@
+"""The necessary conditions checked before the search prove NO_PLAN only where the search
+itself finds none, and prove nothing on solvable problems."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from domain import load_problem
+from domain.model import Manipulator, Problem
+from domain.shapes import Mechanics
+from domain.state import initial_state
+from tamp import PlannerConfig
+from tamp.planner import PlanStatus
+from tamp.search import SearchOptions, plan_tamp
+from tamp.search.exhaustive import plan_exhaustive
+from tamp.search.necessary import first_clamp_need, no_plan_reason, pins
+
+PROBLEMS = Path(__file__).parents[1] / "problems"
+QUICK = PlannerConfig(time_limit_s=120)
+SEARCH_ONLY = SearchOptions(prove_no_plan=False)
+
+
+def reason_of(prob: Problem) -> str:
+    return no_plan_reason(prob, initial_state(prob, Mechanics(prob)))
+
+
+def test_infeasible_is_proved_before_searching_and_the_search_agrees() -> None:
+    prob = load_problem(PROBLEMS / "infeasible.yaml")
+    proved = plan_tamp(prob, QUICK)
+    assert proved.status is PlanStatus.NO_PLAN
+    assert proved.stats["expansions"] == 0 and proved.stats["proved_before_search"] == 1
+    assert "the first clamp needs at least 3 manipulators, there are 2" in proved.reason
+    for link in ("l12", "l23", "l13"):
+        assert f"interlink {link}" in proved.reason
+    searched = plan_tamp(prob, QUICK, SEARCH_ONLY)
+    assert searched.status is PlanStatus.NO_PLAN and searched.stats["expansions"] > 0
+    assert plan_exhaustive(prob, QUICK).status is PlanStatus.NO_PLAN
+
+
+def test_a_third_manipulator_lifts_the_first_clamp_bound() -> None:
+    prob = load_problem(PROBLEMS / "infeasible.yaml")
+    m3 = Manipulator("m3", prob.manipulators[0].pose)
+    three = replace(prob, manipulators=(*prob.manipulators, m3))
+    found = pins(three, initial_state(three, Mechanics(three)))
+    assert {(p.reference, p.partner) for p in found} == {
+        ("c1r1", "c2"),
+        ("c1r1", "c3"),
+        ("c2r1", "c1"),
+        ("c2r1", "c3"),
+        ("c3r1", "c1"),
+        ("c3r1", "c2"),
+    }
+    assert first_clamp_need(three, found) == 3
+    assert reason_of(three) == ""
+
+
+def test_a_goal_that_tears_a_link_is_proved_and_the_search_agrees() -> None:
+    prob = load_problem(PROBLEMS / "suites" / "smoke" / "infeasible-0.yaml")
+    assert reason_of(prob).startswith("interlink l1 is taut once")
+    assert plan_tamp(prob, QUICK, SEARCH_ONLY).status is PlanStatus.NO_PLAN
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "hold_part_way",
+        "paper_3x2",
+        "ring3",
+        "single_step",
+        "six_cables",
+        "three_cables",
+        "tutorial",
+        "two_cables",
+        "two_on_one",
+    ],
+)
+def test_the_check_proves_nothing_on_a_solvable_problem(name: str) -> None:
+    assert reason_of(load_problem(PROBLEMS / f"{name}.yaml")) == ""
+
+
+def test_the_check_proves_nothing_on_the_needs_two_suite() -> None:
+    paths = sorted((PROBLEMS / "suites" / "needs-two").glob("needs-two-*.yaml"))
+    assert len(paths) == 9
+    for path in paths:
+        assert reason_of(load_problem(path)) == "", path.name
