@@ -76,6 +76,9 @@ class PlannerConfig:
     ``compact``: merge adjacent action sets that touch disjoint cables and manipulators.
     ``optimize``: an anytime planner (``tamp``) keeps improving its first plan until the time
     limit: fewest action sets, then fewest actions. Planners that are not anytime ignore it.
+    ``decompose``: plan each component of the interlink graph alone and merge the plans
+    into shared action sets (:mod:`tamp.decompose`); a problem of one component is planned
+    as it is either way.
 
     Raises TypeError for a value of the wrong type (a bool is not a number here) and
     ValueError for one out of range (NaN included).
@@ -88,6 +91,7 @@ class PlannerConfig:
     rigidity: float = 1.0
     compact: bool = True
     optimize: bool = False
+    decompose: bool = True
 
     def __post_init__(self) -> None:
         for name, kind, what in _FIELD_KINDS:
@@ -119,6 +123,7 @@ _FIELD_KINDS: tuple[tuple[str, type, str], ...] = (
     ("rigidity", Real, "a number"),
     ("compact", bool, "True or False"),
     ("optimize", bool, "True or False"),
+    ("decompose", bool, "True or False"),
 )
 """PlannerConfig field → accepted type (bool is never a number here) and its description."""
 
@@ -214,6 +219,10 @@ def plan(
 ) -> PlanResult:
     """Plan ``problem`` with the planner registered as ``planner``.
 
+    With ``config.decompose`` (the default) a problem whose cables form several interlink
+    components is planned one component at a time and the plans merged
+    (:func:`tamp.decompose.plan_by_components`).
+
     Returns a :class:`PlanResult`; when no plan is found its ``plan`` is None, ``status``
     says how the run ended and ``reason`` why. Raises TypeError when ``problem`` is not a
     :class:`~domain.model.Problem`, ``planner`` not a name or ``config`` not a
@@ -226,4 +235,10 @@ def plan(
         )
     if config is not None and not isinstance(config, PlannerConfig):
         raise TypeError(f"config must be a PlannerConfig or None, got {type(config).__name__}")
-    return get_planner(planner)(problem, config if config is not None else PlannerConfig())
+    func = get_planner(planner)
+    config = config if config is not None else PlannerConfig()
+    if not config.decompose:
+        return func(problem, config)
+    from tamp.decompose import plan_by_components  # it imports this module
+
+    return plan_by_components(problem, func, config)

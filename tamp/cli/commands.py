@@ -183,7 +183,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
     refuse_inputs([out], [("problem", args.problem)])
     problem = load_problem(args.problem)
     config = PlannerConfig(
-        time_limit_s=args.time_limit, seed=args.seed, trace=args.trace, optimize=args.optimize
+        time_limit_s=args.time_limit,
+        seed=args.seed,
+        trace=args.trace,
+        optimize=args.optimize,
+        decompose=args.decompose,
     )
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
     result = plan(problem, planner=args.planner, config=config)

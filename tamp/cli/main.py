@@ -174,6 +174,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="anytime planners (tamp): keep improving the plan until the time limit "
         "(fewest action sets, then fewest actions)",
     )
+    p.add_argument(
+        "--no-decompose",
+        dest="decompose",
+        action="store_false",
+        help="plan the problem whole, not one interlink component at a time",
+    )
     json_flag(p, "the result (status, plan file, counts, stats, validator report)")
     p = command("render", cmd_render, "draw a state or a plan (png, gif, html)")
     p.add_argument("problem")

@@ -65,6 +65,12 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         help="anytime planners (tamp) improve their plan until the time limit; write these "
         "rows to a results file of their own (rows are keyed by problem, planner and seed)",
     )
+    p.add_argument(
+        "--no-decompose",
+        dest="decompose",
+        action="store_false",
+        help="plan the problem whole, not one interlink component at a time",
+    )
     p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
 
 
@@ -122,7 +128,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if out is not None:
         refuse_inputs([out], [("problem", f) for f in files])
     problems = load_suites(files)
-    config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed, optimize=args.optimize)
+    config = PlannerConfig(
+        time_limit_s=args.time_limit,
+        seed=args.seed,
+        optimize=args.optimize,
+        decompose=args.decompose,
+    )
     tasks = make_tasks(files, problems, planners, config)
     try:
         options = ExecutorOptions(
