@@ -1,10 +1,17 @@
-"""Heuristic-planner benchmark (issue 5): every shipped scenario, one row each.
+"""Planner benchmark: every shipped scenario, one row each; or the growth with size.
 
 Run: ``.venv/bin/python bench/plan.py [--planner NAME] [--repeats N] [--plot PNG] [PROBLEM ...]``.
 Prints success, the median and min planning time over ``--repeats`` runs (each in a fresh
 planner state; the first run of the process also pays for building the solver functions),
 action sets, primitive actions, shape solves, memo hits and resolutions of each kind; every
 plan found is replayed by the validator (column 'valid'). ``--plot`` draws the medians.
+
+``--growth [--planners heuristic,tamp]`` runs the ``scale`` suite (problems/suites/scale:
+10, 20 and 40 cables, 5–8 manipulators, 59–86 interlinks) or the given files with each
+planner, prints per problem its size, interlink components, status, median time, sets and
+both validator verdicts (set ends; with motion samples), then each planner's growth
+exponent: the least-squares slope of log(median time) on log(cables) over its valid plans.
+``--no-decompose`` plans every problem whole.
 """
 
 from __future__ import annotations
@@ -28,7 +35,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--plot", type=Path, help="write a bar chart of the medians here")
+    parser.add_argument("--growth", action="store_true", help="time against cable count")
+    parser.add_argument("--planners", default="heuristic,tamp", help="with --growth")
+    parser.add_argument("--no-decompose", dest="decompose", action="store_false")
     args = parser.parse_args(argv)
+    if args.growth:
+        files = [Path(p) for p in args.problems] or sorted(
+            p for p in (ROOT / "problems/suites/scale").glob("*.yaml") if p.name != "index.yaml"
+        )
+        growth(files, args.planners.split(","), args.repeats, args.time_limit, args.decompose)
+        return 0
     paths = [Path(p) for p in args.problems] or sorted((ROOT / "problems").glob("*.yaml"))
     config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
     header = (
@@ -59,6 +75,46 @@ def main(argv: list[str] | None = None) -> int:
         plot_medians(medians, args.planner, args.plot)
         print(f"wrote {args.plot}")
     return 0
+
+
+def growth(
+    files: list[Path], planners: list[str], repeats: int, limit: float, decompose: bool
+) -> None:
+    """The growth table: each file × planner, medians over ``repeats`` runs, then the fitted
+    exponent of each planner."""
+    from domain.graph import components
+    from tamp.suite.figures import fit_exponent
+
+    config = PlannerConfig(time_limit_s=limit, decompose=decompose)
+    header = (
+        f"{'problem':<14} {'cables':>6} {'arms':>5} {'links':>6} {'comps':>6} {'planner':<10} "
+        f"{'status':<10} {'med s':>7} {'sets':>5} {'valid':>6} {'motion':>7}"
+    )
+    print(header)
+    print("-" * len(header))
+    solved: dict[str, list[tuple[int, float]]] = {p: [] for p in planners}
+    problems = load_suites(files)
+    for planner in planners:
+        for path, task in zip(files, make_tasks(files, problems, [planner], config), strict=True):
+            rows = [run_task(task) for _ in range(max(repeats, 1))]
+            med = statistics.median(r.time_s for r in rows)
+            row = rows[-1]
+            n_comp = len(components(task.problem))
+            valid = "-" if not row.success else "yes" if row.valid else "NO"
+            motion = "-" if not row.valid else "yes" if row.motion_valid else "NO"
+            print(
+                f"{path.stem:<14} {row.cables:>6} {row.manipulators:>5} {row.interlinks:>6} "
+                f"{n_comp:>6} {planner:<10} {row.status.value:<10} {med:>7.2f} "
+                f"{row.action_sets:>5} {valid:>6} {motion:>7}",
+                flush=True,
+            )
+            if row.status is RowStatus.SOLVED and row.valid:
+                solved[planner].append((row.cables, med))
+    print()
+    for planner, points in solved.items():
+        fit = fit_exponent([n for n, _ in points], [t for _, t in points])
+        text = "-" if fit is None else f"n^{fit.exponent:.2f} ({fit.points} valid plans)"
+        print(f"{planner:<10} growth exponent of time against cables: {text}")
 
 
 def plot_medians(medians: dict[str, float], planner: str, path: Path) -> None:

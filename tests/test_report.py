@@ -25,6 +25,7 @@ def synthetic(planner: str, n: int, status: RowStatus, **kw: object) -> Row:
         status=status,
         success=status in (RowStatus.SOLVED, RowStatus.INVALID_PLAN),
         valid=status is RowStatus.SOLVED,
+        motion_valid=status is RowStatus.SOLVED,
         time_s=0.01 * n**2.5,
         action_sets=n,
         actions=2 * n,
@@ -50,7 +51,7 @@ def test_the_fit_recovers_a_known_exponent() -> None:
 
 
 def rows() -> list[Row]:
-    out = [synthetic("heuristic", n, RowStatus.SOLVED) for n in (2, 3, 4, 6, 8)]
+    out = [synthetic("heuristic", n, RowStatus.SOLVED, motion_valid=n < 8) for n in (2, 3, 4, 6, 8)]
     out += [synthetic("tamp", n, RowStatus.SOLVED, action_sets=max(n - 1, 1)) for n in (2, 3, 4)]
     out.append(synthetic("tamp", 6, RowStatus.TIMEOUT, time_s=60.0))
     out.append(
@@ -61,7 +62,8 @@ def rows() -> list[Row]:
 
 def test_coverage_counts_follow_the_rows() -> None:
     c = coverage(rows(), "tamp")
-    assert (c.tasks, c.solved, c.valid) == (5, 3, 3)
+    assert (c.tasks, c.solved, c.valid, c.motion_valid) == (5, 3, 3, 3)
+    assert coverage(rows(), "heuristic").motion_valid == 4
     assert (c.feasible_solved, c.feasible) == (3, 4)
     assert (c.infeasible_proven, c.infeasible) == (1, 1)
     assert c.by_status["timeout"] == 1 and c.by_status["error"] == 0
@@ -83,8 +85,8 @@ def test_report_writes_the_page_and_figures(tmp_path: Path) -> None:
         if path.suffix == ".png":
             assert path.read_bytes().startswith(PNG)
     md = (out / "report.md").read_text()
-    assert "| heuristic | 5 | 5 | 5 | 5/5 | - |" in md
-    assert "| tamp | 5 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 |" in md
+    assert "| heuristic | 5 | 5 | 5 | 4 | 5/5 | - |" in md
+    assert "| tamp | 5 | 3 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 |" in md
     assert "heuristic against cables: t ∝ n^2.50 (5 runs)" in md
     for name in ("time_vs_size.png", "plan_quality.png", "effort.png", "coverage_by_family.png"):
         assert f"]({name})" in md and f'src="{name}"' in (out / "report.html").read_text()

@@ -4,7 +4,8 @@ coverage, coverage by family, a per-problem table and the figures of :mod:`figur
 Definitions used in the tables:
 
 - *solved*: the planner returned a plan (status ``solved`` or ``invalid-plan``);
-  *valid*: the validator accepted it (status ``solved``);
+  *valid*: the validator accepted it (status ``solved``); *valid in motion*: it also
+  accepted it with states inside every set's motion checked (``Row.motion_valid``);
 - *expected-feasible solved*: valid plans on problems whose metadata says ``expected:
   feasible``, over how many such problems the planner ran;
 - *infeasible proven*: problems whose metadata says ``expected: infeasible`` on which the
@@ -39,6 +40,7 @@ class Coverage:
     tasks: int
     solved: int
     valid: int
+    motion_valid: int
     feasible_solved: int
     feasible: int
     infeasible_proven: int
@@ -59,6 +61,7 @@ def coverage(rows: Sequence[Row], planner: str) -> Coverage:
         tasks=len(mine),
         solved=sum(r.success for r in mine),
         valid=sum(figures.solved(r) for r in mine),
+        motion_valid=sum(figures.solved(r) and r.motion_valid for r in mine),
         feasible_solved=sum(figures.solved(r) for r in feasible),
         feasible=len(feasible),
         infeasible_proven=sum(r.status in no_plan for r in infeasible),
@@ -92,7 +95,7 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
         ),
         ("h2", "Coverage per planner"),
     ]
-    header = ["planner", "runs", "solved", "valid", "expected-feasible solved"]
+    header = ["planner", "runs", "solved", "valid", "valid in motion", "expected-feasible solved"]
     header += ["infeasible proven", "no-plan", "timeout", "invalid-plan", "error"]
     header += ["median time of valid [s]"]
     table = []
@@ -104,6 +107,7 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
                 c.tasks,
                 c.solved,
                 c.valid,
+                c.motion_valid,
                 f"{c.feasible_solved}/{c.feasible}" if c.feasible else "-",
                 f"{c.infeasible_proven}/{c.infeasible}" if c.infeasible else "-",
                 c.by_status["no-plan"],

@@ -36,6 +36,10 @@ class RowStatus(enum.Enum):
     INFEASIBLE = PlanStatus.INFEASIBLE.value
 
 
+MOTION_SAMPLES = 5
+"""Motion samples of the second validation of a row's plan (``Row.motion_valid``)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Row:
     """One benchmark result (pickles; a worker returns it).
@@ -43,8 +47,10 @@ class Row:
     ``file`` is the problem file as the suite named it, ``problem`` its name; ``planner``
     and ``seed`` say what ran. ``status`` is a :class:`RowStatus`; ``success`` is True when
     a plan was returned and ``valid`` is the validator's verdict on it (False without a
-    plan). ``time_s`` is the planner's wall time [s] (for a task killed at its hard limit,
-    the time until it was killed). ``action_sets`` / ``actions`` count the plan (0 without
+    plan); ``motion_valid`` is its verdict with :data:`MOTION_SAMPLES` states checked
+    inside every set's motion as well (docs/format.md; the paper checks only set ends).
+    ``time_s`` is the planner's wall time [s] (for a task killed at its hard limit, the time
+    until it was killed). ``action_sets`` / ``actions`` count the plan (0 without
     one); ``shape_solves`` and ``oracle_calls`` are the planner's counters (0 when it does
     not report them). ``peak_rss_mb`` is the worker's resident-memory high-water mark after
     the task and ``rss_growth_mb`` how much the task raised it (``ru_maxrss``, MB; a
@@ -63,6 +69,7 @@ class Row:
     status: RowStatus
     success: bool
     valid: bool
+    motion_valid: bool
     time_s: float
     action_sets: int = 0
     actions: int = 0
@@ -105,6 +112,7 @@ class Row:
             self.seed,
             self.status,
             self.valid,
+            self.motion_valid,
             self.action_sets,
             self.actions,
         )
@@ -172,18 +180,21 @@ def results_data(rows: Sequence[Row]) -> dict[str, Any]:
 def format_table(rows: Sequence[Row]) -> str:
     """The rows as a fixed-width text table, one line per row under a header.
 
-    ``valid`` reads ``-`` when there is no plan to validate.
+    ``valid`` reads ``-`` when there is no plan to validate; ``motion`` is the verdict with
+    motion samples (``Row.motion_valid``), ``-`` when the plan is not valid at set ends.
     """
     wp = max([len("problem"), *(len(r.problem) for r in rows)]) + 2
     wn = max([len("planner"), *(len(r.planner) for r in rows)]) + 2
     lines = [
-        f"{'problem':<{wp}}{'planner':<{wn}}{'status':<14}{'valid':>5}{'time s':>8}{'sets':>6}"
-        f"{'actions':>8}{'solves':>8}{'oracle':>8}  reason"
+        f"{'problem':<{wp}}{'planner':<{wn}}{'status':<14}{'valid':>5}{'motion':>7}{'time s':>8}"
+        f"{'sets':>6}{'actions':>8}{'solves':>8}{'oracle':>8}  reason"
     ]
     for r in rows:
         valid = "-" if not r.success else "yes" if r.valid else "NO"
+        motion = "-" if not r.valid else "yes" if r.motion_valid else "NO"
         lines.append(
-            f"{r.problem:<{wp}}{r.planner:<{wn}}{r.status.value:<14}{valid:>5}{r.time_s:>8.2f}"
+            f"{r.problem:<{wp}}{r.planner:<{wn}}{r.status.value:<14}{valid:>5}{motion:>7}"
+            f"{r.time_s:>8.2f}"
             f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}  {r.reason}"
         )
     return "\n".join(lines)

@@ -18,7 +18,7 @@ from domain import InputError, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem
 from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus, get_planner
-from tamp.suite.rows import Row, RowStatus
+from tamp.suite.rows import MOTION_SAMPLES, Row, RowStatus
 
 log = logging.getLogger(__name__)
 
@@ -95,6 +95,11 @@ def _planner_entry_point() -> Any:
 def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: float) -> Row:
     plan = result.plan
     valid = plan is not None and validate_plan(task.problem, plan).valid
+    motion_valid = (
+        valid
+        and plan is not None
+        and validate_plan(task.problem, plan, motion_samples=MOTION_SAMPLES).valid
+    )
     if plan is not None and not valid:
         status = RowStatus.INVALID_PLAN
         reason = result.reason or "the validator rejects the plan"
@@ -107,6 +112,7 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         elapsed,
         success=result.status is PlanStatus.SOLVED,
         valid=valid,
+        motion_valid=motion_valid,
         action_sets=len(plan.action_sets) if plan is not None else 0,
         actions=plan.n_actions if plan is not None else 0,
         shape_solves=int(result.stats.get("shape_solves", 0)),
@@ -137,6 +143,7 @@ def _row(task: Task, status: RowStatus, elapsed: float, **values: Any) -> Row:
     family, expected = problem_labels(problem)
     values.setdefault("success", False)
     values.setdefault("valid", False)
+    values.setdefault("motion_valid", False)
     return Row(
         file=task.file,
         problem=problem.name,

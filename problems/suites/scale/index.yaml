@@ -4,6 +4,7 @@ commands:
   - dlotamp generate scale -n 1 --seed 0 --cables 10 -o problems/suites/scale
   - dlotamp generate scale -n 1 --seed 0 --cables 20 -o problems/suites/scale
   - dlotamp generate scale -n 1 --seed 0 --cables 40 -o problems/suites/scale
+  - dlotamp generate scale -n 1 --seed 3 --cables 40 -o problems/suites/scale
 problems:
   - file: scale-0-k10.yaml
     name: scale-0-k10
@@ -21,5 +22,11 @@ problems:
     name: scale-0-k40
     family: scale
     seed: 0
+    expected: null
+    reason: null
+  - file: scale-3-k40.yaml
+    name: scale-3-k40
+    family: scale
+    seed: 3
     expected: null
     reason: null
