@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from domain.model import Problem
+from domain.state import State
 from tamp.heuristic.align import Alignment, align_reference_point
 from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cables
 from tamp.heuristic.memory import Attempt, Context, Memory, Step, Trial, describe, simulate
@@ -57,7 +59,8 @@ def resolve_interlink_conflict(
         if cc.cable in holder_of:
             assigned.append(cc.assigned(holder_of[cc.cable], True))
         else:
-            assigned.append(cc.assigned(free.pop(0), False))
+            pick = _reaching(problem, trial.memory.state, cc, free)
+            assigned.append(cc.assigned(free.pop(pick), False))
     for cc in assigned:
         ctx.note(
             f"corresponding cable {cc.cable} ({', '.join(cc.links)} taut) -> {cc.manipulator}"
@@ -112,6 +115,19 @@ def resolve_interlink_conflict(
     if result.memory is None:
         return Attempt(None, f"{prefix}; {result.reason}" if prefix else result.reason)
     return Attempt(result.memory.counted(single_steps=1 if singles else 0))
+
+
+def _reaching(problem: Problem, state: State, cc: CorrespondingCable, free: list[str]) -> int:
+    """The index in ``free`` of the first manipulator that reaches a grip of ``cc`` where
+    the cable is in ``state`` (the paper assigns any free one; one out of reach could do
+    nothing); 0 when none does."""
+    cable = problem.cable(cc.cable)
+    points = [state.shapes[cc.cable].point(cable.grip(g).s) for g in cc.grips]
+    for i, m_id in enumerate(free):
+        man = problem.manipulator(m_id)
+        if man.reach is None or any(man.can_reach(p) for p in points):
+            return i
+    return 0
 
 
 def single_step(
