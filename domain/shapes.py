@@ -131,11 +131,18 @@ class CableShape:
         return self.pieces[-1]
 
     def points(self, s: np.ndarray | list[float] | float) -> np.ndarray:
-        """Positions (n, 3) [m] at cable arc lengths ``s`` (n,) in [0, L]."""
-        arr = np.atleast_1d(np.asarray(s, float))
+        """Positions (n, 3) [m] at cable arc lengths ``s`` (n,) in [0, L]; each piece
+        evaluates all of its arc lengths in one call (the piece of ``s`` is
+        :meth:`piece_at`'s)."""
+        arr = np.atleast_1d(np.asarray(s, float)).ravel()
+        if len(self.pieces) == 1:
+            return self.pieces[0].points(arr)
+        ends = np.array([p.b + 1e-12 for p in self.pieces])
+        which = np.minimum(np.searchsorted(ends, arr, side="left"), len(self.pieces) - 1)
         out = np.empty((arr.size, 3))
-        for i, si in enumerate(arr):
-            out[i] = self.piece_at(float(si)).points(np.array([si]))[0]
+        for k in np.unique(which):
+            mask = which == k
+            out[mask] = self.pieces[k].points(arr[mask])
         return out
 
     def point(self, s: float) -> np.ndarray:

@@ -76,10 +76,18 @@ class InterlinkStatus:
 def interlink_status(problem: Problem, shapes: dict[str, CableShape]) -> list[InterlinkStatus]:
     """Distance and limit of every interlink (the vector F of paper eq. 8), in problem order."""
     margin = problem.tolerances.interlink_margin
+    ends: dict[str, list[float]] = {}
+    for link in problem.interlinks:
+        for end in link.ends:
+            ends.setdefault(end.cable, []).append(end.s)
+    # one evaluation per cable of all its interlink ends, consumed in the same order
+    points = {c: iter(shapes[c].points(s)) for c, s in ends.items()}
     out = []
     for link in problem.interlinks:
         a, b = link.ends
-        d = float(np.linalg.norm(shapes[a.cable].point(a.s) - shapes[b.cable].point(b.s)))
+        pa = next(points[a.cable])
+        pb = next(points[b.cable])
+        d = float(np.linalg.norm(pa - pb))
         out.append(InterlinkStatus(link.id, d, link.length - margin))
     return out
 
