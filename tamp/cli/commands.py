@@ -240,11 +240,35 @@ def cmd_render(args: argparse.Namespace) -> int:
     problem = load_problem(args.problem, geometry=False)
     plan = load_plan(args.plan) if args.plan else None
     inputs = [("problem", args.problem)] + ([("plan", args.plan)] if args.plan else [])
+    if args.schedule:
+        return _render_schedule(args, problem, plan, inputs)
     refuse_inputs(output_paths(args.output, plan is not None), inputs)
     outputs = render_outputs(problem, plan, args.output, args.step, source=args.plan or "<plan>")
     for path, data in outputs:
         write_bytes(path, data)
         print(f"wrote {path}")
+    return EXIT_OK
+
+
+def _render_schedule(
+    args: argparse.Namespace, problem: Problem, plan: Plan | None, inputs: list[tuple[str, str]]
+) -> int:
+    """``render --schedule``: the plan's schedule chart as one PNG."""
+    from domain.render.schedule import schedule_png
+    from domain.validate import check_plan_ids
+
+    if plan is None:
+        raise InputError("--schedule", "", "a schedule needs a plan: give PLAN after PROBLEM")
+    out = Path(args.output)
+    if out.suffix.lower() not in ("", ".png"):
+        raise InputError(str(out), "", f"a schedule is a .png, not {out.suffix!r}")
+    if args.step is not None:
+        raise InputError("--step", "", "--step draws a state; a schedule shows every set")
+    out = out.with_suffix(".png")
+    refuse_inputs([out], inputs)
+    check_plan_ids(problem, plan, args.plan)
+    write_bytes(out, schedule_png(problem, plan))
+    print(f"wrote {out}")
     return EXIT_OK
 
 

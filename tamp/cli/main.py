@@ -192,6 +192,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="the state after action set K (0-based, as `validate` numbers sets; -1: the "
         "initial state); default: the final state (the initial one without a plan)",
     )
+    p.add_argument(
+        "--schedule",
+        action="store_true",
+        help="draw the plan's schedule instead: manipulators against action sets, bars "
+        "coloured by interlink component (a .png; needs a plan)",
+    )
     p = command("pddl", cmd_pddl, "write domain.pddl and problem.pddl")
     p.add_argument("problem")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
