@@ -3,8 +3,9 @@
 Run: ``.venv/bin/python bench/plan.py [--planner NAME] [--repeats N] [--plot PNG] [PROBLEM ...]``.
 Prints success, the median and min planning time over ``--repeats`` runs (each in a fresh
 planner state; the first run of the process also pays for building the solver functions),
-action sets, primitive actions, shape solves, memo hits and resolutions of each kind; every
-plan found is replayed by the validator (column 'valid'). ``--plot`` draws the medians.
+action sets, primitive actions, shape solves, memo hits, the similarity cache's hit rate
+('sim %') and resolutions of each kind; every plan found is replayed by the validator
+(column 'valid'). ``--plot`` draws the medians.
 
 ``--growth [--planners heuristic,tamp]`` runs the ``scale`` suite (problems/suites/scale:
 10, 20 and 40 cables, 5–8 manipulators, 59–86 interlinks) or the given files with each
@@ -49,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     config = PlannerConfig(time_limit_s=args.time_limit, seed=args.seed)
     header = (
         f"{'problem':<14} {'ok':<4} {'valid':<6} {'med s':>7} {'min s':>7} {'sets':>5} "
-        f"{'actions':>8} {'solves':>7} {'memo':>6} {'single':>7} {'repos':>6}"
+        f"{'actions':>8} {'solves':>7} {'memo':>6} {'sim %':>6} {'single':>7} {'repos':>6}"
     )
     print(header)
     print("-" * len(header))
@@ -67,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{path.stem:<14} {'yes' if row.success else 'no':<4} {valid:<6} "
             f"{medians[path.stem]:>7.3f} {min(times):>7.3f} {row.action_sets:>5} "
             f"{row.actions:>8} {row.shape_solves:>7} {c.get('cache_hits', 0):>6} "
+            f"{similarity_rate(c):>6} "
             f"{c.get('resolutions.single_step', 0):>7} {c.get('resolutions.reposition', 0):>6}"
         )
         if row.status is not RowStatus.SOLVED:
@@ -75,6 +77,13 @@ def main(argv: list[str] | None = None) -> int:
         plot_medians(medians, args.planner, args.plot)
         print(f"wrote {args.plot}")
     return 0
+
+
+def similarity_rate(counters: dict[str, int]) -> str:
+    """The similarity cache's hit rate [%] of a row's counters (paper §IV: solves answered
+    by scaling a solved canonical shape), '-' when it was never asked."""
+    hits, misses = counters.get("similarity_hits", 0), counters.get("similarity_misses", 0)
+    return "-" if hits + misses == 0 else f"{100 * hits / (hits + misses):.0f}"
 
 
 def growth(
