@@ -4,9 +4,11 @@ Run: ``.venv/bin/python bench/warmup.py [PROBLEM] [--runs N] [--repeats K]``. St
 fresh processes; each times its first ``tamp.plan(problem, 'heuristic')`` and then ``K``
 more in the same process (warm: the CasADi functions are built or loaded, every plan gets
 its own shape caches, so nothing of the first plan's geometry is reused). Also times the
-whole command ``python -m tamp plan PROBLEM`` in a fresh process. Prints a table of
-medians; times are the thread's CPU time inside a process (the machine may be shared) and
-wall time for the command.
+whole command ``python -m tamp plan PROBLEM`` in a fresh process, and, in ``N`` more fresh
+processes, the lazy import of the planner's module alone and the first plan after it (the
+part of the warm-up tax that is imports, not geometry). Prints a table of medians; times
+are the thread's CPU time inside a process (the machine may be shared) and wall time for
+the command.
 """
 
 from __future__ import annotations
@@ -27,8 +29,13 @@ _CHILD = """
 import json, sys, time
 from domain import load_problem
 import tamp
+from tamp.planner import get_planner
 problem = load_problem(sys.argv[1])
 times = []
+if sys.argv[3] == "preimport":
+    t0, w0 = time.thread_time(), time.perf_counter()
+    get_planner("heuristic")
+    times.append((time.thread_time() - t0, time.perf_counter() - w0, True))
 for _ in range(int(sys.argv[2]) + 1):
     t0, w0 = time.thread_time(), time.perf_counter()
     result = tamp.plan(problem, "heuristic")
@@ -37,9 +44,14 @@ print(json.dumps(times))
 """
 
 
-def _child(problem: str, repeats: int, env: dict[str, str]) -> list[tuple[float, float, bool]]:
+def _child(
+    problem: str, repeats: int, env: dict[str, str], preimport: bool = False
+) -> list[tuple[float, float, bool]]:
+    """``[(CPU s, wall s, solved)]`` of the plans of one fresh process (first the lazy
+    import of the planner's module alone when ``preimport``)."""
+    mode = "preimport" if preimport else "plain"
     out = subprocess.run(
-        [sys.executable, "-c", _CHILD, problem, str(repeats)],
+        [sys.executable, "-c", _CHILD, problem, str(repeats), mode],
         capture_output=True,
         text=True,
         check=True,
@@ -77,6 +89,12 @@ def main() -> None:
         warms += [r[0] for r in rows[1:]]
         warms_wall += [r[1] for r in rows[1:]]
         ok = ok and all(r[2] for r in rows)
+    imports, firsts_after = [], []
+    for _ in range(args.runs):
+        rows = _child(args.problem, 0, env, preimport=True)
+        imports.append(rows[0][0])
+        firsts_after.append(rows[1][0])
+        ok = ok and rows[1][2]
     commands = [_command(args.problem, env) for _ in range(args.runs)]
     first, warm = statistics.median(firsts), statistics.median(warms)
     print(f"warm-up benchmark: {args.problem}, {args.runs} fresh processes x "
@@ -90,6 +108,10 @@ def main() -> None:
     )
     print(f"{'python -m tamp plan, whole command (wall)':<46}{statistics.median(commands):>10.3f}")
     print(f"first / warm (CPU): {first / warm:.2f}x (target <= 1.2x)")
+    after = statistics.median(firsts_after)
+    print(f"of the first plan: importing the planner's module (lazy, tamp.planner) "
+          f"{statistics.median(imports):.3f} s CPU; a first plan after that import alone "
+          f"is {after / warm:.2f}x warm ({after:.3f} s)")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -2,8 +2,9 @@
 
 A :class:`CompiledFunction` is called like a :class:`~geometry.fastcall.BufferedFunction`.
 On its first call it looks for a shared library of the function in the cache directory
-(:func:`cache_dir`), keyed by the dlotamp and CasADi versions, the function's name, its
-discretisation and the source of the module that builds it. When one is there (and its
+(:func:`cache_dir`), keyed by the CasADi version, the function's name, its discretisation,
+the compiler flags and the sources of the module that builds it and of the modules of the
+package it uses. When one is there (and its
 checksum matches) it is loaded and the symbolic graph is never built: a fresh process pays
 a file load, not the ~1 s of building the graphs. Otherwise the function is built and
 evaluated by CasADi's virtual machine at once, while a background thread generates C code
@@ -26,14 +27,15 @@ import logging
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import threading
 import time
 import weakref
 from collections.abc import Callable
-from functools import partial
-from importlib import metadata
+from functools import lru_cache, partial
 from pathlib import Path
+from types import ModuleType
 
 import casadi as ca
 import numpy as np
@@ -70,26 +72,53 @@ def compiler() -> str | None:
     return shutil.which(name)
 
 
-def _version(dist: str) -> str:
-    try:
-        return metadata.version(dist)
-    except metadata.PackageNotFoundError:
-        return "unknown"
+@lru_cache(maxsize=64)
+def _source_digest(source: str) -> bytes:
+    """The bytes of a builder's source file (read once per process and file)."""
+    return Path(source).read_bytes()
+
+
+@lru_cache(maxsize=32)
+def _module_sources(module_name: str) -> tuple[str, ...]:
+    """Source files of module ``module_name`` and of every module of its top-level package
+    that it uses, transitively (functions, classes and modules in their namespaces): a
+    graph built with a helper from another module changes when that module does."""
+    package = module_name.partition(".")[0]
+    seen: set[str] = set()
+    todo = [module_name]
+    while todo:
+        name = todo.pop()
+        module = sys.modules.get(name)
+        if name in seen or module is None:
+            continue
+        seen.add(name)
+        for value in vars(module).values():
+            is_module = isinstance(value, ModuleType)
+            dep = value.__name__ if is_module else getattr(value, "__module__", None)
+            if isinstance(dep, str) and dep.partition(".")[0] == package and dep not in seen:
+                todo.append(dep)
+    files = (getattr(sys.modules[name], "__file__", None) for name in seen)
+    return tuple(sorted(f for f in files if f and f.endswith(".py")))
 
 
 def entry_key(name: str, parts: tuple[object, ...], builder: Callable[..., object]) -> str:
-    """The cache key of one function: a digest of the versions, the name, ``parts`` (the
-    discretisation) and the source file of ``builder``'s module."""
+    """The cache key of one function: a digest of the CasADi version, the name, ``parts``
+    (the discretisation), the compiler flags and the source files of ``builder``'s module
+    and of the modules of its package that it uses (:func:`_module_sources`; they stand for
+    the dlotamp version, whose metadata lookup would cost a fresh process milliseconds)."""
     target = builder.func if isinstance(builder, partial) else builder
     try:
-        source = inspect.getsourcefile(target)
+        sources: tuple[str, ...] = (inspect.getsourcefile(target) or "",)
     except TypeError:
-        source = None
+        sources = ()
+    module = getattr(target, "__module__", None)
+    if isinstance(module, str) and module in sys.modules:
+        sources = tuple(sorted({*sources, *_module_sources(module)} - {""}))
     digest = hashlib.sha256()
-    for item in (_version("dlotamp"), ca.CasadiMeta.version(), name, repr(parts), COMPILE_FLAGS):
+    for item in (ca.CasadiMeta.version(), name, repr(parts), COMPILE_FLAGS):
         digest.update(repr(item).encode())
-    if source is not None:
-        digest.update(Path(source).read_bytes())
+    for source in sources:
+        digest.update(_source_digest(source))
     return f"{name}-{digest.hexdigest()[:24]}"
 
 

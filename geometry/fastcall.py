@@ -56,7 +56,7 @@ class BufferedFunction:
             except ValueError:  # another layout of the same size, e.g. a column (k, 1)
                 dst[...] = np.reshape(src, dst.shape, order="F")
         ev()  # type: ignore[operator]
-        return tuple(o.copy() for o in outs)
+        return tuple([o.copy() for o in outs])
 
 
 def _view(flat: Array, shape: tuple[int, int]) -> Array:

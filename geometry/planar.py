@@ -22,6 +22,8 @@ from functools import lru_cache, partial
 import casadi as ca
 import numpy as np
 
+from geometry.banded_lapack import banded_kkt
+from geometry.banded_step import banded_step_kkt, kkt_outputs
 from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
@@ -75,29 +77,56 @@ def _segment_parameters(mesh: Mesh) -> Array:
     return out
 
 
-def _segment_graph(n_segments: int, merit: bool) -> ca.Function:
-    """The planar segment's ``(x, λ, par) -> (f, g, band (2, n), c, J)`` (or, for the line
-    search, ``(x, par) -> (f, c)``); ``par`` = (Δx, Δz, Π, θ₀, θ_N, 1/h, b, gravity)."""
+def _segment_graph(n_segments: int, kind: str) -> ca.Function:
+    """The planar segment's ``(x, λ, par) -> (f, g, band (2, n), c, J)`` (``kind`` 'full'),
+    for the line search ``(x, par) -> (f, c)`` ('merit'), or the fused Newton step
+    ``(x, λ, par, δ) ->`` :func:`geometry.banded_step.kkt_outputs` ('step'); ``par`` =
+    (Δx, Δz, Π, θ₀, θ_N, 1/h, b, gravity)."""
     n = n_segments - 1
     x, lam = ca.SX.sym("x", n), ca.SX.sym("lam", 2)
     par = ca.SX.sym("par", 5 + 3 * n_segments + 2)
     inv_h = par[5 : 5 + n_segments]
     b = par[5 + n_segments : 6 + 2 * n_segments]
     weight = par[2] * par[6 + 2 * n_segments :]
-    theta = ca.vertcat(par[3], x, par[4])
-    cos, sin = ca.cos(theta), ca.sin(theta)
-    d = theta[1:] - theta[:-1]
-    dh = d * inv_h
-    f = 0.5 * ca.dot(d, dh) + ca.dot(weight, sin)
-    c = ca.vertcat(ca.dot(b, cos) - par[0], ca.dot(b, sin) - par[1])
-    if merit:
+
+    def energy(y: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
+        theta = ca.vertcat(par[3], y, par[4])
+        cos, sin = ca.cos(theta), ca.sin(theta)
+        d = theta[1:] - theta[:-1]
+        dh = d * inv_h
+        f = 0.5 * ca.dot(d, dh) + ca.dot(weight, sin)
+        c = ca.vertcat(ca.dot(b, cos) - par[0], ca.dot(b, sin) - par[1])
+        return f, c, cos, sin, dh
+
+    f, c, cos, sin, dh = energy(x)
+    if kind == "merit":
         return ca.Function("planar_merit", [x, par], [f, c])
     w_in, b_in, cos_in, sin_in = weight[1:-1], b[1:-1], cos[1:-1], sin[1:-1]
     g = w_in * cos_in + dh[:-1] - dh[1:]
     diag = inv_h[:-1] + inv_h[1:] - ((w_in + lam[1] * b_in) * sin_in + lam[0] * b_in * cos_in)
-    off = ca.vertcat(-inv_h[1:-1], 0)
-    band = ca.densify(ca.vertcat(diag, off))
-    jac = ca.densify(ca.horzcat(-b_in * sin_in, b_in * cos_in).T)
+    j0, j1 = -b_in * sin_in, b_in * cos_in
+    if kind == "step":
+        shift, radius = ca.SX.sym("shift"), ca.SX.sym("radius")
+        off = -inv_h[1:-1]
+
+        def merit(y: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
+            f_y, c_y, _, _, _ = energy(y)
+            return f_y, [c_y[0], c_y[1]]
+
+        outs = kkt_outputs(
+            x,
+            f,
+            [c[0], c[1]],
+            merit,
+            [g[i] for i in range(n)],
+            [[diag[i] for i in range(n)], [off[i] for i in range(n - 1)]],
+            [[j0[i] for i in range(n)], [j1[i] for i in range(n)]],
+            shift,
+            radius,
+        )
+        return ca.Function("planar_step", [x, lam, par, shift, radius], outs)
+    band = ca.densify(ca.vertcat(diag, ca.vertcat(-inv_h[1:-1], 0)))
+    jac = ca.densify(ca.horzcat(j0, j1).T)
     return ca.Function("planar_full", [x, lam, par], [f, g, band, c, jac])
 
 
@@ -105,9 +134,18 @@ def _segment_graph(n_segments: int, merit: bool) -> ca.Function:
 def planar_functions(n_segments: int) -> tuple[CompiledFunction, CompiledFunction]:
     """The compiled (when possible) full and merit functions of the planar segment."""
     return (
-        CompiledFunction("planar_full", (n_segments,), partial(_segment_graph, n_segments, False)),
-        CompiledFunction("planar_merit", (n_segments,), partial(_segment_graph, n_segments, True)),
+        CompiledFunction("planar_full", (n_segments,), partial(_segment_graph, n_segments, "full")),
+        CompiledFunction(
+            "planar_merit", (n_segments,), partial(_segment_graph, n_segments, "merit")
+        ),
     )
+
+
+@lru_cache(maxsize=16)
+def planar_step_function(n_segments: int) -> CompiledFunction:
+    """The compiled (when possible) fused Newton step of the planar segment."""
+    build = partial(_segment_graph, n_segments, "step")
+    return CompiledFunction("planar_step", (n_segments,), build)
 
 
 def solve_planar_segment(
@@ -123,6 +161,8 @@ def solve_planar_segment(
     ``theta`` ``(N+1,)`` initial node angles whose first and last entries are the clamped end
     angles (kept fixed); ``chord`` ``(2,)`` the end position relative to the start, in units of
     L, in the (horizontal, z) coordinates of the plane; ``lam`` an initial multiplier guess.
+    With inertia control (the default) a Newton step is one compiled call per tried shift
+    (:mod:`geometry.banded_step`), else the banded LAPACK path.
     """
     theta = np.array(theta, dtype=float)
     full_fn, merit_fn = planar_functions(mesh.n_segments)
@@ -138,14 +178,16 @@ def solve_planar_segment(
         f, c = merit_fn(x, par)
         return float(f[0]), c
 
-    def full(x: Array) -> Array:
-        theta[1:-1] = x
-        return theta
-
+    if options.inertia_control:
+        step = planar_step_function(mesh.n_segments)
+        solve_kkt = banded_step_kkt(step, par, 2, options.first_shift)
+    else:
+        solve_kkt = banded_kkt(evaluate, options)
     lam0 = np.zeros(2) if lam is None else np.asarray(lam, dtype=float)
-    res = newton_kkt(evaluate, merit, theta[1:-1].copy(), lam0, options, tridiagonal_kkt=True)
-    out = full(res.x).copy()
-    return PlanarSolution(out, res.lam, _energy(out, mesh, pi_g), res)
+    res = newton_kkt(solve_kkt, merit, theta[1:-1].copy(), lam0, options)
+    theta[1:-1] = res.x
+    energy = _energy(theta, mesh, pi_g) if res.energy is None else res.energy
+    return PlanarSolution(theta, res.lam, energy, res)
 
 
 def solve_planar_hanging(
@@ -173,7 +215,7 @@ def solve_planar_hanging(
     def merit(x: Array) -> tuple[float, Array]:
         return _energy(full(x), mesh, pi_g), no_c
 
-    res = newton_kkt(evaluate, merit, theta[1:].copy(), no_c, options)
+    res = newton_kkt(banded_kkt(evaluate, options), merit, theta[1:].copy(), no_c, options)
     out = full(res.x).copy()
     return PlanarSolution(out, res.lam, _energy(out, mesh, pi_g), res)
 

@@ -31,15 +31,11 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from geometry.banded_lapack import banded_kkt, reduced_negative_count
+from geometry.banded_step import banded_step_kkt, kkt_outputs
 from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh, make_mesh
-from geometry.newton import (
-    DEFAULT_NEWTON,
-    NewtonOptions,
-    NewtonResult,
-    newton_kkt,
-    reduced_negative_count,
-)
+from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
 from geometry.rotations import Array
 
 log = logging.getLogger(__name__)
@@ -213,6 +209,33 @@ def _merit_function(n_segments: int) -> ca.Function:
     return ca.Function("rod_merit", [g["x"], g["par"]], [g["f"], g["c"]])
 
 
+def _step_function(n_segments: int) -> ca.Function:
+    """The fused Newton step ``(x, λ, par, δ, radius) ->``
+    :func:`geometry.banded_step.kkt_outputs` of the segment NLP."""
+    g = rod_graph(n_segments)
+    x, par, band, jac, grad, c = g["x"], g["par"], g["band"], g["jac"], g["grad"], g["c"]
+    n = x.numel()
+    merit_fn = _merit_function(n_segments)
+
+    def merit(y: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
+        f_y, c_y = merit_fn(y, par)
+        return f_y, [c_y[i] for i in range(3)]
+
+    shift, radius = ca.SX.sym("shift"), ca.SX.sym("radius")
+    outs = kkt_outputs(
+        x,
+        g["f"],
+        [c[i] for i in range(3)],
+        merit,
+        [grad[i] for i in range(n)],
+        [[band[r * n + j] for j in range(n - r)] for r in range(8)],
+        [[jac[a, j] for j in range(n)] for a in range(3)],
+        shift,
+        radius,
+    )
+    return ca.Function("rod_step", [x, g["lam"], par, shift, radius], outs)
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class RodFunctions:
     """Numeric functions of the segment NLP on one mesh (see module docstring), compiled
@@ -222,6 +245,7 @@ class RodFunctions:
     n: int
     full: CompiledFunction
     merit: CompiledFunction
+    step: CompiledFunction
     _ipopt: list[Any]
     _lock: threading.Lock
 
@@ -256,7 +280,8 @@ def rod_functions(n_segments: int) -> RodFunctions:
     n = 4 * (n_segments - 1)
     full = CompiledFunction("rod_full", (n_segments,), partial(_full_function, n_segments))
     merit = CompiledFunction("rod_merit", (n_segments,), partial(_merit_function, n_segments))
-    return RodFunctions(n_segments, n, full, merit, [], threading.Lock())
+    step = CompiledFunction("rod_step", (n_segments,), partial(_step_function, n_segments))
+    return RodFunctions(n_segments, n, full, merit, step, [], threading.Lock())
 
 
 @dataclass(frozen=True, slots=True)
@@ -314,7 +339,11 @@ def solve_rod_segment(
 
     x0 = quats[1:-1].ravel()
     lam0 = np.zeros(3) if lam is None else np.asarray(lam, dtype=float)
-    res = newton_kkt(evaluate, merit, x0, lam0, options)
+    if options.inertia_control:
+        solve_kkt = banded_step_kkt(fns.step, par, 3, options.first_shift)
+    else:
+        solve_kkt = banded_kkt(evaluate, options)
+    res = newton_kkt(solve_kkt, merit, x0, lam0, options)
     if not res.converged and ipopt_fallback:
         log.debug("rod Newton failed (%s); trying IPOPT", res.message)
         res = _ipopt(fns, evaluate, x0, lam0, par, res.iterations)

@@ -42,14 +42,18 @@ class _Entry:
     cold: bool
 
 
-def _sign_fixed(q: np.ndarray) -> np.ndarray:
-    k = int(np.argmax(np.abs(q) > 1e-6))
-    return q if q[k] > 0 else -q
+def _sign_fixed(q: np.ndarray) -> list[float]:
+    """The components of quaternion ``q`` with the sign making the first one that is not
+    ~0 positive (``q`` and ``−q`` are one rotation)."""
+    values = q.tolist()
+    lead = next((v for v in values if abs(v) > 1e-6), values[0])
+    return values if lead > 0 else [-v for v in values]
 
 
-def _quantise(values: np.ndarray, quantum: float | np.ndarray) -> bytes:
-    """The rounded multiples of ``quantum`` as one hashable value (int64 bytes)."""
-    return np.round(values / quantum).astype(np.int64).tobytes()
+def _quantise(values: list[float], quanta: list[float]) -> tuple[int, ...]:
+    """The rounded multiples of ``quanta`` as one hashable value (ties to even, as
+    ``numpy.round``)."""
+    return tuple([round(v / q) for v, q in zip(values, quanta, strict=True)])
 
 
 class ShapeCache:
@@ -92,15 +96,14 @@ class ShapeCache:
 
     def key(self, kind: str, can: Canonical, planar: bool, options: object) -> CacheKey:
         """Key of a canonical request; ``options`` (a frozen SolverOptions) is part of it."""
-        parts = [_sign_fixed(can.q0)]
+        vec = _sign_fixed(can.q0)
         if can.q1 is not None and can.chord is not None:
-            parts += [_sign_fixed(can.q1), can.chord]
-        parts.append(np.array([math.log(max(can.pi_g, 1e-300)), can.gamma]))
-        vec = np.concatenate(parts)
-        coarse_quanta = np.full(vec.size, self.resolution)
-        coarse_quanta[-2:] *= 4
+            vec += _sign_fixed(can.q1) + can.chord.tolist()
+        vec += [math.log(max(can.pi_g, 1e-300)), float(can.gamma)]
+        coarse = [self.resolution] * (len(vec) - 2) + [4 * self.resolution] * 2
         head = (kind, planar, options)
-        return CacheKey(head + (_quantise(vec, EXACT),), head + (_quantise(vec, coarse_quanta),))
+        exact = _quantise(vec, [EXACT] * len(vec))
+        return CacheKey(head + (exact,), head + (_quantise(vec, coarse),))
 
     def lookup(
         self, key: CacheKey, guess: Shape | None, to_shape: Callable[[CanonicalSolution], Shape]

@@ -19,7 +19,7 @@ import numpy as np
 
 from geometry.arguments import optional, require
 from geometry.canonical import Canonical, CanonicalSolution, canonicalize, total_twist
-from geometry.guess import guess_frames, guess_tangents
+from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
 from geometry.options import SolverOptions
@@ -231,6 +231,12 @@ def _newton_options(opts: SolverOptions, planar: bool) -> NewtonOptions:
     return replace(newton, max_iter=min(newton.max_iter, 30)) if planar else newton
 
 
+def _tangent(q: Array) -> Array:
+    """The tangent ``(3,)`` of a unit quaternion (as ``tangents_from_quats``, in scalars)."""
+    w, x, y, z = q.tolist()
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
 def _nearest(angle: float, target: float) -> float:
     """The angle equal to ``target`` modulo 2π that is nearest to ``angle``."""
     return angle + math.remainder(target - angle, 2 * math.pi)
@@ -311,9 +317,7 @@ def _planar_segment(
         theta = guess_theta(guess, can, mesh)
     else:
         # tangents are all a planar guess needs (no frames to transport)
-        t0, t1 = tangents_from_quats(can.q0), tangents_from_quats(can.q1)
-        tang = guess_tangents(t0, t1, can.chord, mesh)
-        theta = np.unwrap(np.arctan2(tang[:, 2], tang[:, 0]))
+        theta = guess_angles(_tangent(can.q0), _tangent(can.q1), can.chord, mesh)
     theta = theta - theta[0] + a0[0]
     theta[0] = a0[0]
     theta[-1] = _nearest(theta[-1], a1[0])

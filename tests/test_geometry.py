@@ -9,8 +9,9 @@ import pytest
 from scipy.optimize import brentq
 
 from geometry import Pose, RodParams, ShapeCache, SolverOptions, solve_hanging, solve_segment
+from geometry.banded_lapack import reduced_negative_count
 from geometry.mesh import make_mesh
-from geometry.newton import NewtonOptions, reduced_negative_count
+from geometry.newton import NewtonOptions
 from geometry.planar import solve_planar_hanging
 from geometry.pontryagin import solve_eq12
 

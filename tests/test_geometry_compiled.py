@@ -17,13 +17,13 @@ from geometry import (
     Pose,
     RodParams,
     SolverOptions,
+    banded_lapack,
     compiled,
-    newton,
+    guess,
     planar,
     rod3d,
     solve_hanging,
     solve_segment,
-    tridiagonal,
 )
 from geometry.compiled import CompiledFunction, entry_key, wait_for_compiles
 from geometry.fastcall import BufferedFunction
@@ -41,8 +41,9 @@ def _forget_functions() -> None:
     """Drop the per-process function objects so the next solve resolves them again."""
     for cached in (
         rod3d.rod_functions,
-        newton._pivot_function,
-        tridiagonal._tridiagonal_function,
+        banded_lapack._pivot_function,
+        planar.planar_step_function,
+        guess._curve_function,
         planar.planar_functions,
     ):
         cached.cache_clear()
