@@ -25,7 +25,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from domain.graph import components
@@ -149,6 +148,8 @@ def _assignment(
     used = list(intervals)
     if all(fits(m, m) for m in used):
         return {m: m for m in used}
+    import networkx as nx  # only when a stand-in is needed (0.1 s to import)
+
     graph = nx.Graph()
     top = [("plan", m) for m in used]
     graph.add_nodes_from(top)

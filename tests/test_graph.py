@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import copy
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 import yaml
 
-from domain.graph import INTERLINKS, components, interlink_graph
+from domain.graph import INTERLINKS, adjacency, components, interlink_graph
 from domain.model import Problem
 from domain.problem_io import problem_from_data
 
@@ -137,3 +139,33 @@ def test_corresponding_cables_are_the_neighbours_in_the_taut_graph() -> None:
     # a self-loop ties a cable to nothing else
     assert found(["l22"], "c1") == []
     assert found(["l22", "l3"], "c2") == [("c1", ("l3",))]
+
+
+def test_adjacency_is_the_networkx_graph_and_components_its_components() -> None:
+    import networkx as nx
+
+    files = sorted((PROBLEMS / "suites").glob("*/*.yaml"))
+    files = [f for f in files if f.name != "index.yaml"]
+    assert len(files) > 40
+    for path in files:
+        p = problem_from_data(yaml.safe_load(path.read_text()), str(path))
+        graph = interlink_graph(p)
+        adj = adjacency(p)
+        assert list(adj) == list(graph.nodes)
+        assert {c: {o: e[INTERLINKS] for o, e in graph.adj[c].items()} for c in graph} == adj
+        want = sorted(sorted(c) for c in nx.connected_components(graph))
+        assert sorted(sorted(c) for c in components(p)) == want
+
+
+def test_planning_a_one_network_problem_does_not_import_networkx() -> None:
+    """networkx takes ~0.1 s to import: the planners' paths use the dict adjacency."""
+    code = (
+        "import sys; from domain import load_problem; import tamp; "
+        "r = tamp.plan(load_problem('problems/paper_3x2.yaml'), 'heuristic'); "
+        "print(r.success, 'networkx' in sys.modules)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=PROBLEMS.parent,
+        timeout=120, check=True,
+    )
+    assert done.stdout.split() == ["True", "False"]

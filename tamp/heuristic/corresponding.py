@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from domain.graph import INTERLINKS, interlink_graph
+from domain.graph import adjacency
 from domain.model import Problem
 from domain.state import State
 
@@ -60,7 +60,7 @@ def corresponding_cables(
     one cable, a self-loop, makes none). ValueError if ``taut`` names an unknown interlink.
     """
     taut = tuple(taut)
-    taut_graph = interlink_graph(problem, taut)
+    taut_graph = adjacency(problem, taut)
     rank = {link.id: i for i, link in enumerate(problem.interlinks)}
     goal = {g.reference for g in problem.goal}
     out = []
@@ -69,9 +69,9 @@ def corresponding_cables(
             continue
         tied = [
             link
-            for other, edge in taut_graph.adj[cable.id].items()
+            for other, ids in taut_graph[cable.id].items()
             if other != cable.id
-            for link in edge[INTERLINKS]
+            for link in ids
         ]
         if not tied:
             continue
