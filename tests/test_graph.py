@@ -165,7 +165,11 @@ def test_planning_a_one_network_problem_does_not_import_networkx() -> None:
         "print(r.success, 'networkx' in sys.modules)"
     )
     done = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=PROBLEMS.parent,
-        timeout=120, check=True,
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=PROBLEMS.parent,
+        timeout=120,
+        check=True,
     )
     assert done.stdout.split() == ["True", "False"]

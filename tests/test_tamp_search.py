@@ -11,21 +11,25 @@ import numpy as np
 import pytest
 
 from domain import load_plan, load_problem, validate_plan
+from domain.graph import components
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.symbolic.operators import Primitive
 from tamp import PlannerConfig, plan
+from tamp.decompose import component_problem
 from tamp.planner import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.beam import identities, set_signature
 from tamp.search.context import Search
-from tamp.search.estimate import relaxed_sets, remaining_sets
+from tamp.search.estimate import blended, relaxed_sets, remaining_sets
 from tamp.search.exhaustive import plan_exhaustive
-from tamp.search.macros import MACROS
+from tamp.search.index import ProblemIndex
+from tamp.search.macros import MACROS, Expansion
 from tamp.search.node import Node
 from tamp.search.oracle import Oracle
+from tamp.search.scoring import Scorer
 from tamp.search.successors import candidates, priority, rank, symbolic_child
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
@@ -162,12 +166,17 @@ def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
     child = search.node(verdict.state, root, first.actions, first.h, first.reps)
     assert any(m.holding for m in child.state.manipulators.values())
     for node in (root, child):
+        scorer = Scorer(ProblemIndex.of(prob), node.state, Expansion(prob, node, options).point)
         for cand in candidates(prob, node, options):
             assert cand.actions is not None and cand.key is not None
             clamped, holding = symbolic_child(prob, node.state, cand.actions)
             assert frozenset(clamped) == cand.key[0]
             assert relaxed_sets(prob, clamped, holding) == cand.relaxed
             assert rank(cand.relaxed, cand.order, 2.0, 3.0) == priority(cand, 2.0, 3.0)
+            mixed = priority(cand, 2.0, 3.0, blend=0.5)
+            assert mixed[1] == blended(cand.relaxed, cand.h, 0.5)
+            assert cand.relaxed <= mixed[1] <= cand.h
+            assert scorer.estimate(cand.actions, 0.5) == mixed[1]
 
 
 def test_tamp_solves_with_the_beam_alone() -> None:
@@ -177,6 +186,22 @@ def test_tamp_solves_with_the_beam_alone() -> None:
     assert validate_plan(prob, result.plan).valid
     grasps = [sum(isinstance(a, GraspCable) for a in s) for s in result.plan.action_sets]
     assert max(grasps) == 2
+
+
+def test_many_arms_on_a_small_component_go_straight_down_the_plateau() -> None:
+    # c9-c11 of scale-102 planned alone: 3 cables, 6 references, 5 arms. By the relaxed
+    # bound alone (blend 0) every state after the clamping set is about 1 set from the
+    # goal, whatever the arms hold: 435 expansions for a 4-set plan. The blended estimate
+    # falls by one per set along the plan, so the search expands about one node per set.
+    whole = load_problem(PROBLEMS / "suites" / "families" / "scale-102.yaml")
+    cables = next(c for c in components(whole) if {"c9", "c10", "c11"} <= set(c))
+    prob = component_problem(whole, cables)
+    assert len(prob.cables) == 3 and len(prob.manipulators) == 5
+    result = plan_tamp(prob, QUICK)
+    assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
+    assert validate_plan(prob, result.plan, motion_samples=5).valid
+    assert result.stats["action_sets"] == 4
+    assert result.stats["expansions"] <= 2 * result.stats["action_sets"]
 
 
 def test_shipped_tamp_plans_validate_with_motion() -> None:
@@ -284,6 +309,8 @@ def test_macro_table_declares_each_macro_once() -> None:
         {"line_fractions": (1.0,)},
         {"enumerate_limit": 0},
         {"beam_width": 0},
+        {"blend": 1.5},
+        {"blend_from": -1},
     ],
 )
 def test_bad_options_raise(kwargs: dict[str, object]) -> None:

@@ -68,10 +68,7 @@ def corresponding_cables(
         if cable.id == clamped_cable:
             continue
         tied = [
-            link
-            for other, ids in taut_graph[cable.id].items()
-            if other != cable.id
-            for link in ids
+            link for other, ids in taut_graph[cable.id].items() if other != cable.id for link in ids
         ]
         if not tied:
             continue

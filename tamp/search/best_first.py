@@ -40,11 +40,12 @@ def best_first(
     bound: Bound | None = None,
     guide: float = 0.0,
     relaxed: bool = False,
+    blend: float = 0.0,
 ) -> Node | None:
     """Search from ``root`` with priority g + ``weight``·h + ``guide``·(interlinks the
     preview predicts taut) for a goal node that ``accept`` takes (it re-validates the plan);
-    h is the relaxed estimate when ``relaxed`` is set (the first, greedy search), else the
-    rounded admissible one.
+    h is the relaxed estimate moved ``blend`` of the way to the rounded one when
+    ``relaxed`` is set (the first, greedy search), else the rounded admissible one.
 
     Returns that node, or None when the frontier is empty, the time limit passed or the
     expansion cap was hit (``search.counters`` says which)."""
@@ -62,12 +63,12 @@ def best_first(
             search.counters["duplicates"] += 1
             return
         search.counters["generated"] += 1
-        first, *rest = priority(cand, weight, guide, relaxed)
+        first, *rest = priority(cand, weight, guide, relaxed, blend)
         heapq.heappush(frontier, ((g + first, *rest), next(seq), cand, depth))
 
     def expand(node: Node) -> None:
         search.counters["expansions"] += 1
-        for cand in candidates(problem, node, options, search.index):
+        for cand in candidates(problem, node, options, search.index, blend if relaxed else 0.0):
             push(cand)
 
     with stage("tamp search") as advance:

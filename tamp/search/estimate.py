@@ -13,7 +13,7 @@ exceeds the true remainder (``tests/test_tamp_search.py`` checks it along optima
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
+from collections.abc import Collection, Mapping, Sequence
 
 from domain.model import Problem
 
@@ -92,8 +92,27 @@ def remaining_sets(
         return 1 if holding else 0
     if not problem.manipulators:
         return 2 * left  # unsolvable anyway; any finite bound is admissible here
-    bonus = _bonuses(problem, clamped, holding)
+    return least_sets(left, _bonuses(problem, clamped, holding))
+
+
+def least_sets(left: int, bonus: Sequence[int]) -> int:
+    """The least T ≥ 1 with Σ_m max(0, ⌊(T + b_m)/2⌋) ≥ ``left`` for the manipulators'
+    ``bonus`` b_m (non-empty; ``left`` ≥ 1): the bound of :func:`remaining_sets`."""
     t = 1
     while sum(max(0, (t + b) // 2) for b in bonus) < left:
         t += 1
     return t
+
+
+def blended(relaxed: float, rounded: int, blend: float) -> float:
+    """The first search's estimate: ``relaxed`` moved the fraction ``blend`` (in [0, 1])
+    of the way to ``rounded``. Both bounds are admissible, so the blend is too, and it
+    lies between them.
+
+    The relaxed bound spreads the remaining clamps over every manipulator, so with many
+    manipulators and few references left it is about 1 whatever is held: the states after
+    a set that clamps all it can and after one that repositions some holders instead look
+    alike, and one more set costs more than the estimate gains, so a weighted search
+    expands every sibling of such a plateau before going deeper. The rounded bound counts
+    whole clamps and falls by one per set along such a plan."""
+    return relaxed + blend * (rounded - relaxed)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from domain.model import Cable, Interlink, Problem, ReferencePoint
+from tamp.search.estimate import least_sets
 from tamp.search.preview import links_by_cable
 
 
@@ -107,7 +108,4 @@ class ProblemIndex:
             return 1 if holding else 0
         if not bonus:
             return 2 * left
-        t = 1
-        while sum(max(0, (t + b) // 2) for b in bonus) < left:
-            t += 1
-        return t
+        return least_sets(left, bonus)

@@ -12,6 +12,9 @@ class SearchOptions:
     ``weight``: w of the priority g + w·h while looking for the first plan (1 is A*; larger
     is greedier). ``guide``: the first search's penalty per interlink the preview
     (:mod:`tamp.search.preview`) predicts taut (0: order by the estimate alone).
+    ``blend``: how far (0 to 1) the first search's estimate moves from the relaxed bound
+    to the rounded one (:func:`tamp.search.estimate.blended`) on problems with at least
+    ``blend_from`` manipulators; with fewer it orders by the relaxed bound alone.
     ``optimize``: after the first plan keep searching (A*, w = 1) until the time limit for
     plans with fewer action sets, then fewer actions; None takes
     ``PlannerConfig.optimize``. ``motion_samples``: intermediate states checked
@@ -32,6 +35,8 @@ class SearchOptions:
 
     weight: float = 2.0
     guide: float = 3.0
+    blend: float = 0.5
+    blend_from: int = 3
     optimize: bool | None = None
     motion_samples: int = 5
     line_fractions: tuple[float, ...] = (0.5,)
@@ -49,6 +54,10 @@ class SearchOptions:
             raise ValueError(f"weight must be >= 1, got {self.weight}")
         if not self.guide >= 0:
             raise ValueError(f"guide must be >= 0, got {self.guide}")
+        if not 0.0 <= self.blend <= 1.0:
+            raise ValueError(f"blend must lie in [0, 1], got {self.blend}")
+        if self.blend_from < 0:
+            raise ValueError(f"blend_from must be >= 0, got {self.blend_from}")
         if self.motion_samples < 0:
             raise ValueError(f"motion_samples must be >= 0, got {self.motion_samples}")
         if any(not 0.0 < f < 1.0 for f in self.line_fractions):

@@ -54,7 +54,10 @@ def plan_tamp(
             if search.proof:
                 search.note(f"proved before searching: {search.proof}")
                 return None
-        found = best_first(search, root, opts.weight, accept, guide=opts.guide, relaxed=True)
+        blend = opts.blend if len(problem.manipulators) >= opts.blend_from else 0.0
+        found = best_first(
+            search, root, opts.weight, accept, guide=opts.guide, relaxed=True, blend=blend
+        )
         if found is None:
             return None
         search.counters["plans_found"] += 1

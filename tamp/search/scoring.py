@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from domain.model import Interlink
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator
 from domain.state import State
+from tamp.search.estimate import blended, least_sets
 from tamp.search.index import ProblemIndex
 from tamp.search.preview import PointOf, Track, displacements, predicted_shift
 
@@ -161,6 +162,12 @@ class Scorer:
         """The relaxed estimate of the symbolic child of ``actions``
         (:func:`tamp.search.estimate.relaxed_sets`, the same number, counted from the
         expanded state's instead of from the whole goal)."""
+        return self.estimate(actions, 0.0)
+
+    def estimate(self, actions: Sequence[Action], blend: float) -> float:
+        """The first search's estimate of the symbolic child of ``actions``: the relaxed
+        one moved ``blend`` of the way to the rounded one
+        (:func:`tamp.search.estimate.blended`; ``blend`` = 0 is :meth:`relaxed`)."""
         clamped = self.state.clamped
         new: set[str] = set()
         holding = dict(self.holding)
@@ -180,11 +187,15 @@ class Scorer:
         if not self._arms:
             return 2.0 * left
         serving = self.index.serving
-        bonus = 0
-        for held in holding.values():
-            serves = any(r not in clamped and r not in new for r in serving[held])
-            bonus += 1 if serves else -1
-        return max(1.0, (2 * left - bonus) / self._arms)
+        bonus = [
+            1 if any(r not in clamped and r not in new for r in serving[held]) else -1
+            for held in holding.values()
+        ]
+        relaxed = max(1.0, (2 * left - sum(bonus)) / self._arms)
+        if not blend:
+            return relaxed
+        rounded = least_sets(left, bonus + [0] * (self._arms - len(bonus)))
+        return blended(relaxed, rounded, blend)
 
 
 def _add(p: tuple[float, ...], d: tuple[float, float, float]) -> tuple[float, float, float]:

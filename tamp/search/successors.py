@@ -27,7 +27,7 @@ from domain.plan import (
 from domain.state import State
 from geometry import Pose
 from tamp.search.beam import Chosen, beam_sets, identities, set_signature
-from tamp.search.estimate import relaxed_sets, remaining_sets, serving_refs
+from tamp.search.estimate import blended, relaxed_sets, remaining_sets, serving_refs
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.node import Key, Node, state_key
@@ -155,7 +155,11 @@ def preview_order(
 
 
 def candidates(
-    problem: Problem, node: Node, options: SearchOptions, index: ProblemIndex | None = None
+    problem: Problem,
+    node: Node,
+    options: SearchOptions,
+    index: ProblemIndex | None = None,
+    blend: float = 0.0,
 ) -> list[Candidate]:
     """The candidate action sets from ``node`` (at least one manipulator acts; no grip or
     clamp taken twice; repositions only beside a grasp or clamp), with their symbolic
@@ -163,8 +167,9 @@ def candidates(
 
     Every such set when there are at most ``options.enumerate_limit`` combinations of the
     manipulators' choices; otherwise the ``options.beam_width`` best ones built one
-    manipulator at a time (:mod:`tamp.search.beam`). ``index``: the search's tables of
-    ``problem`` (built here when None)."""
+    manipulator at a time (:mod:`tamp.search.beam`), ranked as :func:`priority` with
+    ``blend`` ranks them. ``index``: the search's tables of ``problem`` (built here when
+    None)."""
     if index is None:
         index = ProblemIndex.of(problem)
     exp = Expansion(problem, node, options)
@@ -190,8 +195,8 @@ def candidates(
             # the beam's order is priority() of the evaluated candidate; a partial set
             # needs only its two inputs (no duplicate key, no rounded estimate)
             actions = [a for _, a in chosen]
-            relaxed = scorer.relaxed(actions)
-            return rank(relaxed, scorer.preview_order(actions), options.weight, options.guide)
+            h = scorer.estimate(actions, blend)
+            return rank(h, scorer.preview_order(actions), options.weight, options.guide)
 
         beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
         return [evaluate(chosen) for chosen in beam]
@@ -210,12 +215,14 @@ def candidates(
 
 
 def priority(
-    cand: Candidate, weight: float, guide: float, relaxed: bool = True
+    cand: Candidate, weight: float, guide: float, relaxed: bool = True, blend: float = 0.0
 ) -> tuple[float, ...]:
     """The frontier's order of ``cand``, less its depth g: (w·h + guide·(interlinks the
     preview predicts taut now + ½ · those taut once the held grips are clamped), h,
-    *preview), with h the relaxed estimate when ``relaxed`` is set, else the rounded one."""
-    return rank(cand.relaxed if relaxed else cand.h, cand.order, weight, guide)
+    *preview), with h the relaxed estimate moved ``blend`` of the way to the rounded one
+    (:func:`tamp.search.estimate.blended`) when ``relaxed`` is set, else the rounded one."""
+    h = blended(cand.relaxed, cand.h, blend) if relaxed else cand.h
+    return rank(h, cand.order, weight, guide)
 
 
 def rank(h: float, order: tuple[float, ...], weight: float, guide: float) -> tuple[float, ...]:
