@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, replace
+from fractions import Fraction
 
 import numpy as np
 
@@ -200,32 +201,67 @@ def apply_set(
             )
             clamped[ref.id] = a.clamp
             mans[a.manipulator] = ManipulatorState(a.manipulator, target)
-    n = max([substeps_for(m.start, m.end) for m in motions] + [1])
-    samples: set[int] = set()
-    if motion_samples > 1 and motions:
-        n = motion_samples * math.ceil(n / motion_samples)  # every sample on a tracked sub-step
-        samples = {i * n // motion_samples for i in range(1, motion_samples)}
+    # each interlink network moves on its own grid of sub-steps: a cable's continuation path
+    # (hence which equilibrium it ends in) never depends on another network's motions
+    grids = _network_grids(mech, bcs, motions, motion_samples)
+    sample_times = (
+        {Fraction(i, motion_samples) for i in range(1, motion_samples)}
+        if motion_samples > 1 and motions
+        else set()
+    )
+    times = sorted({Fraction(j, n) for n in set(grids.values()) for j in range(1, n + 1)})
     found: list[Violation] = []
     current = state
-    for i in range(1, n + 1):
-        t = i / n
-        moved = {c: list(b) for c, b in bcs.items()}
-        for m in motions:
-            moved[m.cable].append(BC(m.s, interpolate_pose(m.start, m.end, t), m.kind, m.owner))
-        frozen_bcs = {c: tuple(sorted(b, key=lambda x: x.s)) for c, b in moved.items()}
+    held = dict(state.bcs)
+    for t in times:
+        for c, b in bcs.items():
+            n_c = grids[mech.network_of(c)]
+            if (t * n_c).denominator != 1:
+                continue  # between two sub-steps of this cable's network: it keeps its BCs
+            moving = [
+                BC(m.s, interpolate_pose(m.start, m.end, float(t)), m.kind, m.owner)
+                for m in motions
+                if m.cable == c
+            ]
+            held[c] = tuple(sorted([*b, *moving], key=lambda x: x.s))
+        last = t == 1
         current = with_shapes(
-            problem, mech, frozen_bcs, mans if i == n else _moving(mans, state, t), clamped, current
+            problem,
+            mech,
+            dict(held),
+            mans if last else _moving(mans, state, float(t)),
+            clamped,
+            current,
         )
-        if i in samples and i < n:
+        if t in sample_times:
             found += [
                 replace(
                     v,
-                    message=f"{v.message} (at t={t:.2f} of the motion)",
-                    values={**v.values, "t": t},
+                    message=f"{v.message} (at t={float(t):.2f} of the motion)",
+                    values={**v.values, "t": float(t)},
                 )
                 for v in state_violations(problem, current, step)
             ]
+    n = max(grids.values(), default=1)
     return Outcome(current, tuple(found), n)
+
+
+def _network_grids(
+    mech: Mechanics, bcs: dict[str, list[BC]], motions: list[Motion], motion_samples: int
+) -> dict[int, int]:
+    """Sub-steps of each interlink network (``Mechanics.network_of``) of the cables in
+    ``bcs``: the most any of its ``motions`` needs (:func:`substeps_for`), 1 without one;
+    with ``motion_samples`` N > 1 and some motion in the set, a network that moves rounds up
+    to a multiple of N, so that every sample lies on its grid."""
+    grids = {mech.network_of(c): 1 for c in bcs}
+    for m in motions:
+        k = mech.network_of(m.cable)
+        grids[k] = max(grids[k], substeps_for(m.start, m.end))
+    if motion_samples > 1 and motions:
+        moving = {mech.network_of(m.cable) for m in motions}
+        for k in moving:
+            grids[k] = motion_samples * math.ceil(grids[k] / motion_samples)
+    return grids
 
 
 def _take_grasp(bcs: list[BC], manipulator: str) -> BC:

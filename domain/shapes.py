@@ -172,13 +172,35 @@ class Mechanics:
     """
 
     problem: Problem
-    cache: ShapeCache = field(default_factory=ShapeCache)
     solves: int = 0
     memo_hits: int = 0
     memo_size: int = MEMO_SIZE
     memo_evictions: int = 0
     cable_solves: dict[str, int] = field(default_factory=dict)
     _memo: OrderedDict[_MemoKey, tuple[Piece, Shape | None]] = field(default_factory=OrderedDict)
+    _networks: dict[str, int] = field(default_factory=dict)
+    _caches: dict[int, ShapeCache] = field(default_factory=dict)
+
+    def network_of(self, cable_id: str) -> int:
+        """The index of the interlink network (:func:`domain.graph.components`, file order)
+        of cable ``cable_id`` of this problem; KeyError for an unknown cable."""
+        if not self._networks:
+            from domain.graph import components
+
+            for k, part in enumerate(components(self.problem)):
+                self._networks.update(dict.fromkeys(part, k))
+        return self._networks[cable_id]
+
+    def cache_of(self, cable_id: str) -> ShapeCache:
+        """The similarity cache of the interlink network of ``cable_id``: one per network,
+        so that a cable's shapes never depend on what cables of another network solved
+        (the cache's warm starts come from any earlier solve in the cache), and a network
+        replays the same inside a problem as alone (:mod:`tamp.decompose`)."""
+        k = self.network_of(cable_id)
+        cache = self._caches.get(k)
+        if cache is None:
+            cache = self._caches[k] = ShapeCache()
+        return cache
 
     def __post_init__(self) -> None:
         if isinstance(self.memo_size, bool) or not isinstance(self.memo_size, int):
@@ -190,7 +212,11 @@ class Mechanics:
         """Counters of the run: ``shape_solves``, ``shape_memo_hits``, ``shape_memo_size``
         (entries now), ``shape_memo_evictions`` and the similarity cache's ``similarity_hits``,
         ``similarity_misses`` and ``similarity_warm_starts``."""
-        cache = self.cache.stats()
+        cache = {"hits": 0, "misses": 0, "warm_starts": 0}
+        for each in self._caches.values():
+            for name, value in each.stats().items():
+                if name in cache:
+                    cache[name] += value
         return {
             "shape_solves": self.solves,
             "shape_memo_hits": self.memo_hits,
@@ -308,7 +334,9 @@ class Mechanics:
             reason = f"chord {chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
         else:
             self._count_solve(cable.id)
-            solved = solve_segment(left, right, cable.rod(b - a), guess, cache=self.cache)
+            solved = solve_segment(
+                left, right, cable.rod(b - a), guess, cache=self.cache_of(cable.id)
+            )
             if solved.success:
                 shape = solved
             else:
@@ -338,7 +366,7 @@ class Mechanics:
             return hit
         self._count_solve(cable.id)
         start = pose.reversed() if backwards else pose
-        solved = solve_hanging(start, cable.rod(b - a), guess, cache=self.cache)
+        solved = solve_hanging(start, cable.rod(b - a), guess, cache=self.cache_of(cable.id))
         shape: Shape | None = solved
         reason = ""
         if not solved.success:

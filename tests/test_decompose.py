@@ -12,6 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 import yaml
 from conftest import CliRunner
@@ -21,6 +22,7 @@ from domain.graph import components
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan, ReleaseManipulator, RepositionManipulator
 from domain.problem_io import problem_from_data
+from domain.shapes import Mechanics
 from geometry import Pose
 from tamp.decompose import (
     FOREVER,
@@ -311,3 +313,32 @@ def test_cli_plans_by_components_unless_told_not_to(tmp_path: Path, run_cli: Cli
         sets[flag] = doc["stats"]["action_sets"]
         assert run_cli("validate", problem_file, out, "--motion-samples", "5").returncode == 0
     assert sets[()] == 2
+
+
+def test_a_network_replays_inside_the_problem_exactly_as_alone() -> None:
+    """Each interlink network moves on its own sub-step grid and has its own similarity
+    cache (domain.actions.apply_set, Mechanics.cache_of), so its shapes after every set of
+    a merged plan are bit for bit those of its plan replayed alone, though pair B's clamps
+    sit higher (longer motions, more sub-steps) and B's solves come first in the cache."""
+    data = two_pairs_data()
+    for k in data["clamps"]:
+        if k["id"].startswith("b"):
+            k["pose"]["position"][2] += 0.6
+    problem = problem_from_data(data, "<two-pairs>")
+    result = plan(problem, "heuristic", PlannerConfig(time_limit_s=60))
+    assert result.plan is not None and len(result.plan.action_sets) == 2
+    mech = Mechanics(problem)
+    merged = validate_plan(problem, result.plan, motion_samples=5, mechanics=mech)
+    assert merged.valid
+    for cables in components(problem):
+        sub = component_problem(problem, cables)
+        alone_plan = plan(sub, "heuristic", PlannerConfig(time_limit_s=60)).plan
+        assert alone_plan is not None
+        alone_mech = Mechanics(sub)
+        alone = validate_plan(sub, alone_plan, motion_samples=5, mechanics=alone_mech)
+        # the same sub-steps: as many solves of each cable as alone (15 vs 20 sub-steps)
+        assert {c: mech.cable_solves[c] for c in cables} == alone_mech.cable_solves
+        for got, want in zip(merged.states, alone.states, strict=True):
+            for c in cables:
+                s = [0.1 * i for i in range(31)]
+                assert np.array_equal(got.shapes[c].points(s), want.shapes[c].points(s)), c
