@@ -235,9 +235,10 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     component can improve its plan). Returns the merged plan; the first component that is
     not solved ends the run with its status and its reason (prefixed with its cables). When
     the plans cannot be merged (:func:`merge_plans`), the whole problem is planned as one.
-    ``stats`` are the components' combined (:func:`combined_stats`), with ``components``,
-    the number of components, ``time_s`` the wall time of the whole run and the merged
-    plan's ``action_sets`` and ``actions``.
+    The merged plan is replayed once; should it not validate, the plans are concatenated
+    instead (``merge_fallbacks`` 1 in the stats). ``stats`` are the components' combined
+    (:func:`combined_stats`), with ``components``, the number of components, ``time_s``
+    the wall time of the whole run and the merged plan's ``action_sets`` and ``actions``.
     """
     parts = components(problem)
     if len(parts) == 1:
@@ -270,7 +271,15 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     if merged is None:
         log.info("%s: component plans cannot be merged; planning it whole", problem.name)
         return planner(problem, replace(config, time_limit_s=deadline.timeout() or math.inf))
+    fallback = 0
+    if not validate_plan(problem, merged).valid:
+        # not expected (a network replays as alone); the concatenation has one component
+        # per set, so each set is exactly a set of that component's own plan
+        log.warning("%s: the merged plan does not validate; concatenating", problem.name)
+        merged = Plan(problem.name, tuple(s for _, p in plans for s in p.action_sets))
+        fallback = 1
     combined = _finish(combined_stats(stats), len(parts), t0, merged)
+    combined["merge_fallbacks"] = fallback
     return PlanResult(
         Plan(problem.name, merged.action_sets, combined),
         PlanStatus.SOLVED,

@@ -342,3 +342,21 @@ def test_a_network_replays_inside_the_problem_exactly_as_alone() -> None:
             for c in cables:
                 s = [0.1 * i for i in range(31)]
                 assert np.array_equal(got.shapes[c].points(s), want.shapes[c].points(s)), c
+
+
+def test_a_merged_plan_that_does_not_validate_falls_back_to_the_concatenation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import tamp.decompose as decompose
+
+    def broken(problem: Problem, parts: Any) -> Plan:  # every component's sets reversed
+        return Plan(problem.name, tuple(s for _, p in parts for s in reversed(p.action_sets)))
+
+    monkeypatch.setattr(decompose, "merge_plans", broken)
+    problem = two_pairs()
+    result = plan(problem, "heuristic", PlannerConfig(time_limit_s=60))
+    assert result.plan is not None and result.stats["merge_fallbacks"] == 1
+    assert len(result.plan.action_sets) == 4  # one pair after the other
+    assert validate_plan(problem, result.plan, motion_samples=5).valid
+    monkeypatch.undo()
+    assert plan(problem, "heuristic", PlannerConfig()).stats["merge_fallbacks"] == 0
