@@ -26,7 +26,7 @@ from domain.plan import (
 )
 from domain.state import State
 from geometry import Pose
-from tamp.search.beam import Chosen, beam_sets, identities, set_signature
+from tamp.search.beam import Choice, Chosen, beam_sets, identities, set_signature
 from tamp.search.estimate import blended, relaxed_sets, remaining_sets, serving_refs
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
@@ -168,8 +168,8 @@ def candidates(
     Every such set when there are at most ``options.enumerate_limit`` combinations of the
     manipulators' choices; otherwise the ``options.beam_width`` best ones built one
     manipulator at a time (:mod:`tamp.search.beam`), ranked as :func:`priority` with
-    ``blend`` ranks them. ``index``: the search's tables of ``problem`` (built here when
-    None)."""
+    ``blend`` ranks them, plus the :func:`finishing_set` when it reaches the goal.
+    ``index``: the search's tables of ``problem`` (built here when None)."""
     if index is None:
         index = ProblemIndex.of(problem)
     exp = Expansion(problem, node, options)
@@ -199,7 +199,14 @@ def candidates(
             return rank(h, scorer.preview_order(actions), options.weight, options.guide)
 
         beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
-        return [evaluate(chosen) for chosen in beam]
+        out = [evaluate(chosen) for chosen in beam]
+        last = finishing_set(node.state, per_m)
+        if last and complete(last):
+            sigs = {set_signature(chosen, ident) for chosen in beam}
+            cand = evaluate(last) if set_signature(last, ident) not in sigs else None
+            if cand is not None and cand.h == 0:
+                out.append(cand)
+        return out
     out = []
     seen: set[tuple[object, ...]] = set()
     per_choice = [[None, *opts] for _, opts in per_m]
@@ -212,6 +219,37 @@ def candidates(
             seen.add(sig)
             out.append(evaluate(chosen))
     return out
+
+
+def finishing_set(state: State, per_m: Iterable[tuple[str, list[Choice]]]) -> Chosen:
+    """The set in which every holding manipulator clamps (its first ``align-clamp`` whose
+    clamp no earlier one takes) or, holding a grip that serves nothing, releases; empty
+    when some holding manipulator can do neither or nobody holds anything.
+
+    The beam can miss it: its partial sets all keep something held, so their estimate is
+    the floor 1 whatever they clamp, and the preview's worst ratio prefers fewer clamps.
+    When it reaches the goal it is the one-set end of the plan (:func:`candidates`)."""
+    chosen: list[Choice] = []
+    taken: set[str] = set()
+    for m_id, opts in per_m:
+        if state.manipulators[m_id].holding is None:
+            continue
+        pick: Choice | None = next(
+            (
+                (label, a)
+                for label, a in opts
+                if label == "align-clamp" and isinstance(a, ClampCable) and a.clamp not in taken
+            ),
+            None,
+        )
+        if pick is None:
+            pick = next(((label, a) for label, a in opts if label == "release"), None)
+        if pick is None:
+            return ()
+        if isinstance(pick[1], ClampCable):
+            taken.add(pick[1].clamp)
+        chosen.append(pick)
+    return tuple(chosen)
 
 
 def priority(
