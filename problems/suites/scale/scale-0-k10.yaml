@@ -3,16 +3,16 @@
 format: dlotamp-problem/1
 name: scale-0-k10
 clamps:
-  - {id: kc1r1, pose: {position: [0.5929, 0.0, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r1, pose: {position: [0.5929, 0.2469, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r1, pose: {position: [0.5929, 0.4938, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r1, pose: {position: [0.5929, 0.7407, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r1, pose: {position: [0.5929, 0.9876, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r1, pose: {position: [0.5929, 1.2345, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r1, pose: {position: [0.5929, 1.4814, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc8r1, pose: {position: [0.5929, 1.7283, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc9r1, pose: {position: [0.5929, 1.9752, 0.6949], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc10r1, pose: {position: [0.5929, 2.2221, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r1, pose: {position: [0.5928, 0.0, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r1, pose: {position: [0.5928, 0.2469, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r1, pose: {position: [0.5928, 0.4938, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r1, pose: {position: [0.5928, 0.7407, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r1, pose: {position: [0.5928, 0.9876, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r1, pose: {position: [0.5928, 1.2345, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r1, pose: {position: [0.5928, 1.4814, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r1, pose: {position: [0.5928, 1.7283, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc9r1, pose: {position: [0.5928, 1.9752, 0.6949], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc10r1, pose: {position: [0.5928, 2.2221, 0.6949], tangent: [1.0, 0.0, 0.0]}}
   - {id: kc1r2, pose: {position: [1.7786, 0.0, 0.6949], tangent: [1.0, 0.0, 0.0]}}
   - {id: kc2r2, pose: {position: [1.7786, 0.2469, 0.6949], tangent: [1.0, 0.0, 0.0]}}
   - {id: kc3r2, pose: {position: [1.7786, 0.4938, 0.6949], tangent: [1.0, 0.0, 0.0]}}
