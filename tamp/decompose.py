@@ -235,6 +235,8 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     component can improve its plan). Returns the merged plan; the first component that is
     not solved ends the run with its status and its reason (prefixed with its cables). When
     the plans cannot be merged (:func:`merge_plans`), the whole problem is planned as one.
+    With ``config.optimize`` the components get half the time and the whole problem the
+    rest, and the better plan is kept (``optimize_whole`` in the stats says which).
     The merged plan is replayed once; should it not validate, the plans are concatenated
     instead (``merge_fallbacks`` 1 in the stats). ``stats`` are the components' combined
     (:func:`combined_stats`), with ``components``, the number of components, ``time_s``
@@ -243,6 +245,42 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     parts = components(problem)
     if len(parts) == 1:
         return planner(problem, config)
+    if config.optimize:
+        return _optimized(problem, planner, config, parts)
+    return _by_parts(problem, planner, config, parts)
+
+
+def _optimized(
+    problem: Problem, planner: Planner, config: PlannerConfig, parts: list[frozenset[str]]
+) -> PlanResult:
+    """``config.optimize``: half the time for the components, the rest for the whole
+    problem (searched whole, a planner can interleave the networks set by set, which
+    optimal plans of each network merged need not do); the better solved plan (fewest sets,
+    then actions) is returned, ``stats['optimize_whole']`` 1 when it is the whole one."""
+    deadline = config.deadline()
+    half = deadline.timeout(0.5)
+    first = _by_parts(
+        problem, planner, replace(config, time_limit_s=math.inf if half is None else half), parts
+    )
+    if first.status is not PlanStatus.SOLVED and first.status is not PlanStatus.TIMEOUT:
+        return first  # a component without a plan: the whole problem has none either
+    left = deadline.timeout()
+    whole = planner(problem, replace(config, time_limit_s=math.inf if left is None else left))
+    best = first
+    if whole.plan is not None and (
+        first.plan is None
+        or (len(whole.plan.action_sets), whole.plan.n_actions)
+        < (len(first.plan.action_sets), first.plan.n_actions)
+    ):
+        best = whole
+    stats = {**best.stats, "components": len(parts), "optimize_whole": int(best is whole)}
+    plan = None if best.plan is None else Plan(problem.name, best.plan.action_sets, stats)
+    return PlanResult(plan, best.status, best.reason, stats, best.trace)
+
+
+def _by_parts(
+    problem: Problem, planner: Planner, config: PlannerConfig, parts: list[frozenset[str]]
+) -> PlanResult:
     t0 = time.perf_counter()
     deadline = config.deadline()
     plans: list[tuple[Problem, Plan]] = []

@@ -360,3 +360,25 @@ def test_a_merged_plan_that_does_not_validate_falls_back_to_the_concatenation(
     assert validate_plan(problem, result.plan, motion_samples=5).valid
     monkeypatch.undo()
     assert plan(problem, "heuristic", PlannerConfig()).stats["merge_fallbacks"] == 0
+
+
+def test_optimize_also_searches_the_whole_problem_and_keeps_the_better_plan() -> None:
+    problem = two_pairs()
+    seen: list[int] = []
+    short = Plan(problem.name, ((GraspCable("am1", "ac1", "ac1g1"),),))
+
+    def planner(sub: Problem, config: PlannerConfig) -> PlanResult:
+        seen.append(len(sub.cables))
+        if len(sub.cables) == 4:  # the whole problem: pretend it found a shorter plan
+            return PlanResult(short, PlanStatus.SOLVED, "", {"action_sets": 1})
+        return get_planner("heuristic")(sub, config)
+
+    config = PlannerConfig(time_limit_s=20, optimize=True)
+    result = plan_by_components(problem, planner, config)
+    assert seen == [2, 2, 4]
+    assert result.plan is not None and result.plan.action_sets == short.action_sets
+    assert result.stats["optimize_whole"] == 1 and result.stats["components"] == 2
+    real = plan(problem, "tamp", PlannerConfig(time_limit_s=8, optimize=True))
+    assert real.plan is not None and len(real.plan.action_sets) == 2
+    assert real.stats["optimize_whole"] in (0, 1)
+    assert validate_plan(problem, real.plan, motion_samples=5).valid
