@@ -235,8 +235,8 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     component can improve its plan). Returns the merged plan; the first component that is
     not solved ends the run with its status and its reason (prefixed with its cables). When
     the plans cannot be merged (:func:`merge_plans`), the whole problem is planned as one.
-    With ``config.optimize`` the components get half the time and the whole problem the
-    rest, and the better plan is kept (``optimize_whole`` in the stats says which).
+    With ``config.optimize`` the time the components leave (at least 1 s) goes to the
+    whole problem, and the better plan is kept (``optimize_whole`` in the stats says which).
     The merged plan is replayed once; should it not validate, the plans are concatenated
     instead (``merge_fallbacks`` 1 in the stats). ``stats`` are the components' combined
     (:func:`combined_stats`), with ``components``, the number of components, ``time_s``
@@ -253,18 +253,18 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
 def _optimized(
     problem: Problem, planner: Planner, config: PlannerConfig, parts: list[frozenset[str]]
 ) -> PlanResult:
-    """``config.optimize``: half the time for the components, the rest for the whole
-    problem (searched whole, a planner can interleave the networks set by set, which
-    optimal plans of each network merged need not do); the better solved plan (fewest sets,
+    """``config.optimize``: the components first, with the whole time limit; what they
+    leave (an anytime planner that proves its plans optimal stops early) goes to the whole
+    problem, since searched whole a planner can interleave the networks set by set, which
+    optimal plans of each network merged need not do. The better solved plan (fewest sets,
     then actions) is returned, ``stats['optimize_whole']`` 1 when it is the whole one."""
     deadline = config.deadline()
-    half = deadline.timeout(0.5)
-    first = _by_parts(
-        problem, planner, replace(config, time_limit_s=math.inf if half is None else half), parts
-    )
-    if first.status is not PlanStatus.SOLVED and first.status is not PlanStatus.TIMEOUT:
-        return first  # a component without a plan: the whole problem has none either
+    first = _by_parts(problem, planner, config, parts)
+    if first.status is not PlanStatus.SOLVED:
+        return first  # a component without a plan, or out of time
     left = deadline.timeout()
+    if left is not None and left < 1.0:
+        return _marked(first, len(parts), 0)
     whole = planner(problem, replace(config, time_limit_s=math.inf if left is None else left))
     best = first
     if whole.plan is not None and (
@@ -273,9 +273,13 @@ def _optimized(
         < (len(first.plan.action_sets), first.plan.n_actions)
     ):
         best = whole
-    stats = {**best.stats, "components": len(parts), "optimize_whole": int(best is whole)}
-    plan = None if best.plan is None else Plan(problem.name, best.plan.action_sets, stats)
-    return PlanResult(plan, best.status, best.reason, stats, best.trace)
+    return _marked(best, len(parts), int(best is whole))
+
+
+def _marked(result: PlanResult, n_parts: int, whole: int) -> PlanResult:
+    stats = {**result.stats, "components": n_parts, "optimize_whole": whole}
+    plan = None if result.plan is None else replace(result.plan, stats=stats)
+    return PlanResult(plan, result.status, result.reason, stats, result.trace)
 
 
 def _by_parts(
