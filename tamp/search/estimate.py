@@ -13,9 +13,10 @@ exceeds the true remainder (``tests/test_tamp_search.py`` checks it along optima
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 
 from domain.model import Problem
+from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator
 
 
 def serving_refs(
@@ -70,12 +71,8 @@ def relaxed_sets(
     orders by it (a plateau of equal rounded estimates is otherwise explored breadth first).
     """
     left = sum(1 for g in problem.goal if g.reference not in clamped)
-    if left == 0:
-        return 1.0 if holding else 0.0
-    if not problem.manipulators:
-        return 2.0 * left
-    bonus = _bonuses(problem, clamped, holding)
-    return max(1.0, (2 * left - sum(bonus)) / len(bonus))
+    bonus = _bonuses(problem, clamped, holding) if left else []
+    return relaxed_bound(left, bonus, len(problem.manipulators), bool(holding))
 
 
 def remaining_sets(
@@ -88,11 +85,50 @@ def remaining_sets(
     serve is not its concern (:func:`unreachable_refs` finds those before the search).
     """
     left = sum(1 for g in problem.goal if g.reference not in clamped)
+    bonus = _bonuses(problem, clamped, holding) if left else []
+    return rounded_bound(left, bonus, len(problem.manipulators), bool(holding))
+
+
+def relaxed_bound(left: int, bonus: Sequence[int], arms: int, holding: bool) -> float:
+    """:func:`relaxed_sets` from its counts: ``left`` unclamped goal references, the
+    manipulators' ``bonus`` b_m (free ones, b = 0, may be left out), ``arms`` manipulators
+    in all, ``holding`` whether any holds a grip."""
+    if left == 0:
+        return 1.0 if holding else 0.0
+    if not arms:
+        return 2.0 * left
+    return max(1.0, (2 * left - sum(bonus)) / arms)
+
+
+def rounded_bound(left: int, bonus: Sequence[int], arms: int, holding: bool) -> int:
+    """:func:`remaining_sets` from the counts of :func:`relaxed_bound`."""
     if left == 0:
         return 1 if holding else 0
-    if not problem.manipulators:
+    if not arms:
         return 2 * left  # unsolvable anyway; any finite bound is admissible here
-    return least_sets(left, _bonuses(problem, clamped, holding))
+    return least_sets(left, [*bonus, *[0] * (arms - len(bonus))])
+
+
+def child_facts(
+    clamped: Collection[str],
+    holding: Mapping[str, tuple[str, str]],
+    actions: Iterable[Action],
+    reference_of: Callable[[str], str],
+) -> tuple[set[str], dict[str, tuple[str, str]]]:
+    """(clamped references, manipulator id → held (cable, grip)) after ``actions`` from
+    ``clamped`` and ``holding``: the facts the estimate is counted from (a clamp at clamp k
+    clamps ``reference_of(k)``)."""
+    after = set(clamped)
+    held = dict(holding)
+    for a in actions:
+        if isinstance(a, GraspCable):
+            held[a.manipulator] = (a.cable, a.grip)
+        elif isinstance(a, ClampCable):
+            after.add(reference_of(a.clamp))
+            held.pop(a.manipulator, None)
+        elif isinstance(a, ReleaseManipulator):
+            held.pop(a.manipulator, None)
+    return after, held
 
 
 def least_sets(left: int, bonus: Sequence[int]) -> int:

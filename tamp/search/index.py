@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from domain.model import Cable, Interlink, Problem, ReferencePoint
-from tamp.search.estimate import least_sets
+from tamp.search.estimate import relaxed_bound, rounded_bound
 from tamp.search.preview import links_by_cable
 
 
@@ -82,10 +82,7 @@ class ProblemIndex:
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
     ) -> tuple[int, list[int]]:
         left = sum(1 for g in self.problem.goal if g.reference not in clamped)
-        bonus = []
-        for m in self.problem.manipulators:
-            held = holding.get(m.id)
-            bonus.append(0 if held is None else (1 if self.serves(*held, clamped) else -1))
+        bonus = [1 if self.serves(*held, clamped) else -1 for held in holding.values()]
         return left, bonus
 
     def relaxed_sets(
@@ -93,19 +90,11 @@ class ProblemIndex:
     ) -> float:
         """:func:`tamp.search.estimate.relaxed_sets` from the tables (the same number)."""
         left, bonus = self._left_and_bonus(clamped, holding)
-        if left == 0:
-            return 1.0 if holding else 0.0
-        if not bonus:
-            return 2.0 * left
-        return max(1.0, (2 * left - sum(bonus)) / len(bonus))
+        return relaxed_bound(left, bonus, len(self.problem.manipulators), bool(holding))
 
     def remaining_sets(
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
     ) -> int:
         """:func:`tamp.search.estimate.remaining_sets` from the tables (the same number)."""
         left, bonus = self._left_and_bonus(clamped, holding)
-        if left == 0:
-            return 1 if holding else 0
-        if not bonus:
-            return 2 * left
-        return least_sets(left, bonus)
+        return rounded_bound(left, bonus, len(self.problem.manipulators), bool(holding))

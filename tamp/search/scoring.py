@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from domain.model import Interlink
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator
 from domain.state import State
-from tamp.search.estimate import blended, least_sets
+from tamp.search.estimate import blended, child_facts, relaxed_bound, rounded_bound
 from tamp.search.index import ProblemIndex
 from tamp.search.preview import PointOf, Track, displacements, predicted_shift
 
@@ -146,17 +146,10 @@ class Scorer:
         self, actions: Sequence[Action]
     ) -> tuple[set[str], dict[str, tuple[str, str]]]:
         """:func:`tamp.search.successors.symbolic_child` from the tables."""
-        clamped = set(self.state.clamped)
-        holding = dict(self.holding)
-        for a in actions:
-            if isinstance(a, GraspCable):
-                holding[a.manipulator] = (a.cable, a.grip)
-            elif isinstance(a, ClampCable):
-                clamped.add(self.index.owner[a.clamp][1].id)
-                holding.pop(a.manipulator, None)
-            elif isinstance(a, ReleaseManipulator):
-                holding.pop(a.manipulator, None)
-        return clamped, holding
+        return child_facts(self.state.clamped, self.holding, actions, self._reference_of)
+
+    def _reference_of(self, clamp: str) -> str:
+        return self.index.owner[clamp][1].id
 
     def relaxed(self, actions: Sequence[Action]) -> float:
         """The relaxed estimate of the symbolic child of ``actions``
@@ -182,20 +175,15 @@ class Scorer:
             elif isinstance(a, ReleaseManipulator):
                 holding.pop(a.manipulator, None)
         left = self._left - sum(self._goal_items.get(r, 0) for r in new)
-        if left == 0:
-            return 1.0 if holding else 0.0
-        if not self._arms:
-            return 2.0 * left
         serving = self.index.serving
         bonus = [
             1 if any(r not in clamped and r not in new for r in serving[held]) else -1
             for held in holding.values()
         ]
-        relaxed = max(1.0, (2 * left - sum(bonus)) / self._arms)
+        relaxed = relaxed_bound(left, bonus, self._arms, bool(holding))
         if not blend:
             return relaxed
-        rounded = least_sets(left, bonus + [0] * (self._arms - len(bonus)))
-        return blended(relaxed, rounded, blend)
+        return blended(relaxed, rounded_bound(left, bonus, self._arms, bool(holding)), blend)
 
 
 def _add(p: tuple[float, ...], d: tuple[float, float, float]) -> tuple[float, float, float]:

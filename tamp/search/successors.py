@@ -27,7 +27,13 @@ from domain.plan import (
 from domain.state import State
 from geometry import Pose
 from tamp.search.beam import Choice, Chosen, beam_sets, identities, set_signature
-from tamp.search.estimate import blended, relaxed_sets, remaining_sets, serving_refs
+from tamp.search.estimate import (
+    blended,
+    child_facts,
+    relaxed_sets,
+    remaining_sets,
+    serving_refs,
+)
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.node import Key, Node, state_key
@@ -115,18 +121,13 @@ def symbolic_child(
 ) -> tuple[set[str], dict[str, tuple[str, str]]]:
     """(clamped references, manipulator id → held (cable, grip)) after ``actions`` from
     ``state``: the part of the child that needs neither shapes nor poses."""
-    clamped = set(state.clamped)
     holding = {m.id: m.holding for m in state.manipulators.values() if m.holding is not None}
-    for a in actions:
-        if isinstance(a, GraspCable):
-            holding[a.manipulator] = (a.cable, a.grip)
-        elif isinstance(a, ClampCable):
-            owner = index.owner[a.clamp] if index is not None else problem.clamp_owner(a.clamp)
-            clamped.add(owner[1].id)
-            holding.pop(a.manipulator, None)
-        elif isinstance(a, ReleaseManipulator):
-            holding.pop(a.manipulator, None)
-    return clamped, holding
+    owners = index.owner if index is not None else None
+
+    def reference_of(clamp: str) -> str:
+        return (owners[clamp] if owners is not None else problem.clamp_owner(clamp))[1].id
+
+    return child_facts(state.clamped, holding, actions, reference_of)
 
 
 def preview_order(
