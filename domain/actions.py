@@ -210,18 +210,20 @@ def apply_set(
         else set()
     )
     times = sorted({Fraction(j, n) for n in set(grids.values()) for j in range(1, n + 1)})
+    steps_of = {c: grids[mech.network_of(c)] for c in bcs}
+    motions_of: dict[str, list[Motion]] = {}
+    for m in motions:
+        motions_of.setdefault(m.cable, []).append(m)
     found: list[Violation] = []
     current = state
     held = dict(state.bcs)
     for t in times:
         for c, b in bcs.items():
-            n_c = grids[mech.network_of(c)]
-            if (t * n_c).denominator != 1:
+            if (t * steps_of[c]).denominator != 1:
                 continue  # between two sub-steps of this cable's network: it keeps its BCs
             moving = [
                 BC(m.s, interpolate_pose(m.start, m.end, float(t)), m.kind, m.owner)
-                for m in motions
-                if m.cable == c
+                for m in motions_of.get(c, ())
             ]
             held[c] = tuple(sorted([*b, *moving], key=lambda x: x.s))
         last = t == 1
