@@ -31,7 +31,7 @@ from domain.graph import components
 from domain.model import Problem
 from domain.plan import Action, ActionSet, ClampCable, GraspCable, Plan, ReleaseManipulator
 from domain.validate import validate_plan
-from tamp.planner import Planner, PlannerConfig, PlanResult, PlanStatus
+from tamp.planner import Deadline, Planner, PlannerConfig, PlanResult, PlanStatus
 
 log = logging.getLogger(__name__)
 
@@ -262,10 +262,9 @@ def _optimized(
     first = _by_parts(problem, planner, config, parts)
     if first.status is not PlanStatus.SOLVED:
         return first  # a component without a plan, or out of time
-    left = deadline.timeout()
-    if left is not None and left < 1.0:
+    if deadline.remaining() < 1.0:
         return _marked(first, len(parts), 0)
-    whole = planner(problem, replace(config, time_limit_s=math.inf if left is None else left))
+    whole = planner(problem, replace(config, time_limit_s=_limit_s(deadline)))
     best = first
     if whole.plan is not None and (
         first.plan is None
@@ -274,6 +273,12 @@ def _optimized(
     ):
         best = whole
     return _marked(best, len(parts), int(best is whole))
+
+
+def _limit_s(deadline: Deadline, share: float = 1.0) -> float:
+    """A sub-run's ``time_limit_s``: ``share`` of what ``deadline`` leaves, at least a
+    millisecond (``inf`` without a limit, which PlannerConfig reads as none)."""
+    return max(deadline.remaining() * share, 1e-3)
 
 
 def _marked(result: PlanResult, n_parts: int, whole: int) -> PlanResult:
@@ -295,8 +300,7 @@ def _by_parts(
     for done, k in enumerate(by_size):
         cables = parts[k]
         share = 1.0 / (len(parts) - done) if config.optimize else 1.0
-        left = deadline.timeout(share)
-        sub_config = replace(config, time_limit_s=math.inf if left is None else left)
+        sub_config = replace(config, time_limit_s=_limit_s(deadline, share))
         sub = component_problem(problem, cables)
         names = ", ".join(c.id for c in sub.cables)
         log.info("%s: component %d/%d (%s)", problem.name, k + 1, len(parts), names)
@@ -312,7 +316,7 @@ def _by_parts(
     merged = merge_plans(problem, plans)
     if merged is None:
         log.info("%s: component plans cannot be merged; planning it whole", problem.name)
-        return planner(problem, replace(config, time_limit_s=deadline.timeout() or math.inf))
+        return planner(problem, replace(config, time_limit_s=_limit_s(deadline)))
     fallback = 0
     if not validate_plan(problem, merged).valid:
         # not expected (a network replays as alone); the concatenation has one component
