@@ -7,6 +7,7 @@ plan file. ``AlignReferencePoint`` is a planner macro and never appears here.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -74,6 +75,34 @@ class Plan:
     def n_actions(self) -> int:
         """The number of primitive actions over all sets."""
         return sum(len(a) for a in self.action_sets)
+
+
+@dataclass(frozen=True, slots=True)
+class HeldSpan:
+    """Manipulator ``manipulator`` holds a grip of ``cable`` from the action set of its
+    grasp, ``start``, to the set of the clamp or release that frees it, ``end`` (None when
+    none comes); sets are 0-based."""
+
+    manipulator: str
+    cable: str
+    start: int
+    end: int | None
+
+
+def held_spans(sets: Sequence[ActionSet]) -> list[HeldSpan]:
+    """Every grip held in the action sets ``sets``, in order of the set that frees it (the
+    ones never freed last, by manipulator order of their grasp)."""
+    since: dict[str, tuple[int, str]] = {}
+    out = []
+    for k, actions in enumerate(sets):
+        for a in actions:
+            if isinstance(a, GraspCable):
+                since[a.manipulator] = (k, a.cable)
+            elif isinstance(a, ClampCable | ReleaseManipulator) and a.manipulator in since:
+                start, cable = since.pop(a.manipulator)
+                out.append(HeldSpan(a.manipulator, cable, start, k))
+    out += [HeldSpan(m, cable, start, None) for m, (start, cable) in since.items()]
+    return out
 
 
 def load_plan(path: str | Path) -> Plan:

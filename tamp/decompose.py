@@ -29,7 +29,7 @@ import numpy as np
 
 from domain.graph import components
 from domain.model import Problem
-from domain.plan import Action, ActionSet, ClampCable, GraspCable, Plan, ReleaseManipulator
+from domain.plan import Action, ActionSet, Plan, held_spans
 from domain.validate import validate_plan
 from tamp.planner import Deadline, Planner, PlannerConfig, PlanResult, PlanStatus
 
@@ -85,22 +85,17 @@ class Busy:
 
 def busy_intervals(sets: Sequence[ActionSet]) -> list[Busy]:
     """The intervals in which the manipulators of ``sets`` are busy: from a grasp to the
-    clamp or release that frees the manipulator, and every set a free manipulator acts in.
+    clamp or release that frees the manipulator (:func:`domain.plan.held_spans`), and every
+    set a free manipulator acts in.
 
     Returns one :class:`Busy` per such interval, in order of their start.
     """
-    held_since: dict[str, int] = {}
-    out: list[Busy] = []
+    spans = held_spans(sets)
+    out = [Busy(h.manipulator, h.start, FOREVER if h.end is None else h.end) for h in spans]
     for i, actions in enumerate(sets):
         for a in actions:
-            m = a.manipulator
-            if isinstance(a, GraspCable):
-                held_since.setdefault(m, i)
-            elif isinstance(a, ClampCable | ReleaseManipulator):
-                out.append(Busy(m, held_since.pop(m, i), i))
-            elif m not in held_since:  # a reposition of a free manipulator
-                out.append(Busy(m, i, i))
-    out += [Busy(m, i, FOREVER) for m, i in held_since.items()]
+            if not any(b.manipulator == a.manipulator and b.start <= i <= b.end for b in out):
+                out.append(Busy(a.manipulator, i, i))  # a reposition of a free manipulator
     return sorted(out, key=lambda b: (b.start, b.manipulator))
 
 

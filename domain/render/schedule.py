@@ -15,7 +15,14 @@ from typing import Any
 
 from domain.graph import components
 from domain.model import Problem
-from domain.plan import ClampCable, GraspCable, Plan, ReleaseManipulator, RepositionManipulator
+from domain.plan import (
+    ClampCable,
+    GraspCable,
+    Plan,
+    ReleaseManipulator,
+    RepositionManipulator,
+    held_spans,
+)
 
 LETTERS: dict[type, str] = {
     GraspCable: "G",
@@ -31,18 +38,11 @@ _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#
 def holding_bars(plan: Plan) -> list[tuple[str, int, int, str]]:
     """(manipulator, first set, last set, cable) for every grip held in ``plan``: from the
     set of the grasp to the set of the clamp or release (the last set when neither comes)."""
-    since: dict[str, tuple[int, str]] = {}
-    bars = []
-    for k, actions in enumerate(plan.action_sets):
-        for a in actions:
-            if isinstance(a, GraspCable):
-                since[a.manipulator] = (k, a.cable)
-            elif isinstance(a, ClampCable | ReleaseManipulator) and a.manipulator in since:
-                start, cable = since.pop(a.manipulator)
-                bars.append((a.manipulator, start, k, cable))
     last = len(plan.action_sets) - 1
-    bars += [(m, start, last, cable) for m, (start, cable) in since.items()]
-    return bars
+    return [
+        (h.manipulator, h.start, last if h.end is None else h.end, h.cable)
+        for h in held_spans(plan.action_sets)
+    ]
 
 
 def schedule_png(problem: Problem, plan: Plan, title: str = "") -> bytes:
