@@ -27,7 +27,7 @@ from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.output import progress
-from tamp.cli.suite import cmd_bench, cmd_report, setup_bench, setup_report
+from tamp.cli.suite import cmd_bench, cmd_report, decompose_flag, setup_bench, setup_report
 from tamp.planner import PLANNER_PATTERNS, PLANNERS, get_planner
 
 
@@ -174,12 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="anytime planners (tamp): keep improving the plan until the time limit "
         "(fewest action sets, then fewest actions)",
     )
-    p.add_argument(
-        "--no-decompose",
-        dest="decompose",
-        action="store_false",
-        help="plan the problem whole, not one interlink component at a time",
-    )
+    decompose_flag(p)
     json_flag(p, "the result (status, plan file, counts, stats, validator report)")
     p = command("render", cmd_render, "draw a state or a plan (png, gif, html)")
     p.add_argument("problem")

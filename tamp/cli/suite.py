@@ -65,13 +65,18 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         help="anytime planners (tamp) improve their plan until the time limit; write these "
         "rows to a results file of their own (rows are keyed by problem, planner and seed)",
     )
+    decompose_flag(p)
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
+
+
+def decompose_flag(p: argparse.ArgumentParser) -> None:
+    """``--no-decompose`` (``args.decompose``, PlannerConfig.decompose), for plan and bench."""
     p.add_argument(
         "--no-decompose",
         dest="decompose",
         action="store_false",
         help="plan the problem whole, not one interlink component at a time",
     )
-    p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
 
 
 def setup_report(p: argparse.ArgumentParser) -> None:
