@@ -95,6 +95,8 @@ def _planner_entry_point() -> Any:
 def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: float) -> Row:
     plan = result.plan
     valid = plan is not None and validate_plan(task.problem, plan).valid
+    # a second replay, not one with samples for both: motion samples refine the sub-step
+    # grid, which can land a cable on another branch, so even set-end verdicts may differ
     motion_valid = (
         valid
         and plan is not None
