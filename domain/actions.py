@@ -5,6 +5,10 @@ the set, then the effects are applied. Grasps and releases take effect at the st
 set; repositions and clamps move their boundary conditions along the straight-line
 interpolation of the pose (:func:`interpolate_pose`) in small steps, each solved warm from
 the previous one, so the shapes follow one branch of equilibria instead of jumping.
+
+Motion samples (``motion_samples`` N) are looks aside from that path: at t = i/N each moving
+cable is solved from its last tracked sub-step, with no similarity cache, and checked; the
+tracked path, and so the state a set ends in, is the same whatever N is.
 """
 
 from __future__ import annotations
@@ -202,67 +206,72 @@ def apply_set(
             clamped[ref.id] = a.clamp
             mans[a.manipulator] = ManipulatorState(a.manipulator, target)
     # each interlink network moves on its own grid of sub-steps: a cable's continuation path
-    # (hence which equilibrium it ends in) never depends on another network's motions
-    grids = _network_grids(mech, bcs, motions, motion_samples)
+    # (hence which equilibrium it ends in) never depends on another network's motions, nor on
+    # the motion samples, which look aside from the path without changing it
+    grids = _network_grids(mech, bcs, motions)
     sample_times = (
         {Fraction(i, motion_samples) for i in range(1, motion_samples)}
         if motion_samples > 1 and motions
         else set()
     )
-    times = sorted({Fraction(j, n) for n in set(grids.values()) for j in range(1, n + 1)})
+    tracked = {Fraction(j, n) for n in set(grids.values()) for j in range(1, n + 1)}
     steps_of = {c: grids[mech.network_of(c)] for c in bcs}
     motions_of: dict[str, list[Motion]] = {}
     for m in motions:
         motions_of.setdefault(m.cable, []).append(m)
+
+    def held_at(c: str, t: Fraction) -> tuple[BC, ...]:
+        moving = [
+            BC(m.s, interpolate_pose(m.start, m.end, float(t)), m.kind, m.owner)
+            for m in motions_of.get(c, ())
+        ]
+        return tuple(sorted([*bcs[c], *moving], key=lambda x: x.s))
+
     found: list[Violation] = []
     current = state
     held = dict(state.bcs)
-    for t in times:
-        for c, b in bcs.items():
-            if (t * steps_of[c]).denominator != 1:
-                continue  # between two sub-steps of this cable's network: it keeps its BCs
-            moving = [
-                BC(m.s, interpolate_pose(m.start, m.end, float(t)), m.kind, m.owner)
-                for m in motions_of.get(c, ())
-            ]
-            held[c] = tuple(sorted([*b, *moving], key=lambda x: x.s))
-        last = t == 1
-        current = with_shapes(
-            problem,
-            mech,
-            dict(held),
-            mans if last else _moving(mans, state, float(t)),
-            clamped,
-            current,
-        )
+    for t in sorted(tracked | sample_times):
+        if t in tracked:
+            for c in bcs:
+                if (t * steps_of[c]).denominator == 1:  # else between two of its sub-steps
+                    held[c] = held_at(c, t)
+            last = t == 1
+            current = with_shapes(
+                problem,
+                mech,
+                dict(held),
+                mans if last else _moving(mans, state, float(t)),
+                clamped,
+                current,
+            )
         if t in sample_times:
+            # the sample: every moving cable at exactly t, continued from its last tracked
+            # sub-step, off the record (the path and the similarity caches stay as they were)
+            look = {c: held_at(c, t) if c in motions_of else b for c, b in held.items()}
+            sample = with_shapes(
+                problem, mech, look, _moving(mans, state, float(t)), clamped, current, cache=False
+            )
             found += [
                 replace(
                     v,
                     message=f"{v.message} (at t={float(t):.2f} of the motion)",
                     values={**v.values, "t": float(t)},
                 )
-                for v in state_violations(problem, current, step)
+                for v in state_violations(problem, sample, step)
             ]
     n = max(grids.values(), default=1)
     return Outcome(current, tuple(found), n)
 
 
 def _network_grids(
-    mech: Mechanics, bcs: dict[str, list[BC]], motions: list[Motion], motion_samples: int
+    mech: Mechanics, bcs: dict[str, list[BC]], motions: list[Motion]
 ) -> dict[int, int]:
     """Sub-steps of each interlink network (``Mechanics.network_of``) of the cables in
-    ``bcs``: the most any of its ``motions`` needs (:func:`substeps_for`), 1 without one;
-    with ``motion_samples`` N > 1 and some motion in the set, a network that moves rounds up
-    to a multiple of N, so that every sample lies on its grid."""
+    ``bcs``: the most any of its ``motions`` needs (:func:`substeps_for`), 1 without one."""
     grids = {mech.network_of(c): 1 for c in bcs}
     for m in motions:
         k = mech.network_of(m.cable)
         grids[k] = max(grids[k], substeps_for(m.start, m.end))
-    if motion_samples > 1 and motions:
-        moving = {mech.network_of(m.cable) for m in motions}
-        for k in moving:
-            grids[k] = motion_samples * math.ceil(grids[k] / motion_samples)
     return grids
 
 

@@ -247,11 +247,18 @@ class Mechanics:
             self.memo_evictions += 1
 
     def cable_shape(
-        self, cable: Cable, bcs: tuple[BC, ...], previous: CableShape | None = None
+        self,
+        cable: Cable,
+        bcs: tuple[BC, ...],
+        previous: CableShape | None = None,
+        *,
+        cache: bool = True,
     ) -> CableShape:
         """The shape of ``cable`` held by ``bcs`` (sorted by s, at least one).
 
-        ``previous`` is the cable's shape in the state this one follows from.
+        ``previous`` is the cable's shape in the state this one follows from. With
+        ``cache=False`` the similarity cache is neither read nor written (the shape memo
+        is: it is exact), so the solve leaves no trace on later ones.
         """
         old = previous.pieces if previous is not None else ()
         spans: list[tuple[float, float, Pose, Pose | None, bool]] = []
@@ -268,10 +275,11 @@ class Mechanics:
                 if full is None:
                     full = {(p.a, p.b): p.shape for p in old if p.is_full}
                 guess = full.get((a, b))
+                similar = self.cache_of(cable.id) if cache else None
                 if right is not None:
-                    piece = self._segment(cable, a, b, left, right, guess)
+                    piece = self._segment(cable, a, b, left, right, guess, similar)
                 else:
-                    piece = self._hanging(cable, a, b, left, backwards, guess)
+                    piece = self._hanging(cable, a, b, left, backwards, guess, similar)
             pieces.append(piece)
         return CableShape(cable.id, cable.length, tuple(pieces))
 
@@ -319,7 +327,14 @@ class Mechanics:
         return None
 
     def _segment(
-        self, cable: Cable, a: float, b: float, left: Pose, right: Pose, guess: Shape | None
+        self,
+        cable: Cable,
+        a: float,
+        b: float,
+        left: Pose,
+        right: Pose,
+        guess: Shape | None,
+        similar: ShapeCache | None,
     ) -> Piece:
         key = ("seg", cable.id, a, b, _pose_key(left), _pose_key(right), id(guess))
         hit = self._recall(key)
@@ -334,9 +349,7 @@ class Mechanics:
             reason = f"chord {chord:.3f} m >= {ratio} x arc {b - a:.3f} m"
         else:
             self._count_solve(cable.id)
-            solved = solve_segment(
-                left, right, cable.rod(b - a), guess, cache=self.cache_of(cable.id)
-            )
+            solved = solve_segment(left, right, cable.rod(b - a), guess, cache=similar)
             if solved.success:
                 shape = solved
             else:
@@ -358,7 +371,14 @@ class Mechanics:
         return piece
 
     def _hanging(
-        self, cable: Cable, a: float, b: float, pose: Pose, backwards: bool, guess: Shape | None
+        self,
+        cable: Cable,
+        a: float,
+        b: float,
+        pose: Pose,
+        backwards: bool,
+        guess: Shape | None,
+        similar: ShapeCache | None,
     ) -> Piece:
         key = ("hang", cable.id, a, b, backwards, _pose_key(pose), id(guess))
         hit = self._recall(key)
@@ -366,7 +386,7 @@ class Mechanics:
             return hit
         self._count_solve(cable.id)
         start = pose.reversed() if backwards else pose
-        solved = solve_hanging(start, cable.rod(b - a), guess, cache=self.cache_of(cable.id))
+        solved = solve_hanging(start, cable.rod(b - a), guess, cache=similar)
         shape: Shape | None = solved
         reason = ""
         if not solved.success:

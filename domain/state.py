@@ -99,15 +99,20 @@ def with_shapes(
     manipulators: dict[str, ManipulatorState],
     clamped: dict[str, str],
     previous: State | None,
+    *,
+    cache: bool = True,
 ) -> State:
-    """A state with every cable's shape solved for ``bcs`` (warm-started from ``previous``)."""
+    """A state with every cable's shape solved for ``bcs`` (warm-started from ``previous``).
+
+    ``cache=False`` solves without reading or writing the similarity caches: a side look
+    (a motion sample) that must leave no trace on later solves."""
     shapes = {}
     for cable in problem.cables:
         if previous is not None and previous.bcs.get(cable.id) == bcs[cable.id]:
             shapes[cable.id] = previous.shapes[cable.id]  # held exactly as before: unchanged
             continue
         prev = previous.shapes.get(cable.id) if previous is not None else None
-        shapes[cable.id] = mech.cable_shape(cable, bcs[cable.id], prev)
+        shapes[cable.id] = mech.cable_shape(cable, bcs[cable.id], prev, cache=cache)
     return State(bcs=bcs, manipulators=manipulators, clamped=clamped, shapes=shapes)
 
 

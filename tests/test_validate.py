@@ -20,11 +20,12 @@ from domain import (
     load_problem,
     validate_plan,
 )
-from domain.actions import apply_set, interpolate_pose
+from domain.actions import apply_set, interpolate_pose, substeps_for
+from domain.checks import state_violations
 from domain.plan import Action
 from domain.problem_io import problem_from_data
-from domain.shapes import Mechanics
-from domain.state import initial_state
+from domain.shapes import BC, Mechanics
+from domain.state import initial_state, with_shapes
 from domain.validate import Report
 from geometry import Pose
 
@@ -296,3 +297,69 @@ def test_a_full_turn_of_roll_is_no_motion(problem: Any) -> None:
     assert r.stats["substeps"] == 2  # one for the grasp set, one for the no-op motion
     s = np.linspace(0.0, 3.0, 31)
     assert np.allclose(held.shapes["c1"].points(s), r.states[2].shapes["c1"].points(s), atol=1e-6)
+
+
+def _end_points(report: Report) -> list[dict[str, np.ndarray]]:
+    s = np.linspace(0.0, 1.0, 21)
+    return [
+        {c: shape.points(s * shape.length) for c, shape in state.shapes.items()}
+        for state in report.states
+    ]
+
+
+@pytest.mark.parametrize("name", ["paper_3x2", "two_on_one"])
+def test_motion_samples_do_not_change_the_states(name: str) -> None:
+    """Samples look aside from the tracked path: every set ends in the same state, bit for
+    bit, whatever the number of samples (they once refined the path, and a finer path
+    could end on another branch of equilibria)."""
+    problem = load_problem(PROBLEMS / f"{name}.yaml")
+    plan = load_plan(PROBLEMS / f"{name}.plan.json")
+    reference = _end_points(validate_plan(problem, plan))
+    for samples in (3, 5, 7):
+        report = validate_plan(problem, plan, motion_samples=samples)
+        assert report.valid, [str(v) for v in report.violations]
+        for ref, got in zip(reference, _end_points(report), strict=True):
+            for c in ref:
+                assert np.array_equal(ref[c], got[c]), (samples, c)
+
+
+def test_a_motion_sample_is_solved_from_the_last_tracked_substep(problem: Any) -> None:
+    """The violation reported at t = 1/2 of lifting c1 alone is the one of the state an
+    independent walk gives: c1's reference moved along the line in tracked sub-steps up to
+    the last one before 1/2, then to the midpoint."""
+    sets = load_plan(PROBLEMS / "two_cables.invalid.plan.json").action_sets[:2]
+    sampled = validate_plan(problem, Plan(problem.name, sets), motion_samples=2)
+    reported = sorted(
+        (v.ids, v.values["distance"])
+        for v in sampled.violations
+        if v.kind == "interlink" and v.values.get("t") == 0.5
+    )
+    assert reported, "half-way through the lift, l1 is stretched"
+
+    mech = Mechanics(problem)
+    held = apply_set(problem, mech, initial_state(problem, mech), sets[0]).state
+    assert held is not None
+    _, ref = problem.clamp_owner("k1")
+    start, target = held.shapes["c1"].pose(ref.s), problem.clamp("k1").pose
+    n = substeps_for(start, target)
+    fixed = tuple(b for b in held.bcs["c1"] if b.kind != "grasp")
+
+    def at(t: float, previous: Any, cache: bool = True) -> Any:
+        bc = BC(ref.s, interpolate_pose(start, target, t), "clamp", "k1")
+        bcs = {**held.bcs, "c1": tuple(sorted([*fixed, bc], key=lambda b: b.s))}
+        return with_shapes(
+            problem, mech, bcs, held.manipulators, {"c1r1": "k1"}, previous, cache=cache
+        )
+
+    state = held
+    for j in range(1, n // 2 + 1):  # the tracked sub-steps j/n <= 1/2
+        state = at(j / n, state)
+    look = at(0.5, state, cache=False)
+    expected = sorted(
+        (v.ids, v.values["distance"])
+        for v in state_violations(problem, look, 1)
+        if v.kind == "interlink"
+    )
+    got = [(ids, d) for ids, d in reported]
+    assert [i for i, _ in got] == [i for i, _ in expected]
+    assert [d for _, d in got] == pytest.approx([d for _, d in expected], abs=1e-9)
