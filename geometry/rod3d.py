@@ -179,7 +179,7 @@ def rod_graph(n_segments: int) -> dict[str, Any]:
     quats.append([par[4 + k] for k in range(4)])
     norms2 = [sum(c * c for c in q) for q in quats]
     tangents = [_tangent(q) for q in quats]
-    energy = 0
+    energy: Any = 0
     for k in range(n_segments):
         conj = [quats[k][0], -quats[k][1], -quats[k][2], -quats[k][3]]
         r = _qmul(conj, quats[k + 1])

@@ -7,6 +7,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from geometry.arguments import numeric_array, real_number
 from geometry.pose import Pose, RodParams
@@ -217,7 +218,7 @@ class Shape:
         assert self._tangents is not None
         return self._tangents
 
-    def _locate(self, s: object) -> tuple[Array, Array, Array]:
+    def _locate(self, s: object) -> tuple[npt.NDArray[np.intp], Array, Array]:
         raw = numeric_array(s, "s must be a number or a 1-D array of numbers")
         arr = np.atleast_1d(raw.astype(float, copy=False))
         if arr.ndim != 1:
