@@ -23,7 +23,13 @@ from tamp.planner import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.beam import identities, set_signature
 from tamp.search.context import Search
-from tamp.search.estimate import blended, relaxed_sets, remaining_sets
+from tamp.search.estimate import (
+    ReachGroup,
+    blended,
+    reach_groups,
+    relaxed_sets,
+    remaining_sets,
+)
 from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import MACROS, Expansion
@@ -247,6 +253,27 @@ def test_estimate_never_exceeds_the_sets_left_on_an_optimal_plan(name: str) -> N
         assert relaxed_sets(prob, state.clamped, holding) <= h <= total - k
     assert remaining_sets(prob, report.states[-1].clamped, {}) == 0
     assert relaxed_sets(prob, report.states[-1].clamped, {}) == 0
+
+
+def test_reach_makes_the_estimate_tight_where_one_arm_clamps_everything() -> None:
+    """In two_on_one only m1 reaches a clamp: its three references take a grasp and a clamp
+    each by m1, six sets, which is what the exhaustive search finds; without reach the
+    bound spreads them over three arms (three sets)."""
+    prob = problem("two_on_one")
+    assert reach_groups(prob) == (ReachGroup(("m1",), frozenset({"c1r1", "c2r1", "c2r2"})),)
+    assert reach_groups(problem("paper_3x2")) == ()  # unlimited reach: the bound as before
+    bfs = plan_exhaustive(prob, QUICK)
+    assert bfs.plan is not None, bfs.reason
+    report = validate_plan(prob, bfs.plan)
+    total = len(bfs.plan.action_sets)
+    assert remaining_sets(prob, {}, {}) == total == 6
+    for k, state in enumerate(report.states):
+        holding = {m.id: m.holding for m in state.manipulators.values() if m.holding}
+        h = remaining_sets(prob, state.clamped, holding)
+        assert relaxed_sets(prob, state.clamped, holding) <= h <= total - k
+    best = plan_tamp(prob, PlannerConfig(time_limit_s=60), SearchOptions(optimize=True))
+    assert best.plan is not None and len(best.plan.action_sets) == total
+    assert validate_plan(prob, best.plan, motion_samples=5).valid
 
 
 def test_optimize_keeps_a_valid_plan_no_longer_than_the_first() -> None:

@@ -52,6 +52,8 @@ def test_scorer_and_tables_match_the_reference_functions(name: str) -> None:
                     assert index.remaining_sets(clamped, holding) == remaining_sets(
                         prob, clamped, holding
                     )
+                    rounded = scorer.estimate(actions, 1.0)  # blend 1: the rounded bound
+                    assert rounded == pytest.approx(remaining_sets(prob, clamped, holding))
                     want = preview_order(prob, state, actions, exp.point, exp.links_of)
                     assert scorer.preview_order(actions) == want, actions
                     compared += 1

@@ -82,7 +82,7 @@ def best_first(
                 search.counters["expansion_cap"] = 1
                 return None
             pri, _, popped, depth = heapq.heappop(frontier)
-            cand = resolved(problem, popped, options)
+            cand = resolved(problem, popped, options, search.index)
             if cand is None or cand.actions is None:
                 search.counters["sampler_failed"] += 1
                 continue

@@ -7,13 +7,22 @@ sets a manipulator clamps at most ⌊(T + b)/2⌋ references, with b = 1 when it
 a grip that serves an unclamped goal reference, b = 0 when it is free and b = −1 when it
 holds a grip that serves none (it must release before it grasps again). The estimate is the
 least T with Σ_m max(0, ⌊(T + b_m)/2⌋) ≥ R (R the unclamped goal references), and at least
-1 while anything is held. Repositions, reach and geometry only add sets, so it never
-exceeds the true remainder (``tests/test_tamp_search.py`` checks it along optimal plans).
+1 while anything is held.
+
+Reach: a clamp needs the clamping manipulator to reach the clamp. For a set S of
+manipulators, the references whose clamps only members of S reach are clamped by S alone,
+so T must also satisfy Σ_{m ∈ S} max(0, ⌊(T + b_m)/2⌋) ≥ R_S (:func:`reach_groups` names
+the sets S checked). Each such condition is necessary, so the bound stays a lower bound;
+with unlimited reach the only group is every manipulator and the bound is the one above.
+Repositions and geometry only add sets, so it never exceeds the true remainder
+(``tests/test_tamp_search.py`` checks it along optimal plans).
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator
@@ -47,6 +56,69 @@ def unreachable_refs(problem: Problem) -> list[str]:
     return out
 
 
+GROUP_UNIONS = 4
+"""Up to this many distinct sets of manipulators reaching a clamp, every union of them is a
+group of :func:`reach_groups`; beyond it, only the sets themselves."""
+
+
+@dataclass(frozen=True, slots=True)
+class ReachGroup:
+    """A set of manipulators (``members``, ids) and the goal references (``refs``) whose
+    clamps no manipulator outside it reaches: the members clamp them alone."""
+
+    members: tuple[str, ...]
+    refs: frozenset[str]
+
+
+def reach_groups(problem: Problem) -> tuple[ReachGroup, ...]:
+    """The groups whose condition the estimate adds to the all-manipulator one: for each
+    union S of the distinct sets of manipulators reaching a goal reference's clamp (each
+    such set alone when there are more than :data:`GROUP_UNIONS`), S and the references
+    whose clamp only members of S reach. Empty when every manipulator reaches every goal
+    clamp. A reference no manipulator reaches is left out (no plan clamps it; any bound is
+    admissible there, and :mod:`tamp.search.necessary` says so before the search)."""
+    reaching: dict[str, frozenset[str]] = {}
+    everyone = frozenset(m.id for m in problem.manipulators)
+    for g in problem.goal:
+        at = problem.clamp(problem.cable(g.cable).reference(g.reference).clamp).pose.position
+        who = frozenset(m.id for m in problem.manipulators if m.can_reach(at))
+        if who:
+            reaching[g.reference] = who
+    distinct = sorted({w for w in reaching.values() if w != everyone}, key=sorted)
+    unions = set(distinct)
+    if len(distinct) <= GROUP_UNIONS:
+        for k in range(2, len(distinct) + 1):
+            for combo in itertools.combinations(distinct, k):
+                unions.add(frozenset().union(*combo))
+    unions.discard(everyone)
+    order = [m.id for m in problem.manipulators]
+    out = []
+    for members in sorted(unions, key=lambda u: (len(u), sorted(u))):
+        refs = frozenset(r for r, who in reaching.items() if who <= members)
+        if refs:
+            out.append(ReachGroup(tuple(m for m in order if m in members), refs))
+    return tuple(out)
+
+
+Terms = Sequence[tuple[int, Sequence[int], int]]
+"""The counts of each reach group: (unclamped references, the bonuses b_m of its members
+that hold something, its members)."""
+
+
+def group_terms(
+    groups: Sequence[ReachGroup], clamped: Collection[str], bonus_of: Mapping[str, int]
+) -> list[tuple[int, list[int], int]]:
+    """:data:`Terms` of ``groups`` with ``clamped`` clamped and the holding manipulators'
+    b_m in ``bonus_of`` (free ones left out)."""
+    out = []
+    for group in groups:
+        left = sum(1 for r in group.refs if r not in clamped)
+        if left:
+            bonus = [bonus_of[m] for m in group.members if m in bonus_of]
+            out.append((left, bonus, len(group.members)))
+    return out
+
+
 def _bonuses(
     problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
 ) -> list[int]:
@@ -70,9 +142,8 @@ def relaxed_sets(
     serving grasp where the rounded bound stays flat for several sets: the first search
     orders by it (a plateau of equal rounded estimates is otherwise explored breadth first).
     """
-    left = sum(1 for g in problem.goal if g.reference not in clamped)
-    bonus = _bonuses(problem, clamped, holding) if left else []
-    return relaxed_bound(left, bonus, len(problem.manipulators), bool(holding))
+    left, bonus, terms = _counts(problem, clamped, holding)
+    return relaxed_bound(left, bonus, len(problem.manipulators), bool(holding), terms)
 
 
 def remaining_sets(
@@ -84,29 +155,50 @@ def remaining_sets(
     Returns 0 exactly at a goal state. The bound ignores geometry; a reference no grip can
     serve is not its concern (:func:`unreachable_refs` finds those before the search).
     """
+    left, bonus, terms = _counts(problem, clamped, holding)
+    return rounded_bound(left, bonus, len(problem.manipulators), bool(holding), terms)
+
+
+def _counts(
+    problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
+) -> tuple[int, list[int], list[tuple[int, list[int], int]]]:
     left = sum(1 for g in problem.goal if g.reference not in clamped)
-    bonus = _bonuses(problem, clamped, holding) if left else []
-    return rounded_bound(left, bonus, len(problem.manipulators), bool(holding))
+    if not left:
+        return 0, [], []
+    bonus = _bonuses(problem, clamped, holding)
+    held = {m.id: b for m, b in zip(problem.manipulators, bonus, strict=True) if m.id in holding}
+    return left, bonus, group_terms(reach_groups(problem), clamped, held)
 
 
-def relaxed_bound(left: int, bonus: Sequence[int], arms: int, holding: bool) -> float:
+def relaxed_bound(
+    left: int, bonus: Sequence[int], arms: int, holding: bool, terms: Terms = ()
+) -> float:
     """:func:`relaxed_sets` from its counts: ``left`` unclamped goal references, the
     manipulators' ``bonus`` b_m (free ones, b = 0, may be left out), ``arms`` manipulators
-    in all, ``holding`` whether any holds a grip."""
+    in all, ``holding`` whether any holds a grip; ``terms`` the same counts of each reach
+    group (:func:`group_terms`), whose bounds it takes the largest of."""
     if left == 0:
         return 1.0 if holding else 0.0
     if not arms:
         return 2.0 * left
-    return max(1.0, (2 * left - sum(bonus)) / arms)
+    out = max(1.0, (2 * left - sum(bonus)) / arms)
+    for g_left, g_bonus, g_arms in terms:
+        out = max(out, (2 * g_left - sum(g_bonus)) / g_arms)
+    return out
 
 
-def rounded_bound(left: int, bonus: Sequence[int], arms: int, holding: bool) -> int:
+def rounded_bound(
+    left: int, bonus: Sequence[int], arms: int, holding: bool, terms: Terms = ()
+) -> int:
     """:func:`remaining_sets` from the counts of :func:`relaxed_bound`."""
     if left == 0:
         return 1 if holding else 0
     if not arms:
         return 2 * left  # unsolvable anyway; any finite bound is admissible here
-    return least_sets(left, [*bonus, *[0] * (arms - len(bonus))])
+    out = least_sets(left, [*bonus, *[0] * (arms - len(bonus))])
+    for g_left, g_bonus, g_arms in terms:
+        out = max(out, least_sets(g_left, [*g_bonus, *[0] * (g_arms - len(g_bonus))]))
+    return out
 
 
 def child_facts(

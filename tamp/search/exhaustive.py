@@ -38,7 +38,7 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
                     return None
                 popped, depth = level[i]
                 i += 1
-                cand = resolved(problem, popped, options)
+                cand = resolved(problem, popped, options, search.index)
                 if cand is None or cand.actions is None or cand.key is None:
                     search.counters["sampler_failed"] += 1
                     continue

@@ -14,7 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from domain.model import Cable, Interlink, Problem, ReferencePoint
-from tamp.search.estimate import relaxed_bound, rounded_bound
+from tamp.search.estimate import (
+    ReachGroup,
+    group_terms,
+    reach_groups,
+    relaxed_bound,
+    rounded_bound,
+)
 from tamp.search.preview import links_by_cable
 
 
@@ -27,7 +33,8 @@ class ProblemIndex:
     (cable, grip) → the goal references within ``grip_to_reference`` of the grip, nearest
     first (:func:`tamp.search.estimate.serving_refs` before the clamped ones are dropped).
     ``links_of``: cable id → its interlinks. ``reach``: manipulator id → repr of its reach
-    (how the duplicate key names it). ``goal``: the goal reference ids.
+    (how the duplicate key names it). ``goal``: the goal reference ids. ``groups``: the
+    reach groups of the estimate (:func:`tamp.search.estimate.reach_groups`).
     """
 
     problem: Problem
@@ -39,6 +46,7 @@ class ProblemIndex:
     links_of: dict[str, list[Interlink]]
     reach: dict[str, str]
     goal: frozenset[str]
+    groups: tuple[ReachGroup, ...]
 
     @classmethod
     def of(cls, problem: Problem) -> ProblemIndex:
@@ -68,6 +76,7 @@ class ProblemIndex:
             links_by_cable(problem),
             {m.id: repr(m.reach) for m in problem.manipulators},
             goal,
+            reach_groups(problem),
         )
 
     def serving_refs(self, cable_id: str, grip_id: str, clamped: Collection[str]) -> list[str]:
@@ -78,23 +87,24 @@ class ProblemIndex:
         """True when the grip serves some unclamped goal reference."""
         return any(r not in clamped for r in self.serving[(cable_id, grip_id)])
 
-    def _left_and_bonus(
+    def _counts(
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
-    ) -> tuple[int, list[int]]:
+    ) -> tuple[int, list[int], list[tuple[int, list[int], int]]]:
         left = sum(1 for g in self.problem.goal if g.reference not in clamped)
-        bonus = [1 if self.serves(*held, clamped) else -1 for held in holding.values()]
-        return left, bonus
+        held = {m: 1 if self.serves(*g, clamped) else -1 for m, g in holding.items()}
+        terms = group_terms(self.groups, clamped, held) if left and self.groups else []
+        return left, list(held.values()), terms
 
     def relaxed_sets(
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
     ) -> float:
         """:func:`tamp.search.estimate.relaxed_sets` from the tables (the same number)."""
-        left, bonus = self._left_and_bonus(clamped, holding)
-        return relaxed_bound(left, bonus, len(self.problem.manipulators), bool(holding))
+        left, bonus, terms = self._counts(clamped, holding)
+        return relaxed_bound(left, bonus, len(self.problem.manipulators), bool(holding), terms)
 
     def remaining_sets(
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
     ) -> int:
         """:func:`tamp.search.estimate.remaining_sets` from the tables (the same number)."""
-        left, bonus = self._left_and_bonus(clamped, holding)
-        return rounded_bound(left, bonus, len(self.problem.manipulators), bool(holding))
+        left, bonus, terms = self._counts(clamped, holding)
+        return rounded_bound(left, bonus, len(self.problem.manipulators), bool(holding), terms)

@@ -20,7 +20,13 @@ from collections.abc import Sequence
 from domain.model import Interlink
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator
 from domain.state import State
-from tamp.search.estimate import blended, child_facts, relaxed_bound, rounded_bound
+from tamp.search.estimate import (
+    blended,
+    child_facts,
+    group_terms,
+    relaxed_bound,
+    rounded_bound,
+)
 from tamp.search.index import ProblemIndex
 from tamp.search.preview import PointOf, Track, displacements, predicted_shift
 
@@ -176,14 +182,21 @@ class Scorer:
                 holding.pop(a.manipulator, None)
         left = self._left - sum(self._goal_items.get(r, 0) for r in new)
         serving = self.index.serving
-        bonus = [
-            1 if any(r not in clamped and r not in new for r in serving[held]) else -1
-            for held in holding.values()
-        ]
-        relaxed = relaxed_bound(left, bonus, self._arms, bool(holding))
+        held = {
+            m: 1 if any(r not in clamped and r not in new for r in serving[g]) else -1
+            for m, g in holding.items()
+        }
+        bonus = list(held.values())
+        terms = (
+            group_terms(self.index.groups, {*clamped, *new}, held)
+            if left and self.index.groups
+            else []
+        )
+        relaxed = relaxed_bound(left, bonus, self._arms, bool(holding), terms)
         if not blend:
             return relaxed
-        return blended(relaxed, rounded_bound(left, bonus, self._arms, bool(holding)), blend)
+        rounded = rounded_bound(left, bonus, self._arms, bool(holding), terms)
+        return blended(relaxed, rounded, blend)
 
 
 def _add(p: tuple[float, ...], d: tuple[float, float, float]) -> tuple[float, float, float]:

@@ -303,13 +303,17 @@ def _clamp_partner(
     return any(serving_refs(problem, c, g, clamped) for c, g in holding.values())
 
 
-def resolved(problem: Problem, cand: Candidate, options: SearchOptions) -> Candidate | None:
+def resolved(
+    problem: Problem, cand: Candidate, options: SearchOptions, index: ProblemIndex | None = None
+) -> Candidate | None:
     """A repair candidate with its sampler run: its set, key and counts filled in; None when
-    the sampler found no set."""
+    the sampler found no set. ``index``: the search's tables (spares the problem's scans)."""
     if cand.sampler is None:
         return cand
     actions, _ = cand.sampler()
     if actions is None:
         return None
-    h, relaxed, key, reps = child_of(problem, cand.parent, actions, options.pose_resolution)
+    h, relaxed, key, reps = child_of(
+        problem, cand.parent, actions, options.pose_resolution, index=index
+    )
     return replace(cand, actions=actions, h=h, relaxed=relaxed, key=key, reps=reps, sampler=None)
