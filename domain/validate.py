@@ -35,6 +35,13 @@ class Report:
     states: tuple[State, ...] = field(repr=False, compare=False)
     stats: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def valid_at_set_ends(self) -> bool:
+        """The verdict of a replay without motion samples: True iff every violation was
+        found at a sample (its ``values`` has the motion fraction ``t``). Samples never
+        change the state a set ends in, so one replay with samples gives both verdicts."""
+        return all("t" in v.values for v in self.violations)
+
     def to_data(self) -> dict[str, Any]:
         return {
             "valid": self.valid,

@@ -385,3 +385,20 @@ def test_a_plan_valid_at_its_set_ends_stays_valid_with_motion_samples_on_scale_0
     tamp_result = plan(prob, planner="tamp")
     assert tamp_result.plan is not None, tamp_result.reason
     assert validate_plan(prob, tamp_result.plan, motion_samples=5).valid
+
+
+@pytest.mark.parametrize("name", ["two_cables.invalid", "two_cables", "hold_part_way"])
+def test_one_replay_with_samples_gives_the_set_end_verdict(name: str) -> None:
+    """``Report.valid_at_set_ends`` of a replay with samples is the verdict of a replay
+    without them, for whole plans and for every prefix (unmet goals, held grips)."""
+    problem = load_problem(PROBLEMS / f"{name.split('.')[0]}.yaml")
+    plan = load_plan(PROBLEMS / f"{name}.plan.json")
+    verdicts = set()
+    for k in range(1, len(plan.action_sets) + 1):
+        part = Plan(problem.name, plan.action_sets[:k])
+        ends = validate_plan(problem, part)
+        sampled = validate_plan(problem, part, motion_samples=4)
+        assert sampled.valid_at_set_ends == ends.valid
+        assert [v for v in sampled.violations if "t" not in v.values] == list(ends.violations)
+        verdicts.add(ends.valid)
+    assert len(verdicts) == 2 or name == "two_cables.invalid"

@@ -116,12 +116,11 @@ def run_search(
 
 
 def recheck(problem: Problem, plan: Plan, motion_samples: int) -> str:
-    """Why ``plan`` fails a fresh replay (set ends, then with ``motion_samples``), or ''."""
-    for samples in dict.fromkeys((0, motion_samples)):
-        report = validate_plan(problem, plan, motion_samples=samples)
-        if not report.valid:
-            return describe(report.violations)
-    return ""
+    """Why ``plan`` fails a fresh replay with ``motion_samples``, or ''. The replay checks the
+    set ends too, in the states a replay without samples reaches (samples never change
+    them), so it is the verdict of both."""
+    report = validate_plan(problem, plan, motion_samples=motion_samples)
+    return "" if report.valid else describe(report.violations)
 
 
 def _failure(search: Search, t0: float) -> PlanResult:

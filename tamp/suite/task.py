@@ -94,14 +94,12 @@ def _planner_entry_point() -> Any:
 
 def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: float) -> Row:
     plan = result.plan
-    valid = plan is not None and validate_plan(task.problem, plan).valid
-    # a second replay, not one with samples for both: motion samples refine the sub-step
-    # grid, which can land a cable on another branch, so even set-end verdicts may differ
-    motion_valid = (
-        valid
-        and plan is not None
-        and validate_plan(task.problem, plan, motion_samples=MOTION_SAMPLES).valid
+    # one replay gives both verdicts: motion samples never change the states at set ends
+    report = (
+        None if plan is None else validate_plan(task.problem, plan, motion_samples=MOTION_SAMPLES)
     )
+    valid = report is not None and report.valid_at_set_ends
+    motion_valid = report is not None and report.valid
     if plan is not None and not valid:
         status = RowStatus.INVALID_PLAN
         reason = result.reason or "the validator rejects the plan"
