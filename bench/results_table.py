@@ -1,0 +1,88 @@
+"""The per-problem comparison table of one or more ``dlotamp bench`` results files.
+
+Run: ``.venv/bin/python bench/results_table.py RESULTS.jsonl [OPT.jsonl]``. The first file
+gives a column per planner; a second file, from ``dlotamp bench --optimize``, adds a
+column per planner suffixed ``-opt``. A cell is "N sets, T s" for a valid plan ("(ends)"
+when it is valid only at the set ends, not with motion samples), else the status and time.
+Below the table: per column, the problems solved, valid with motion samples, no-plan and
+timeout; and for each ``-opt`` column, its action sets minus the heuristic's where both
+solve (the largest difference first).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+
+def rows_of(path: Path, suffix: str = "") -> list[dict[str, Any]]:
+    lines = path.read_text().splitlines()
+    out = []
+    for line in lines[1:]:  # the first line is the run's header
+        row = json.loads(line)
+        row["planner"] += suffix
+        out.append(row)
+    return out
+
+
+def cell(row: dict[str, Any] | None) -> str:
+    if row is None:
+        return "-"
+    if row["status"] == "solved" and row["valid"]:
+        ends = "" if row["motion_valid"] else " (ends)"
+        return f"{row['action_sets']} sets, {row['time_s']:.2f} s{ends}"
+    return f"{row['status']} ({row['time_s']:.1f} s)"
+
+
+def main(argv: list[str]) -> int:
+    if not 1 <= len(argv) <= 2:
+        print(__doc__)
+        return 2
+    rows = rows_of(Path(argv[0]))
+    if len(argv) == 2:
+        rows += rows_of(Path(argv[1]), "-opt")
+    planners = list(dict.fromkeys(r["planner"] for r in rows))
+    by: dict[tuple[str, str], dict[str, Any]] = {(r["file"], r["planner"]): r for r in rows}
+    files = list(dict.fromkeys(r["file"] for r in rows))
+    print("| problem | cables | arms | links | " + " | ".join(planners) + " |")
+    print("|---|---|---|---|" + "---|" * len(planners))
+    for f in files:
+        any_row = next(r for r in rows if r["file"] == f)
+        name = f.removeprefix("problems/").removeprefix("suites/")
+        sizes = f"{any_row['cables']} | {any_row['manipulators']} | {any_row['interlinks']}"
+        print(f"| {name} | {sizes} | " + " | ".join(cell(by.get((f, p))) for p in planners) + " |")
+    print()
+    print("| planner | solved | valid with motion samples | no-plan | timeout | other |")
+    print("|---|---|---|---|---|---|")
+    for p in planners:
+        mine = [r for r in rows if r["planner"] == p]
+        solved = sum(r["status"] == "solved" and r["valid"] for r in mine)
+        motion = sum(r["status"] == "solved" and r["valid"] and r["motion_valid"] for r in mine)
+        status = Counter(r["status"] for r in mine)
+        other = len(mine) - solved - status["no-plan"] - status["timeout"]
+        counts = [solved, motion, status["no-plan"], status["timeout"], other]
+        print(f"| {p} | " + " | ".join(map(str, counts)) + " |")
+    for p in planners:
+        if not p.endswith("-opt") or "heuristic" not in planners:
+            continue
+        diffs = []
+        for f in files:
+            a, h = by.get((f, p)), by.get((f, "heuristic"))
+            if a and h and a["valid"] and h["valid"]:
+                diffs.append((a["action_sets"] - h["action_sets"], f))
+        diffs.sort(reverse=True)
+        worse = [d for d in diffs if d[0] > 0]
+        print()
+        print(
+            f"{p} − heuristic, action sets, on the {len(diffs)} problems both solve: "
+            f"largest {diffs[0][0] if diffs else 0}, smallest {diffs[-1][0] if diffs else 0}, "
+            f"more sets on {len(worse)}" + (f" ({', '.join(f for _, f in worse)})" if worse else "")
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
