@@ -61,8 +61,8 @@ def row(problem: Problem, planner: str, repeats: int, limit: float) -> dict[str,
     assert result is not None
     ok = "-"
     if result.plan is not None:
-        valid = validate_plan(problem, result.plan).valid
-        moving = validate_plan(problem, result.plan, motion_samples=5).valid
+        report = validate_plan(problem, result.plan, motion_samples=5)
+        valid, moving = report.valid_at_set_ends, report.valid
         ok = "yes" if valid and moving else ("ends" if valid else "NO")
     return {
         "status": result.status.value,

@@ -13,7 +13,7 @@ Reach: a clamp needs the clamping manipulator to reach the clamp. For a set S of
 manipulators, the references whose clamps only members of S reach are clamped by S alone,
 so T must also satisfy Σ_{m ∈ S} max(0, ⌊(T + b_m)/2⌋) ≥ R_S (:func:`reach_groups` names
 the sets S checked). Each such condition is necessary, so the bound stays a lower bound;
-with unlimited reach the only group is every manipulator and the bound is the one above.
+with unlimited reach there is no group and the bound is the one above.
 Repositions and geometry only add sets, so it never exceeds the true remainder
 (``tests/test_tamp_search.py`` checks it along optimal plans).
 """
@@ -136,8 +136,9 @@ def _bonuses(
 def relaxed_sets(
     problem: Problem, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
 ) -> float:
-    """The bound of :func:`remaining_sets` without its rounding: (2R − Σ_m b_m) / M, at
-    least 1 while anything is held (0 at a goal state). Never above ``remaining_sets``
+    """The bound of :func:`remaining_sets` without its rounding: (2R − Σ_m b_m) / M, or
+    (2R_S − Σ_{m ∈ S} b_m) / |S| of a reach group if larger, at least 1 while anything is
+    held (0 at a goal state). Never above ``remaining_sets``
     (⌊(T + b)/2⌋ ≤ (T + b)/2), so admissible too, but it falls with every clamp and every
     serving grasp where the rounded bound stays flat for several sets: the first search
     orders by it (a plateau of equal rounded estimates is otherwise explored breadth first).
@@ -152,8 +153,9 @@ def remaining_sets(
     """A lower bound on the action sets that still reach the goal from a state where the
     references ``clamped`` are clamped and manipulator m holds ``holding[m]`` = (cable, grip).
 
-    Returns 0 exactly at a goal state. The bound ignores geometry; a reference no grip can
-    serve is not its concern (:func:`unreachable_refs` finds those before the search).
+    Returns 0 exactly at a goal state. The bound ignores the shapes (of the geometry it uses
+    only which manipulators reach which clamps); a reference no grip can serve is not its
+    concern (:func:`unreachable_refs` finds those before the search).
     """
     left, bonus, terms = _counts(problem, clamped, holding)
     return rounded_bound(left, bonus, len(problem.manipulators), bool(holding), terms)

@@ -257,9 +257,10 @@ def priority(
     cand: Candidate, weight: float, guide: float, relaxed: bool = True, blend: float = 0.0
 ) -> tuple[float, ...]:
     """The frontier's order of ``cand``, less its depth g: (w·h + guide·(interlinks the
-    preview predicts taut now + ½ · those taut once the held grips are clamped), h,
-    *preview), with h the relaxed estimate moved ``blend`` of the way to the rounded one
-    (:func:`tamp.search.estimate.blended`) when ``relaxed`` is set, else the rounded one."""
+    preview predicts taut now + :data:`AFTER` · those taut once the held grips are
+    clamped), h, *preview), with h the relaxed estimate moved ``blend`` of the way to the
+    rounded one (:func:`tamp.search.estimate.blended`) when ``relaxed`` is set, else the
+    rounded one."""
     h = blended(cand.relaxed, cand.h, blend) if relaxed else cand.h
     return rank(h, cand.order, weight, guide)
 

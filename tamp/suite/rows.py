@@ -37,7 +37,8 @@ class RowStatus(enum.Enum):
 
 
 MOTION_SAMPLES = 5
-"""Motion samples of the second validation of a row's plan (``Row.motion_valid``)."""
+"""Motion samples of the replay that validates a row's plan (``Row.motion_valid``; its
+verdict at the set ends is ``Row.valid``)."""
 
 
 @dataclass(frozen=True, slots=True)

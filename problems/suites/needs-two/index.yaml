@@ -34,13 +34,13 @@ problems:
     family: needs-two
     seed: 1101
     expected: feasible
-    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (8 action sets) validates'
+    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (6 action sets) validates'
   - file: needs-two-1102.yaml
     name: needs-two-1102
     family: needs-two
     seed: 1102
     expected: feasible
-    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (10 action sets) validates'
+    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (6 action sets) validates'
   - file: needs-two-2100.yaml
     name: needs-two-2100
     family: needs-two
