@@ -7,16 +7,18 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+import yaml
 
 from domain import load_problem
 from domain.model import Manipulator, Problem
+from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from tamp import PlannerConfig
 from tamp.planner import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.exhaustive import plan_exhaustive
-from tamp.search.necessary import first_clamp_need, no_plan_reason, pins
+from tamp.search.necessary import first_clamp_need, no_plan_reason, pins, taut_goal_segment
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
 QUICK = PlannerConfig(time_limit_s=120)
@@ -61,6 +63,26 @@ def test_a_goal_that_tears_a_link_is_proved_and_the_search_agrees() -> None:
     prob = load_problem(PROBLEMS / "suites" / "smoke" / "infeasible-0.yaml")
     assert reason_of(prob).startswith("interlink l1 is taut once")
     assert plan_tamp(prob, QUICK, SEARCH_ONLY).status is PlanStatus.NO_PLAN
+
+
+def test_a_goal_clamp_too_far_from_a_support_is_a_taut_goal_and_the_search_agrees() -> None:
+    """two_cables with both clamps raised to 2.1 m: from c1's support at s = 0 (at z = 1 m)
+    the clamp of c1r1 (s = 1.5 m) is 1.487 m away, at least 0.98 x 1.5 m: taut at the goal,
+    whatever the plan (the interlink stays 0.3 m long there)."""
+    data = yaml.safe_load((PROBLEMS / "two_cables.yaml").read_text())
+    data["clamps"][0]["pose"]["position"] = [1.0, 0.0, 2.1]
+    data["clamps"][1]["pose"]["position"] = [1.0, 0.3, 2.1]
+    prob = problem_from_data(data, "<raised k1>")
+    assert taut_goal_segment(prob) == (
+        "cable c1 is taut at the goal between support at s=0 and c1r1's clamp k1: "
+        "chord 1.487 m >= 0.98 x arc 1.500 m"
+    )
+    assert reason_of(prob) == taut_goal_segment(prob)
+    proved = plan_tamp(prob, QUICK)
+    assert proved.status is PlanStatus.NO_PLAN and proved.stats["expansions"] == 0
+    assert plan_tamp(prob, QUICK, SEARCH_ONLY).status is PlanStatus.NO_PLAN
+    assert plan_exhaustive(prob, QUICK).status is PlanStatus.NO_PLAN
+    assert taut_goal_segment(load_problem(PROBLEMS / "two_cables.yaml")) == ""
 
 
 @pytest.mark.parametrize(

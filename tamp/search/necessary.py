@@ -11,7 +11,11 @@ tears it unless c' is moved too.
 * **The goal state.** A plan ends with every manipulator free and, within the strategy set,
   only goal references clamped. So a pinned partner with no goal reference is at rest at
   the end, and the link is taut there; so is a link between two goal references whose
-  clamps lie at least its usable length apart.
+  clamps lie at least its usable length apart. And a cable's boundary conditions at the
+  end are its supports and its goal clamps, exactly at their poses: two neighbours among
+  them whose chord is at least ``taut_ratio`` times the arc between them make a taut
+  segment there, whatever the shape (more clamps would not help: split a taut segment in
+  two and one part is still taut, since the chords add up to at least the whole chord).
 * **The first clamp.** Before the first set that clamps anything every cable keeps its
   supports, so at the end of that set each cable neither clamped in it nor held is at rest.
   A set that clamps the references Q (one manipulator each) therefore needs one more
@@ -87,6 +91,9 @@ def goal_conflict(problem: Problem, state: State) -> str:
             continue
         if float(np.linalg.norm(a[1] - b[1])) >= link.length - margin + SLACK:
             return f"interlink {link.id} is taut once {a[0]} and {b[0]} are clamped"
+    taut = taut_goal_segment(problem)
+    if taut:
+        return taut
     with_goal = {g.cable for g in problem.goal}
     for pin in pins(problem, state):
         if pin.partner not in with_goal:
@@ -94,6 +101,30 @@ def goal_conflict(problem: Problem, state: State) -> str:
                 f"interlink {pin.link} is taut at the goal: {pin.reference} clamped, "
                 f"{pin.partner} at rest"
             )
+    return ""
+
+
+def taut_goal_segment(problem: Problem) -> str:
+    """The first segment between neighbouring supports and goal clamps of a cable that is
+    taut at the goal (chord ≥ ``taut_ratio`` · arc, the validator's rule), said as the
+    validator says it, or ''."""
+    ratio = problem.tolerances.taut_ratio
+    goal = {g.reference for g in problem.goal}
+    for cable in problem.cables:
+        fixed = [(sp.s, f"support at s={sp.s:g}", sp.pose.position) for sp in cable.supports]
+        fixed += [
+            (r.s, f"{r.id}'s clamp {r.clamp}", problem.clamp(r.clamp).pose.position)
+            for r in cable.reference_points
+            if r.id in goal
+        ]
+        fixed.sort(key=lambda f: f[0])
+        for (sa, a, pa), (sb, b, pb) in zip(fixed, fixed[1:], strict=False):
+            chord = float(np.linalg.norm(pb - pa))
+            if sb > sa and chord >= ratio * (sb - sa):
+                return (
+                    f"cable {cable.id} is taut at the goal between {a} and {b}: chord "
+                    f"{chord:.3f} m >= {ratio} x arc {sb - sa:.3f} m"
+                )
     return ""
 
 
