@@ -4,8 +4,9 @@ Run: ``.venv/bin/python bench/search_options.py FIELD VALUE[,VALUE…] [--time-l
 [PROBLEM …]`` (default: every problem of ``problems/`` and its suites but the paper copy).
 Each problem is planned whole (``plan_tamp``, no decomposition) once per value; the table
 gives status, action sets, expansions and wall time per value, and the totals. Example:
-``bench/search_options.py guide 1,3`` is how the default ``guide`` was chosen
-(docs/tamp-search.md).
+``bench/search_options.py guide 1,1.5,3`` is one of the runs the default ``guide`` was
+chosen from; the parallel-cable bays of ``bench/limits.py`` (``bench/tamp_search.py
+--scale``) were the other (docs/tamp-search.md).
 """
 
 from __future__ import annotations

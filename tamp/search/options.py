@@ -34,7 +34,7 @@ class SearchOptions:
     """
 
     weight: float = 2.0
-    guide: float = 1.0
+    guide: float = 1.5
     blend: float = 0.5
     blend_from: int = 3
     optimize: bool | None = None
