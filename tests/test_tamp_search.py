@@ -3,6 +3,7 @@ the estimate is admissible, and it solves what the paper's heuristic cannot."""
 
 from __future__ import annotations
 
+import importlib.util
 import pickle
 from dataclasses import replace
 from pathlib import Path
@@ -14,6 +15,7 @@ from domain import load_plan, load_problem, validate_plan
 from domain.graph import components
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable
+from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.symbolic.operators import Primitive
@@ -38,7 +40,8 @@ from tamp.search.oracle import Oracle
 from tamp.search.scoring import Scorer
 from tamp.search.successors import candidates, priority, rank, symbolic_child
 
-PROBLEMS = Path(__file__).parents[1] / "problems"
+ROOT = Path(__file__).parents[1]
+PROBLEMS = ROOT / "problems"
 QUICK = PlannerConfig(time_limit_s=120)
 
 
@@ -343,3 +346,19 @@ def test_macro_table_declares_each_macro_once() -> None:
 def test_bad_options_raise(kwargs: dict[str, object]) -> None:
     with pytest.raises(ValueError):
         SearchOptions(**kwargs)  # type: ignore[arg-type]
+
+
+def test_the_preview_keeps_the_parallel_bay_straight() -> None:
+    """bench/limits.py's bay of 6 parallel cables, 4 arms and 10 links: the preview's penalty
+    steers the first search (guide 1.5: 8 sets in 38 expansions; with guide 1 it wandered
+    past 450 expansions and a 30 s limit)."""
+    spec = importlib.util.spec_from_file_location("limits", ROOT / "bench" / "limits.py")
+    assert spec is not None and spec.loader is not None
+    limits = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(limits)
+    prob = problem_from_data(limits.twenty_cables(6), "<bay of 6>")
+    result = plan_tamp(prob, QUICK)
+    assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
+    assert len(result.plan.action_sets) == 8
+    assert result.stats["expansions"] <= 80
+    assert validate_plan(prob, result.plan, motion_samples=5).valid
