@@ -183,10 +183,7 @@ def relaxed_bound(
         return 1.0 if holding else 0.0
     if not arms:
         return 2.0 * left
-    out = max(1.0, (2 * left - sum(bonus)) / arms)
-    for g_left, g_bonus, g_arms in terms:
-        out = max(out, (2 * g_left - sum(g_bonus)) / g_arms)
-    return out
+    return max(1.0, *((2 * n - sum(b)) / m for n, b, m in [(left, bonus, arms), *terms]))
 
 
 def rounded_bound(
@@ -197,10 +194,10 @@ def rounded_bound(
         return 1 if holding else 0
     if not arms:
         return 2 * left  # unsolvable anyway; any finite bound is admissible here
-    out = least_sets(left, [*bonus, *[0] * (arms - len(bonus))])
-    for g_left, g_bonus, g_arms in terms:
-        out = max(out, least_sets(g_left, [*g_bonus, *[0] * (g_arms - len(g_bonus))]))
-    return out
+    # the bound over every manipulator, then over each reach group (free ones have b = 0)
+    return max(
+        least_sets(n, [*b, *[0] * (m - len(b))]) for n, b, m in [(left, bonus, arms), *terms]
+    )
 
 
 def child_facts(
