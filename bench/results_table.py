@@ -11,30 +11,28 @@ solve (the largest difference first).
 
 from __future__ import annotations
 
-import json
 import sys
 from collections import Counter
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
+
+from tamp.suite.results import read_results
+from tamp.suite.rows import Row, RowStatus
 
 
-def rows_of(path: Path, suffix: str = "") -> list[dict[str, Any]]:
-    lines = path.read_text().splitlines()
-    out = []
-    for line in lines[1:]:  # the first line is the run's header
-        row = json.loads(line)
-        row["planner"] += suffix
-        out.append(row)
-    return out
+def rows_of(path: Path, suffix: str = "") -> list[Row]:
+    """The rows of a results file (``tamp.suite.results.read_results``), each planner's name
+    suffixed."""
+    return [replace(r, planner=r.planner + suffix) for r in read_results(path).rows]
 
 
-def cell(row: dict[str, Any] | None) -> str:
+def cell(row: Row | None) -> str:
     if row is None:
         return "-"
-    if row["status"] == "solved" and row["valid"]:
-        ends = "" if row["motion_valid"] else " (ends)"
-        return f"{row['action_sets']} sets, {row['time_s']:.2f} s{ends}"
-    return f"{row['status']} ({row['time_s']:.1f} s)"
+    if row.status is RowStatus.SOLVED and row.valid:
+        ends = "" if row.motion_valid else " (ends)"
+        return f"{row.action_sets} sets, {row.time_s:.2f} s{ends}"
+    return f"{row.status.value} ({row.time_s:.1f} s)"
 
 
 def main(argv: list[str]) -> int:
@@ -44,26 +42,26 @@ def main(argv: list[str]) -> int:
     rows = rows_of(Path(argv[0]))
     if len(argv) == 2:
         rows += rows_of(Path(argv[1]), "-opt")
-    planners = list(dict.fromkeys(r["planner"] for r in rows))
-    by: dict[tuple[str, str], dict[str, Any]] = {(r["file"], r["planner"]): r for r in rows}
-    files = list(dict.fromkeys(r["file"] for r in rows))
+    planners = list(dict.fromkeys(r.planner for r in rows))
+    by = {(r.file, r.planner): r for r in rows}
+    files = list(dict.fromkeys(r.file for r in rows))
     print("| problem | cables | arms | links | " + " | ".join(planners) + " |")
     print("|---|---|---|---|" + "---|" * len(planners))
     for f in files:
-        any_row = next(r for r in rows if r["file"] == f)
+        any_row = next(r for r in rows if r.file == f)
         name = f.removeprefix("problems/").removeprefix("suites/")
-        sizes = f"{any_row['cables']} | {any_row['manipulators']} | {any_row['interlinks']}"
+        sizes = f"{any_row.cables} | {any_row.manipulators} | {any_row.interlinks}"
         print(f"| {name} | {sizes} | " + " | ".join(cell(by.get((f, p))) for p in planners) + " |")
     print()
     print("| planner | solved | valid with motion samples | no-plan | timeout | other |")
     print("|---|---|---|---|---|---|")
     for p in planners:
-        mine = [r for r in rows if r["planner"] == p]
-        solved = sum(r["status"] == "solved" and r["valid"] for r in mine)
-        motion = sum(r["status"] == "solved" and r["valid"] and r["motion_valid"] for r in mine)
-        status = Counter(r["status"] for r in mine)
-        other = len(mine) - solved - status["no-plan"] - status["timeout"]
-        counts = [solved, motion, status["no-plan"], status["timeout"], other]
+        mine = [r for r in rows if r.planner == p]
+        solved = sum(r.status is RowStatus.SOLVED and r.valid for r in mine)
+        motion = sum(r.status is RowStatus.SOLVED and r.valid and r.motion_valid for r in mine)
+        status = Counter(r.status for r in mine)
+        no_plan, timeout = status[RowStatus.NO_PLAN], status[RowStatus.TIMEOUT]
+        counts = [solved, motion, no_plan, timeout, len(mine) - solved - no_plan - timeout]
         print(f"| {p} | " + " | ".join(map(str, counts)) + " |")
     for p in planners:
         if not p.endswith("-opt") or "heuristic" not in planners:
@@ -71,8 +69,8 @@ def main(argv: list[str]) -> int:
         diffs = []
         for f in files:
             a, h = by.get((f, p)), by.get((f, "heuristic"))
-            if a and h and a["valid"] and h["valid"]:
-                diffs.append((a["action_sets"] - h["action_sets"], f))
+            if a and h and a.valid and h.valid:
+                diffs.append((a.action_sets - h.action_sets, f))
         diffs.sort(reverse=True)
         worse = [d for d in diffs if d[0] > 0]
         print()
