@@ -184,7 +184,8 @@ def test_new_needs_two_kinds_defeat_the_heuristic_and_their_witness_replays(kind
     found = plan(problem, "tamp", PlannerConfig(time_limit_s=20))
     assert found.status is PlanStatus.SOLVED and found.plan is not None
     assert validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES).valid
-    assert len(found.plan.action_sets) == problem.metadata.parameter("witness_action_sets")
+    # the witness's length is a search outcome: not in the file, not pinned here
+    assert "witness_action_sets" not in dict(problem.metadata.parameters)
 
 
 def test_two_on_one_needs_c2_lifted_in_both_bays_by_the_short_arms() -> None:

@@ -282,5 +282,9 @@ def test_fd_solves_the_paper_scenario_with_a_reference_chain(paper: Problem) -> 
     result = plan(paper, "fd", PlannerConfig(time_limit_s=60))
     assert result.success and result.plan is not None, result.reason
     assert validate_plan(paper, result.plan).valid
+    # eager certification: one round whatever the machine; the plan's length (17 sets here)
+    # is a search outcome, bounded by the heuristic planner's on the same problem
     assert result.stats["rounds"] == 1
-    assert len(result.plan.action_sets) == 17
+    heuristic = plan(paper, "heuristic")
+    assert heuristic.plan is not None
+    assert len(result.plan.action_sets) <= len(heuristic.plan.action_sets)

@@ -74,11 +74,12 @@ def needs_two(rng: random.Random, name: str, options: Options, seed: int) -> Dra
     return _ring_kind(rng, name)
 
 
-def planner_witness(problem: Problem) -> int:
+def planner_witness(problem: Problem) -> Plan:
     """Check that the paper's heuristic planner does not solve ``problem`` and that the TAMP
     search (:data:`WITNESS_TIME_LIMIT_S`) finds a plan that validates with
-    :data:`MOTION_SAMPLES` motion samples; returns that plan's number of action sets.
-    Raises Reject naming the check that fails."""
+    :data:`MOTION_SAMPLES` motion samples; returns that plan. Its length is a search outcome
+    that another machine's last bits may change, so the generator does not write it into the
+    problem file. Raises Reject naming the check that fails."""
     from tamp import plan
     from tamp.planner import PlannerConfig, PlanStatus
 
@@ -91,7 +92,7 @@ def planner_witness(problem: Problem) -> int:
     report = validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES)
     if not report.valid:
         raise Reject(f"the TAMP witness fails: {report.violations[0].message}")
-    return len(found.plan.action_sets)
+    return found.plan
 
 
 RING_SIZES = (3, 4)

@@ -51,7 +51,7 @@ def part_way_params(rng: random.Random) -> dict[str, Any]:
 
 def hold_part_way(rng: random.Random, name: str) -> Draft:
     """A hold-part-way scenario (module docstring), expected feasible with the TAMP search's
-    plan as witness; its action sets are recorded as ``witness_action_sets``. Raises Reject
+    plan as witness (its length is a search outcome, so it is not recorded). Raises Reject
     when the draw breaks a loader rule, the goal state has a fault, clamping one cable with
     the others at rest tears no link, the heuristic planner solves it or the witness fails
     (:func:`~tamp.generate.needs_two.planner_witness`)."""
@@ -66,12 +66,11 @@ def hold_part_way(rng: random.Random, name: str) -> Draft:
         state = goal_state(problem, references=[ref])
         if not any(v.kind == "interlink" for v in state_violations(problem, state, None)):
             raise Reject(f"clamping only {ref} tears no interlink")
-    params["witness_action_sets"] = planner_witness(problem)
+    planner_witness(problem)
     reason = (
         "clamping any one cable with the others at rest tears an interlink and two "
         "manipulators cannot clamp all three at once, so c2 must be held part-way up while "
-        "c1 is clamped; the heuristic planner fails, the TAMP search's plan "
-        f"({params['witness_action_sets']} action sets) validates"
+        "c1 is clamped; the heuristic planner fails, the TAMP search's plan validates"
     )
     return Draft(data, params, "feasible", reason)
 

@@ -49,7 +49,7 @@ def two_on_one_params(rng: random.Random) -> dict[str, Any]:
 
 def two_on_one(rng: random.Random, name: str) -> Draft:
     """A two-on-one scenario (module docstring), expected feasible with the TAMP search's
-    plan as witness; its action sets are recorded as ``witness_action_sets``. Raises Reject
+    plan as witness (its length is a search outcome, so it is not recorded). Raises Reject
     when the draw breaks a loader rule, the goal state has a fault, the heuristic planner
     solves it or the witness fails (:func:`~tamp.generate.needs_two.planner_witness`)."""
     from tamp.generate.needs_two import planner_witness
@@ -59,12 +59,11 @@ def two_on_one(rng: random.Random, name: str) -> Draft:
     build(data, params)
     problem, _ = load(data)
     require_goal_state(problem)
-    params["witness_action_sets"] = planner_witness(problem)
+    planner_witness(problem)
     reason = (
         "clamping c1 lifts both of its interlinked points, so c2, split by a middle support, "
         "must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the "
-        "heuristic planner (one manipulator per cable) fails, the TAMP search's plan "
-        f"({params['witness_action_sets']} action sets) validates"
+        "heuristic planner (one manipulator per cable) fails, the TAMP search's plan validates"
     )
     return Draft(data, params, "feasible", reason)
 

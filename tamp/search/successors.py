@@ -45,6 +45,13 @@ AFTER = 0.0
 """Weight, relative to ``guide``, of the interlinks the preview predicts taut once the held
 grips are clamped (the first search's order; it ranks equal candidates in any case)."""
 
+RANK_DIGITS = 6
+"""Decimals to which every component of a priority is rounded before the frontier (and the
+beam) compares it. Priorities are sums of counts and of the preview's distance ratios; two
+that differ only in their last bits (another machine's libm, CPU or compiler) then tie, and
+the tie goes to the candidate generated first, an order fixed by the symbols alone (the
+manipulators' order and their macros' order), not by floating-point noise."""
+
 Sampler = Callable[[], tuple[ActionSet | None, str]]
 
 
@@ -266,8 +273,10 @@ def priority(
 
 
 def rank(h: float, order: tuple[float, ...], weight: float, guide: float) -> tuple[float, ...]:
-    """:func:`priority` from its inputs: the estimate ``h`` and the preview ``order``."""
-    return (weight * h + guide * (order[0] + AFTER * order[1]), h, *order)
+    """:func:`priority` from its inputs: the estimate ``h`` and the preview ``order``, each
+    component rounded to :data:`RANK_DIGITS` decimals (``-0.0`` becomes ``0.0``)."""
+    raw = (weight * h + guide * (order[0] + AFTER * order[1]), h, *order)
+    return tuple(round(x, RANK_DIGITS) + 0.0 for x in raw)
 
 
 def admissible(

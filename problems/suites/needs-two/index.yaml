@@ -28,34 +28,34 @@ problems:
     family: needs-two
     seed: 1100
     expected: feasible
-    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (8 action sets) validates'
+    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan validates'
   - file: needs-two-1101.yaml
     name: needs-two-1101
     family: needs-two
     seed: 1101
     expected: feasible
-    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (6 action sets) validates'
+    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan validates'
   - file: needs-two-1102.yaml
     name: needs-two-1102
     family: needs-two
     seed: 1102
     expected: feasible
-    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan (6 action sets) validates'
+    reason: 'clamping c1 lifts both of its interlinked points, so c2, split by a middle support, must be lifted in both bays at once: two manipulators on c2 while c1 is clamped; the heuristic planner (one manipulator per cable) fails, the TAMP search''s plan validates'
   - file: needs-two-2100.yaml
     name: needs-two-2100
     family: needs-two
     seed: 2100
     expected: feasible
-    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan (4 action sets) validates
+    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan validates
   - file: needs-two-2101.yaml
     name: needs-two-2101
     family: needs-two
     seed: 2101
     expected: feasible
-    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan (4 action sets) validates
+    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan validates
   - file: needs-two-2102.yaml
     name: needs-two-2102
     family: needs-two
     seed: 2102
     expected: feasible
-    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan (4 action sets) validates
+    reason: clamping any one cable with the others at rest tears an interlink and two manipulators cannot clamp all three at once, so c2 must be held part-way up while c1 is clamped; the heuristic planner fails, the TAMP search's plan validates
