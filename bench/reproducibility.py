@@ -31,6 +31,21 @@ SUITES = ("paper", "smoke", "needs-two")
 PLANNERS = ("heuristic", "tamp")
 
 
+PLAN_DIGITS = 6
+"""Decimals of the poses in a plan when two plans are compared: a pose the planner computes
+from the perturbed geometry moves by ~1e-12 with it, which is not another plan."""
+
+
+def _rounded(data: object) -> object:
+    if isinstance(data, float):
+        return round(data, PLAN_DIGITS) + 0.0
+    if isinstance(data, list):
+        return [_rounded(x) for x in data]
+    if isinstance(data, dict):
+        return {k: _rounded(v) for k, v in data.items()}
+    return data
+
+
 def run(problem_path: Path, planner: str, rel: float, limit: float) -> dict[str, object]:
     """One plan of ``problem_path`` by ``planner``, perturbed by ``rel`` (0: as shipped)."""
     problem = load_problem(problem_path)
@@ -45,8 +60,7 @@ def run(problem_path: Path, planner: str, rel: float, limit: float) -> dict[str,
     if result.plan is not None:
         valid = validate_plan(problem, result.plan, motion_samples=MOTION_SAMPLES).valid
         sets = len(result.plan.action_sets)
-        body = plan_to_data(result.plan)
-        text = json.dumps(body["action_sets"], sort_keys=True)
+        text = json.dumps(_rounded(plan_to_data(result.plan)["action_sets"]), sort_keys=True)
     return {
         "problem": problem_path.stem,
         "planner": planner,

@@ -38,8 +38,15 @@ log = logging.getLogger(__name__)
 FOREVER = math.inf
 """The end of a busy interval of a manipulator still holding at the end of its plan."""
 
-_NOT_ADDITIVE: dict[str, str] = {"seed": "first", "shape_memo_size": "max", "planner": "first"}
-"""Stats keys that are not summed over components: how each is combined instead."""
+_NOT_ADDITIVE: dict[str, str] = {
+    "seed": "first",
+    "shape_memo_size": "max",
+    "planner": "first",
+    "lower_bound": "max",
+    "gap": "max",
+}
+"""Stats keys that are not summed over components: how each is combined instead (a merged
+plan needs at least as many sets as its hardest component; its ``gap`` is recomputed)."""
 
 
 def component_problem(problem: Problem, cables: frozenset[str]) -> Problem:
@@ -267,7 +274,8 @@ def _optimized(
         < (len(first.plan.action_sets), first.plan.n_actions)
     ):
         best = whole
-    return _marked(best, len(parts), int(best is whole))
+    bounds = [r.stats["lower_bound"] for r in (first, whole) if "lower_bound" in r.stats]
+    return _marked(best, len(parts), int(best is whole), max(bounds, default=None))
 
 
 def _limit_s(deadline: Deadline, share: float = 1.0) -> float:
@@ -276,10 +284,15 @@ def _limit_s(deadline: Deadline, share: float = 1.0) -> float:
     return max(deadline.remaining() * share, 1e-3)
 
 
-def _marked(result: PlanResult, n_parts: int, whole: int) -> PlanResult:
+def _marked(
+    result: PlanResult, n_parts: int, whole: int, lower_bound: int | None = None
+) -> PlanResult:
     stats = {**result.stats, "components": n_parts, "optimize_whole": whole}
+    if lower_bound is not None and result.plan is not None:
+        stats["lower_bound"] = lower_bound
+        stats["gap"] = len(result.plan.action_sets) - lower_bound
     plan = None if result.plan is None else replace(result.plan, stats=stats)
-    return PlanResult(plan, result.status, result.reason, stats, result.trace)
+    return PlanResult(plan, result.status, result.reason, stats, result.trace, result.proof)
 
 
 def _by_parts(
@@ -306,7 +319,7 @@ def _by_parts(
         if result.status is not PlanStatus.SOLVED or result.plan is None:
             combined = _finish(combined_stats(stats), len(parts), t0, None)
             reason = f"component {k + 1}/{len(parts)} ({names}): {result.reason}"
-            return PlanResult(None, result.status, reason, combined, tuple(trace))
+            return PlanResult(None, result.status, reason, combined, tuple(trace), result.proof)
         plans.append((sub, result.plan))
     merged = merge_plans(problem, plans)
     if merged is None:
@@ -335,6 +348,8 @@ def _finish(stats: dict[str, Any], n: int, t0: float, plan: Plan | None) -> dict
     stats["time_s"] = round(time.perf_counter() - t0, 4)
     stats["action_sets"] = 0 if plan is None else len(plan.action_sets)
     stats["actions"] = 0 if plan is None else plan.n_actions
+    if plan is not None and "lower_bound" in stats:
+        stats["gap"] = len(plan.action_sets) - stats["lower_bound"]
     if "success" in stats:
         stats["success"] = plan is not None
     return stats

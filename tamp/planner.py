@@ -145,14 +145,56 @@ class PlanStatus(enum.Enum):
     ERROR = "error"
 
 
+class Proof(enum.Enum):
+    """The necessary condition whose failure proves that no plan exists (within the strategy
+    set: only goal references are clamped, every manipulator ends free), so a "no plan"
+    answer is a proof, not the end of a search (:class:`Answer`).
+
+    ``INITIAL_STATE``: the initial state breaks a rule (status ``INFEASIBLE``).
+    ``NO_GRIP``: a goal reference has no grip point close enough to clamp it.
+    ``GOAL_CLAMPS``: two goal clamps, or neighbouring supports and goal clamps of one
+    cable, are too far apart for an interlink or the cable's arc (no shape needed).
+    ``GOAL_STATE``: the goal state, solved once from its supports and goal clamps, tears an
+    interlink or makes a cable taut.
+    ``FIRST_CLAMP``: the first set that clamps anything needs more manipulators than there
+    are (:mod:`tamp.search.necessary`).
+    """
+
+    INITIAL_STATE = "initial-state"
+    NO_GRIP = "no-grip"
+    GOAL_CLAMPS = "goal-clamps"
+    GOAL_STATE = "goal-state"
+    FIRST_CLAMP = "first-clamp"
+
+
+class Answer(enum.Enum):
+    """What kind of answer a run gave, in unified-planning's terms
+    (``PlanGenerationResultStatus``): a plan (``SOLVED_SATISFICING``, or
+    ``SOLVED_OPTIMALLY`` when its gap to the proved lower bound is 0); no plan, proved
+    (``UNSOLVABLE_PROVEN``: a :class:`Proof` failed); no plan within the strategy set at the
+    planner's resolution (``UNSOLVABLE_INCOMPLETELY``: a search or engine ended without one,
+    which proves nothing of finer resolutions); gave up (``TIMEOUT``); or an engine failed
+    (``INTERNAL_ERROR``)."""
+
+    SOLVED_SATISFICING = "solved-satisficing"
+    SOLVED_OPTIMALLY = "solved-optimally"
+    UNSOLVABLE_PROVEN = "unsolvable-proven"
+    UNSOLVABLE_INCOMPLETELY = "unsolvable-incompletely"
+    TIMEOUT = "timeout"
+    INTERNAL_ERROR = "internal-error"
+
+
 @dataclass(frozen=True, slots=True)
 class PlanResult:
     """What a planner returns.
 
     ``plan`` is the plan (None unless ``status`` is ``SOLVED``); ``status`` says how the run
     ended and ``reason`` says why in words ('' on success); ``stats`` holds counters (time,
-    shape solves, cache hits, action sets, actions, resolutions...); ``trace`` the planner's
-    decisions, one line each, when ``PlannerConfig.trace`` is set.
+    shape solves, cache hits, action sets, actions, resolutions...; a planner that proves
+    bounds adds ``lower_bound``, the fewest action sets any plan needs, and ``gap``, the
+    plan's sets minus it); ``trace`` the planner's decisions, one line each, when
+    ``PlannerConfig.trace`` is set. ``proof``: for a "no plan" that is proved, the
+    condition that failed (``INFEASIBLE`` always carries ``Proof.INITIAL_STATE``).
     """
 
     plan: Plan | None
@@ -160,12 +202,34 @@ class PlanResult:
     reason: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
     trace: tuple[str, ...] = ()
+    proof: Proof | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, PlanStatus):
             raise TypeError(f"status must be a PlanStatus, got {self.status!r}")
         if (self.plan is not None) != (self.status is PlanStatus.SOLVED):
             raise ValueError(f"a {self.status.value} result cannot carry plan={self.plan!r}")
+        if self.status is PlanStatus.INFEASIBLE and self.proof is None:
+            object.__setattr__(self, "proof", Proof.INITIAL_STATE)
+        if self.proof is not None and self.status not in (
+            PlanStatus.NO_PLAN,
+            PlanStatus.INFEASIBLE,
+        ):
+            raise ValueError(f"a {self.status.value} result cannot carry a proof")
+
+    @property
+    def answer(self) -> Answer:
+        """The kind of answer (:class:`Answer`), from ``status``, ``proof`` and the
+        ``gap`` stat."""
+        if self.status is PlanStatus.SOLVED:
+            optimal = self.stats.get("gap") == 0
+            return Answer.SOLVED_OPTIMALLY if optimal else Answer.SOLVED_SATISFICING
+        if self.proof is not None:
+            return Answer.UNSOLVABLE_PROVEN
+        return {
+            PlanStatus.NO_PLAN: Answer.UNSOLVABLE_INCOMPLETELY,
+            PlanStatus.TIMEOUT: Answer.TIMEOUT,
+        }.get(self.status, Answer.INTERNAL_ERROR)
 
     @property
     def success(self) -> bool:

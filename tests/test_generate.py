@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from domain import load_problem
+from domain.goal import goal_state
 from domain.initial import check_initial_state
 from domain.model import Metadata
 from domain.problem_io import problem_from_data
@@ -20,7 +21,6 @@ from domain.validate import validate_plan
 from tamp import plan
 from tamp.cli.main import main
 from tamp.generate import FAMILIES, GenerationError, Options, generate_problem
-from tamp.generate.builder import goal_state
 from tamp.generate.needs_two import MOTION_SAMPLES, kind_of, witness
 from tamp.generate.writer import problem_text
 from tamp.planner import PlannerConfig, PlanStatus

@@ -14,8 +14,8 @@ from domain.model import Manipulator, Problem
 from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
-from tamp import PlannerConfig
-from tamp.planner import PlanStatus
+from tamp import PlannerConfig, plan
+from tamp.planner import Answer, PlanStatus, Proof
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.necessary import first_clamp_need, no_plan_reason, pins, taut_goal_segment
@@ -108,3 +108,60 @@ def test_the_check_proves_nothing_on_the_needs_two_suite() -> None:
     assert len(paths) == 9
     for path in paths:
         assert reason_of(load_problem(path)) == "", path.name
+
+
+def _far_apart(link_s: float) -> Problem:
+    """two_cables with c2's clamp 0.8 m from c1's in y and the 0.4 m interlink at
+    ``link_s`` on both cables: torn at the goal whatever the plan."""
+    data = yaml.safe_load((PROBLEMS / "two_cables.yaml").read_text())
+    data["clamps"][0]["pose"]["position"] = [1.0, 0.0, 1.2]
+    data["clamps"][1]["pose"]["position"] = [1.0, 0.8, 1.2]
+    data["interlinks"][0]["between"] = [{"cable": "c1", "s": link_s}, {"cable": "c2", "s": link_s}]
+    return problem_from_data(data, "<clamps 0.8 m apart>")
+
+
+@pytest.mark.parametrize("link_s", [1.5, 1.2])
+def test_a_goal_state_that_tears_a_link_anywhere_is_proved_at_once(link_s: float) -> None:
+    """The goal state, solved once, tears the link wherever it sits (at the references, as
+    the clamp-distance check sees, or 0.3 m from them, which only the solved goal shows);
+    the heuristic planner finds no plan either."""
+    prob = _far_apart(link_s)
+    proved = plan_tamp(prob, QUICK)
+    assert proved.status is PlanStatus.NO_PLAN and proved.stats["expansions"] == 0
+    assert proved.answer is Answer.UNSOLVABLE_PROVEN
+    want = Proof.GOAL_CLAMPS if link_s == 1.5 else Proof.GOAL_STATE
+    assert proved.proof is want and "interlink l1" in proved.reason
+    assert plan(prob, "heuristic").status is not PlanStatus.SOLVED
+    # without the proof the search only runs out of time (issue: 120 s)
+    searched = plan_tamp(prob, PlannerConfig(time_limit_s=2), SEARCH_ONLY)
+    assert searched.status is not PlanStatus.SOLVED and searched.proof is None
+
+
+def test_answers_say_what_kind_they_are() -> None:
+    solvable = plan_tamp(load_problem(PROBLEMS / "two_cables.yaml"), QUICK)
+    assert solvable.answer in (Answer.SOLVED_OPTIMALLY, Answer.SOLVED_SATISFICING)
+    assert 0 <= solvable.stats["lower_bound"] <= solvable.stats["action_sets"]
+    assert solvable.stats["gap"] == solvable.stats["action_sets"] - solvable.stats["lower_bound"]
+    lost = plan_tamp(load_problem(PROBLEMS / "infeasible.yaml"), QUICK)
+    assert lost.answer is Answer.UNSOLVABLE_PROVEN and lost.proof is Proof.FIRST_CLAMP
+    searched = plan_tamp(load_problem(PROBLEMS / "infeasible.yaml"), QUICK, SEARCH_ONLY)
+    assert searched.answer is Answer.UNSOLVABLE_INCOMPLETELY and searched.proof is None
+    timed = plan_tamp(load_problem(PROBLEMS / "paper_3x2.yaml"), PlannerConfig(time_limit_s=0.05))
+    assert timed.answer is Answer.TIMEOUT
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "two_cables",
+        pytest.param("ring3", marks=pytest.mark.slow),
+        pytest.param("two_on_one", marks=pytest.mark.slow),
+    ],
+)
+def test_optimize_closes_the_gap_where_the_exhaustive_search_finishes(name: str) -> None:
+    prob = load_problem(PROBLEMS / f"{name}.yaml")
+    best = plan_tamp(prob, PlannerConfig(time_limit_s=120), SearchOptions(optimize=True))
+    optimum = plan_exhaustive(prob, QUICK)
+    assert best.plan is not None and optimum.plan is not None
+    assert best.stats["gap"] == 0 and best.answer is Answer.SOLVED_OPTIMALLY
+    assert len(best.plan.action_sets) == len(optimum.plan.action_sets)

@@ -203,7 +203,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 "source": args.problem,
                 "planner": args.planner,
                 "status": result.status.value,
+                "answer": result.answer.value,
+                "proof": None if result.proof is None else result.proof.value,
                 "reason": result.reason,
+                "lower_bound": result.stats.get("lower_bound"),
+                "gap": result.stats.get("gap"),
                 "plan": None if result.plan is None else str(out),
                 "action_sets": 0 if result.plan is None else len(result.plan.action_sets),
                 "actions": 0 if result.plan is None else result.plan.n_actions,
@@ -219,11 +223,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
             f"{k}={v}" for k, v in result.stats.items() if not isinstance(v, (dict, list))
         )
         if result.plan is None or report is None:
-            print(f"no plan found for {problem.name} ({result.status.value}): {result.reason}")
+            print(
+                f"no plan found for {problem.name} ({result.status.value}, "
+                f"{result.answer.value}): {result.reason}"
+            )
         else:
             verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
+            bound = ""
+            if "lower_bound" in result.stats:
+                bound = (
+                    f" (lower bound {result.stats['lower_bound']}, gap {result.stats['gap']}: "
+                    f"{result.answer.value})"
+                )
             print(
-                f"plan for {problem.name}: {len(result.plan.action_sets)} action sets, "
+                f"plan for {problem.name}: {len(result.plan.action_sets)} action sets{bound}, "
                 f"{result.plan.n_actions} actions; validator: {verdict}; written to {out}"
             )
         print(f"  {stats}")

@@ -10,20 +10,19 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Collection, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
 import numpy as np
 
-from domain.checks import Violation, state_violations
 from domain.errors import InputError
+from domain.goal import goal_violations
 from domain.initial import check_initial_state
 from domain.model import Problem
 from domain.problem_io import problem_from_data
 from domain.schema import PROBLEM_FORMAT
-from domain.shapes import BC, Mechanics
-from domain.state import ManipulatorState, State, with_shapes
+from domain.state import State
 
 Vector: TypeAlias = Sequence[float] | np.ndarray
 """A 3-vector [m] or direction, as a list, tuple or array."""
@@ -196,32 +195,6 @@ def load(data: ProblemData | dict[str, Any]) -> tuple[Problem, State]:
         return problem, check_initial_state(problem)
     except InputError as exc:
         raise Reject(str(exc)) from None
-
-
-def goal_state(
-    problem: Problem, mech: Mechanics | None = None, references: Collection[str] | None = None
-) -> State:
-    """The state with every goal reference (or every one of ``references``) in its clamp,
-    every manipulator free at its initial pose and nothing held: the end state of any plan
-    (solved from scratch, not along a plan's history)."""
-    mech = mech if mech is not None else Mechanics(problem)
-    goal = set(references) if references is not None else {i.reference for i in problem.goal}
-    bcs: dict[str, tuple[BC, ...]] = {}
-    clamped: dict[str, str] = {}
-    for c in problem.cables:
-        found = [BC(sp.s, sp.pose, "support", str(j)) for j, sp in enumerate(c.supports)]
-        for ref in c.reference_points:
-            if ref.id in goal:
-                found.append(BC(ref.s, problem.clamp(ref.clamp).pose, "clamp", ref.clamp))
-                clamped[ref.id] = ref.clamp
-        bcs[c.id] = tuple(sorted(found, key=lambda bc: bc.s))
-    manipulators = {m.id: ManipulatorState(m.id, m.pose) for m in problem.manipulators}
-    return with_shapes(problem, mech, bcs, manipulators, clamped, None)
-
-
-def goal_violations(problem: Problem) -> list[Violation]:
-    """The violations of :func:`goal_state` (taut or unsolved pieces, taut interlinks)."""
-    return state_violations(problem, goal_state(problem), None)
 
 
 def require_goal_state(problem: Problem) -> None:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from domain.goal import goal_state
 from domain.state import State
 from tamp.generate.builder import (
     RANGES,
@@ -18,7 +19,6 @@ from tamp.generate.builder import (
     Reject,
     covering_reach,
     distance,
-    goal_state,
     link_length,
     load,
     r,

@@ -21,6 +21,7 @@ import itertools
 import random
 from typing import Any
 
+from domain.goal import goal_state
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan
 from domain.state import interlink_status
@@ -31,7 +32,6 @@ from tamp.generate.builder import (
     GenerationError,
     ProblemData,
     Reject,
-    goal_state,
     load,
     r,
     uniform,

@@ -17,12 +17,12 @@ import random
 from typing import Any
 
 from domain.checks import state_violations
+from domain.goal import goal_state
 from tamp.generate import Draft
 from tamp.generate.builder import (
     SUPPORT_Z,
     ProblemData,
     Reject,
-    goal_state,
     load,
     r,
     require_goal_state,

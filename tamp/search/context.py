@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
-from tamp.planner import Deadline, PlannerConfig
+from tamp.planner import Deadline, PlannerConfig, Proof
 from tamp.search.estimate import remaining_sets
 from tamp.search.index import ProblemIndex
 from tamp.search.node import Node, state_key
@@ -36,7 +36,11 @@ class Search:
     ``clamped_ever``: every reference clamped in some accepted state (for the no-plan
     reason). ``trace``: decisions, one line each, when ``config.trace`` is set.
     ``index``: the problem's lookup tables (:mod:`tamp.search.index`).
-    ``proof``: why no plan exists, when a necessary condition settled it before the search.
+    ``proof``: the necessary condition that settled "no plan" before the search, and why
+    in words (:func:`tamp.search.necessary.refutation`), or None.
+    ``lower_bound``: the fewest action sets any plan needs, as far as proved (the root's
+    admissible estimate; raised when a bounded A* pass exhausts every plan shorter than the
+    incumbent).
     """
 
     problem: Problem
@@ -48,7 +52,8 @@ class Search:
     clamped_ever: set[str] = field(default_factory=set)
     trace: list[str] = field(default_factory=list)
     started: float = 0.0
-    proof: str = ""
+    proof: tuple[Proof, str] | None = None
+    lower_bound: int = 0
     index: ProblemIndex = field(init=False)
     _ids: int = 0
 

@@ -1,4 +1,5 @@
-"""Cheap necessary conditions for a plan, checked before the search (proofs of NO_PLAN).
+"""Necessary conditions for a plan, checked before the search: proofs of "no plan"
+(:class:`tamp.planner.Proof`; the answer is ``UNSOLVABLE_PROVEN``).
 
 Both rest on facts the oracle checks exactly: a clamped reference point sits at its clamp,
 a cable whose boundary conditions are those of the initial state (its supports: no grasp,
@@ -16,6 +17,11 @@ tears it unless c' is moved too.
   them whose chord is at least ``taut_ratio`` times the arc between them make a taut
   segment there, whatever the shape (more clamps would not help: split a taut segment in
   two and one part is still taut, since the chords add up to at least the whole chord).
+* **The goal state, solved.** The goal state's boundary conditions are fixed by the
+  problem (supports and goal clamps), so it is solved once, before the search: an interlink
+  it tears, wherever the interlink sits, or a taut segment refutes every plan (up to the
+  branch: the goal state is solved cold, on the lowest-energy stable branch of
+  docs/shape-model.md, as the validator would reach it without history).
 * **The first clamp.** Before the first set that clamps anything every cable keeps its
   supports, so at the end of that set each cable neither clamped in it nor held is at rest.
   A set that clamps the references Q (one manipulator each) therefore needs one more
@@ -35,8 +41,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from domain.goal import goal_violations
 from domain.model import Problem
+from domain.shapes import Mechanics
 from domain.state import State
+from tamp.planner import Proof
 
 SLACK = 1e-6
 """Distance [m] beyond the usable length a pinned link must reach: a clamped point matches
@@ -79,7 +88,8 @@ def pins(problem: Problem, state: State) -> list[Pin]:
 
 
 def goal_conflict(problem: Problem, state: State) -> str:
-    """Why the goal state itself breaks an interlink (see the module docstring), or ''."""
+    """Why the goal state itself breaks an interlink, found without solving it (see the
+    module docstring), or ''."""
     margin = problem.tolerances.interlink_margin
     clamp_at = {}
     for g in problem.goal:
@@ -164,14 +174,48 @@ def first_clamp_need(problem: Problem, found: list[Pin]) -> int | None:
     return best
 
 
-def no_plan_reason(problem: Problem, state: State) -> str:
-    """Why no plan exists within the strategy set from the initial ``state``, by the
-    conditions of the module docstring; '' when they prove nothing (the search decides)."""
+def solved_goal_conflict(problem: Problem, mech: Mechanics | None = None) -> str:
+    """Why the goal state, solved once (:func:`domain.goal.goal_state`: supports and goal
+    clamps, nothing held), breaks a rule wherever it sits: an interlink at least
+    :data:`SLACK` beyond its usable length, or a taut segment (chord ≥ ``taut_ratio`` · arc);
+    '' when it breaks none. A piece the solver leaves unsolved proves nothing here (the
+    search decides), nor does a manipulator out of reach (it may move)."""
+    for v in goal_violations(problem, mech):
+        if v.kind == "interlink" and v.values["distance"] >= v.values["limit"] + SLACK:
+            return f"{v.message} at the goal state (its supports and goal clamps, solved once)"
+        if v.kind == "taut":
+            return f"{v.message} at the goal state (its supports and goal clamps, solved once)"
+    return ""
+
+
+def refutation(
+    problem: Problem, state: State, mech: Mechanics | None = None
+) -> tuple[Proof, str] | None:
+    """The necessary condition of the module docstring that fails from the initial
+    ``state``, with why in words; None when none fails (the search decides). ``mech``: the
+    shape memo to solve the goal state with (a fresh one when None)."""
     if any(m.holding is not None for m in state.manipulators.values()) or state.clamped:
-        return ""  # the conditions are stated for the initial state of a problem file
+        return None  # the conditions are stated for the initial state of a problem file
     why = goal_conflict(problem, state)
     if why:
-        return why
+        return Proof.GOAL_CLAMPS, why
+    why = solved_goal_conflict(problem, mech)
+    if why:
+        return Proof.GOAL_STATE, why
+    why = first_clamp_reason(problem, state)
+    return (Proof.FIRST_CLAMP, why) if why else None
+
+
+def no_plan_reason(problem: Problem, state: State, mech: Mechanics | None = None) -> str:
+    """Why no plan exists within the strategy set from the initial ``state``
+    (:func:`refutation`), or '' when the conditions prove nothing."""
+    found = refutation(problem, state, mech)
+    return found[1] if found is not None else ""
+
+
+def first_clamp_reason(problem: Problem, state: State) -> str:
+    """Why the first set that clamps anything needs more manipulators than there are (the
+    module docstring), or ''."""
     if not problem.goal:
         return ""
     found = pins(problem, state)

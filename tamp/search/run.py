@@ -20,11 +20,11 @@ from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.validate import validate_plan
 from tamp.heuristic.memory import describe
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planner import PlannerConfig, PlanResult, PlanStatus, Proof
 from tamp.search.best_first import Bound, best_first
 from tamp.search.context import Search
 from tamp.search.estimate import unreachable_refs
-from tamp.search.necessary import no_plan_reason
+from tamp.search.necessary import refutation
 from tamp.search.node import Node
 from tamp.search.options import SearchOptions
 from tamp.search.oracle import Oracle
@@ -50,9 +50,9 @@ def plan_tamp(
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
         if opts.prove_no_plan:
-            search.proof = no_plan_reason(problem, root.state)
-            if search.proof:
-                search.note(f"proved before searching: {search.proof}")
+            search.proof = refutation(problem, root.state, search.oracle.mech)
+            if search.proof is not None:
+                search.note(f"proved before searching: {search.proof[1]}")
                 return None
         blend = opts.blend if len(problem.manipulators) >= opts.blend_from else 0.0
         found = best_first(
@@ -64,9 +64,13 @@ def plan_tamp(
         search.counters["first_plan_ms"] = round(1000 * (time.perf_counter() - search.started))
         search.note(f"first plan: {found.g} action sets, {found.n_actions} actions")
         best = found
-        while optimize and not search.out_of_time() and best.g > root.h:
+        while optimize and not search.out_of_time() and best.g > search.lower_bound:
             better = best_first(search, root, 1.0, accept, Bound(best.g, best.n_actions))
             if better is None:
+                if not (search.counters["timed_out"] or search.counters["expansion_cap"]):
+                    # the bounded A* exhausted every node with g + h <= best.g: no plan of
+                    # the strategy set has fewer sets (at the search's resolution)
+                    search.lower_bound = best.g
                 break
             search.counters["plans_found"] += 1
             search.note(f"better plan: {better.g} action sets, {better.n_actions} actions")
@@ -93,8 +97,10 @@ def run_search(
     lost = unreachable_refs(problem)
     if lost:
         reason = f"no plan within the strategy set: no grip point serves {', '.join(lost)}"
+        search.proof = (Proof.NO_GRIP, reason)
         return _result(search, None, PlanStatus.NO_PLAN, reason, t0)
     root = search.root(state)
+    search.lower_bound = root.h
     search.note(
         f"plan {problem.name}: {len(problem.goal)} references, {len(problem.manipulators)} "
         f"manipulators; estimate {root.h} action sets"
@@ -131,8 +137,9 @@ def _failure(search: Search, t0: float) -> PlanResult:
         reason = f"expansion cap of {search.options.max_expansions} reached"
         return _result(search, None, PlanStatus.TIMEOUT, reason, t0)
     blocks = search.blocking_reason()
-    if search.proof:
-        blocks = search.proof + ("" if blocks.startswith("no candidate") else f"; {blocks}")
+    if search.proof is not None:
+        proof = search.proof[1]
+        blocks = proof + ("" if blocks.startswith("no candidate") else f"; {blocks}")
         search.counters["proved_before_search"] = 1
     reason = f"no plan within the strategy set: {blocks}"
     search.note(reason)
@@ -162,5 +169,8 @@ def _result(
         },
     }
     if plan is not None:
+        stats["lower_bound"] = search.lower_bound
+        stats["gap"] = len(plan.action_sets) - search.lower_bound
         plan = Plan(plan.problem, plan.action_sets, stats)
-    return PlanResult(plan, status, reason, stats, tuple(search.trace))
+    proof = search.proof[0] if search.proof is not None and plan is None else None
+    return PlanResult(plan, status, reason, stats, tuple(search.trace), proof)
