@@ -43,6 +43,8 @@ from tamp.search.successors import candidates, priority, rank, symbolic_child
 ROOT = Path(__file__).parents[1]
 PROBLEMS = ROOT / "problems"
 QUICK = PlannerConfig(time_limit_s=120)
+SEARCH_ALONE = SearchOptions(portfolio=False)
+"""The search without the heuristic planner's incumbent (tests of the search itself)."""
 
 
 def problem(name: str) -> Problem:
@@ -68,7 +70,8 @@ def test_tamp_solves_shipped_problem_and_the_plan_validates(name: str, samples: 
     if samples:
         assert validate_plan(prob, result.plan, motion_samples=samples).valid
     assert result.stats["action_sets"] == len(result.plan.action_sets)
-    assert result.stats["oracle_calls"] >= 1
+    # the search ran, or the heuristic's plan was the incumbent nothing beat
+    assert result.stats["oracle_calls"] >= 1 or result.stats["incumbent"] == "heuristic"
 
 
 @pytest.mark.slow
@@ -320,8 +323,8 @@ def test_time_limit_gives_timeout() -> None:
 
 def test_trace_only_when_asked_and_result_pickles() -> None:
     prob = problem("two_cables")
-    quiet = plan_tamp(prob, QUICK)
-    traced = plan_tamp(prob, PlannerConfig(trace=True))
+    quiet = plan_tamp(prob, QUICK, SEARCH_ALONE)
+    traced = plan_tamp(prob, PlannerConfig(trace=True), SEARCH_ALONE)
     assert quiet.trace == () and any(line.startswith("accept") for line in traced.trace)
     back = pickle.loads(pickle.dumps(traced))
     assert back.status is traced.status and back.plan == traced.plan

@@ -31,6 +31,12 @@ class SearchOptions:
     ``prove_no_plan``: check the cheap necessary conditions of :mod:`tamp.search.necessary`
     before the best-first search, and report NO_PLAN at once when one fails (the
     exhaustive search never uses them: it is their ground truth).
+    ``portfolio``: run the paper's heuristic planner first, with at most
+    ``portfolio_share`` of the time limit; its plan, when it is valid with
+    ``motion_samples``, is the incumbent: the search then only looks for plans with fewer
+    sets (or as many and fewer actions), and without ``optimize`` for at most ``patience``
+    times what the incumbent took plus ``patience_floor_s`` seconds, then returns the
+    better of the two. So tamp never does worse than the heuristic (tamp ⊇ heuristic).
     """
 
     weight: float = 2.0
@@ -48,6 +54,10 @@ class SearchOptions:
     enumerate_limit: int = 1024
     beam_width: int = 24
     prove_no_plan: bool = True
+    portfolio: bool = True
+    portfolio_share: float = 0.25
+    patience: float = 2.0
+    patience_floor_s: float = 1.0
 
     def __post_init__(self) -> None:
         if not self.weight >= 1.0:
@@ -74,5 +84,12 @@ class SearchOptions:
             raise ValueError(f"enumerate_limit must be >= 1, got {self.enumerate_limit}")
         if self.beam_width < 1:
             raise ValueError(f"beam_width must be >= 1, got {self.beam_width}")
+        if not 0.0 < self.portfolio_share <= 1.0:
+            raise ValueError(f"portfolio_share must lie in (0, 1], got {self.portfolio_share}")
+        if not (self.patience >= 0 and self.patience_floor_s >= 0):
+            raise ValueError(
+                f"patience and patience_floor_s must be >= 0, got {self.patience}, "
+                f"{self.patience_floor_s}"
+            )
         if self.max_expansions < 0:
             raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")

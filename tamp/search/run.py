@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 from domain.checks import state_violations
@@ -19,8 +20,9 @@ from domain.plan import Plan
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.validate import validate_plan
+from tamp.heuristic import plan_heuristic
 from tamp.heuristic.memory import describe
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus, Proof
+from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus, Proof
 from tamp.search.best_first import Bound, best_first
 from tamp.search.context import Search
 from tamp.search.estimate import unreachable_refs
@@ -47,6 +49,17 @@ def plan_tamp(
     """
     opts = options if options is not None else SearchOptions()
     optimize = opts.optimize if opts.optimize is not None else config.optimize
+    t0 = time.perf_counter()
+    deadline = config.deadline()
+    incumbent = heuristic_incumbent(problem, config, opts, deadline) if opts.portfolio else None
+    first_bound = None
+    search_deadline = deadline
+    if incumbent is not None:
+        first_bound = Bound(len(incumbent.action_sets), incumbent.n_actions)
+        if not optimize:
+            took = time.perf_counter() - t0
+            patience = opts.patience * took + opts.patience_floor_s
+            search_deadline = Deadline(min(deadline.end, time.perf_counter() + patience))
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
         if opts.prove_no_plan:
@@ -54,11 +67,24 @@ def plan_tamp(
             if search.proof is not None:
                 search.note(f"proved before searching: {search.proof[1]}")
                 return None
+        if first_bound is not None and first_bound.sets <= root.h and not optimize:
+            search.lower_bound = first_bound.sets  # the incumbent has the fewest sets
+            search.note("the heuristic's plan meets the lower bound: no search")
+            return None
         blend = opts.blend if len(problem.manipulators) >= opts.blend_from else 0.0
         found = best_first(
-            search, root, opts.weight, accept, guide=opts.guide, relaxed=True, blend=blend
+            search,
+            root,
+            opts.weight,
+            accept,
+            first_bound,
+            guide=opts.guide,
+            relaxed=True,
+            blend=blend,
         )
         if found is None:
+            if first_bound is not None and not _gave_up(search):
+                search.lower_bound = first_bound.sets  # nothing beats the incumbent
             return None
         search.counters["plans_found"] += 1
         search.counters["first_plan_ms"] = round(1000 * (time.perf_counter() - search.started))
@@ -67,7 +93,7 @@ def plan_tamp(
         while optimize and not search.out_of_time() and best.g > search.lower_bound:
             better = best_first(search, root, 1.0, accept, Bound(best.g, best.n_actions))
             if better is None:
-                if not (search.counters["timed_out"] or search.counters["expansion_cap"]):
+                if not _gave_up(search):
                     # the bounded A* exhausted every node with g + h <= best.g: no plan of
                     # the strategy set has fewer sets (at the search's resolution)
                     search.lower_bound = best.g
@@ -77,18 +103,74 @@ def plan_tamp(
             best = better
         return best
 
-    return run_search(problem, config, opts, strategy)
+    result = run_search(problem, config, opts, strategy, search_deadline, t0)
+    if incumbent is None or result.status is PlanStatus.SOLVED:
+        return result
+    return _incumbent_result(problem, incumbent, result, t0)
+
+
+def heuristic_incumbent(
+    problem: Problem, config: PlannerConfig, options: SearchOptions, deadline: Deadline
+) -> Plan | None:
+    """The heuristic planner's plan of ``problem`` (run with ``options.portfolio_share`` of
+    the time ``deadline`` leaves), when it is valid with ``options.motion_samples``; None
+    otherwise (no plan, out of time, or a plan that breaks a rule inside a motion)."""
+    limit = max(deadline.remaining() * options.portfolio_share, 1e-3)
+    found = plan_heuristic(problem, replace(config, time_limit_s=limit, trace=False))
+    if found.plan is None:
+        return None
+    if recheck(problem, found.plan, options.motion_samples):
+        return None
+    return found.plan
+
+
+def _gave_up(search: Search) -> bool:
+    """True when the last best-first pass stopped at the time limit or the expansion cap
+    (so its failure proves nothing)."""
+    return bool(search.counters["timed_out"] or search.counters["expansion_cap"])
+
+
+def _incumbent_result(
+    problem: Problem, incumbent: Plan, searched: PlanResult, t0: float
+) -> PlanResult:
+    """SOLVED with the heuristic's ``incumbent`` plan, which the search did not beat
+    (``searched``: how the search ended; its counters are kept). Its lower bound is the
+    search's: the incumbent's length when the search exhausted every shorter plan (or the
+    root's estimate already equals it), else the root's estimate."""
+    stats = dict(searched.stats)
+    sets = len(incumbent.action_sets)
+    bound = stats.get("lower_bound", 0)
+    stats.update(
+        success=True,
+        time_s=round(time.perf_counter() - t0, 4),
+        action_sets=sets,
+        actions=incumbent.n_actions,
+        incumbent="heuristic",
+        lower_bound=min(bound, sets),
+        gap=sets - min(bound, sets),
+    )
+    stats.pop("timed_out", None)
+    return PlanResult(
+        Plan(problem.name, incumbent.action_sets, stats), PlanStatus.SOLVED, "", stats
+    )
 
 
 def run_search(
-    problem: Problem, config: PlannerConfig, options: SearchOptions | None, strategy: Strategy
+    problem: Problem,
+    config: PlannerConfig,
+    options: SearchOptions | None,
+    strategy: Strategy,
+    deadline: Deadline | None = None,
+    t0: float | None = None,
 ) -> PlanResult:
-    """Set up a search (oracle, root, early verdicts), run ``strategy`` and report."""
-    t0 = time.perf_counter()
+    """Set up a search (oracle, root, early verdicts), run ``strategy`` until ``deadline``
+    (the config's when None) and report; ``t0``: when the run started (now when None)."""
+    t0 = time.perf_counter() if t0 is None else t0
     options = options if options is not None else SearchOptions()
     mech = Mechanics(problem)
     oracle = Oracle(problem, mech, options.motion_samples)
-    search = Search(problem, config, options, oracle, config.deadline(), started=t0)
+    deadline = config.deadline() if deadline is None else deadline
+    search = Search(problem, config, options, oracle, deadline, started=t0)
     state = initial_state(problem, mech)
     broken = state_violations(problem, state)
     if broken:
@@ -168,8 +250,8 @@ def _result(
             k: v for k, v in sorted(search.counters.items()) if k not in ("expansions", "generated")
         },
     }
+    stats["lower_bound"] = search.lower_bound
     if plan is not None:
-        stats["lower_bound"] = search.lower_bound
         stats["gap"] = len(plan.action_sets) - search.lower_bound
         plan = Plan(plan.problem, plan.action_sets, stats)
     proof = search.proof[0] if search.proof is not None and plan is None else None
