@@ -5,7 +5,9 @@ for another machine's CPU, libm or compiler), and prints per problem and planner
 action sets, valid with motion samples, time, and whether the perturbed plan is the same
 plan. ``--json FILE`` writes the rows, ``--compare FILE`` says which plans differ from an
 earlier run's (e.g. one under ``NPY_DISABLE_CPU_FEATURES``, which turns off numpy's SIMD
-paths: ``NPY_DISABLE_CPU_FEATURES="AVX512F AVX2 FMA3" python bench/reproducibility.py``).
+paths; numpy 2.4 names its dispatch targets, so set it to
+``"X86_V3 X86_V4 AVX512_ICL AVX512_SPR"``; ``numpy._core._multiarray_umath.__cpu_features__``
+shows what is left on).
 
     python bench/reproducibility.py [--rel 1e-12] [--time-limit 60] [--json out.json]
 """
