@@ -4,14 +4,21 @@ A :class:`CompiledFunction` is called like a :class:`~geometry.fastcall.Buffered
 On its first call it looks for a shared library of the function in the cache directory
 (:func:`cache_dir`), keyed by the CasADi version, the function's name, its discretisation,
 the compiler flags and the sources of the module that builds it and of the modules of the
-package it uses. When one is there (and its
-checksum matches) it is loaded and the symbolic graph is never built: a fresh process pays
-a file load, not the ~1 s of building the graphs. Otherwise the function is built and
-evaluated by CasADi's virtual machine at once, while a background thread generates C code
+package it uses. When one is there (and :mod:`geometry.compile_cache` finds it safe and
+whole) it is loaded and the symbolic graph is never built: a fresh process pays a file
+load, not the ~1 s of building the graphs. Otherwise the function is built and evaluated by
+CasADi's virtual machine at once, while a background thread generates C code
 (``casadi.CodeGenerator``), compiles it with the C compiler and writes the library to the
 cache atomically; the compiled function replaces the interpreted one when it is ready and
 gives the same outputs (the same operations in the same order; checked on a probe input
-before the swap, else the interpreted function stays).
+before the swap, else the interpreted function stays). One process compiles an entry at a
+time (a lock per entry); the others run it interpreted meanwhile.
+
+No compile outlives this process: the compiler runs under :mod:`geometry.compile_guard`,
+which kills it and its children when this process ends (however it ends) or after
+:data:`COMPILE_TIMEOUT_S`. A compile cut short leaves no entry; the next process starts it
+again (``dlotamp bench`` builds every entry before its workers start,
+:func:`geometry.warm.build_cache`).
 
 Environment: ``DLOTAMP_CACHE_DIR`` (cache directory, default ``$XDG_CACHE_HOME/dlotamp``
 or ``~/.cache/dlotamp``); ``DLOTAMP_CC`` (the compiler, default ``$CC``, else ``gcc``;
@@ -21,6 +28,8 @@ functions are used, which a DEBUG log line says. Nothing happens at import time.
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import hashlib
 import inspect
 import logging
@@ -30,7 +39,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 import weakref
 from collections.abc import Callable
 from functools import lru_cache, partial
@@ -40,27 +48,36 @@ from types import ModuleType
 import casadi as ca
 import numpy as np
 
+from geometry.compile_cache import (
+    CACHE_ENV,
+    LIB_SUFFIX,
+    EntryState,
+    cache_dir,
+    elf_damage,
+    entry_state,
+    lib_path,
+    lock_path,
+    mark_used,
+    prune,
+    remove_entry,
+    remove_stale_builds,
+    safe_dir,
+    try_lock,
+    warn_once,
+    write_entry,
+)
 from geometry.fastcall import BufferedFunction
 from geometry.rotations import Array
 
 log = logging.getLogger(__name__)
 
-CACHE_ENV = "DLOTAMP_CACHE_DIR"
+__all__ = ["CACHE_ENV", "CompiledFunction", "cache_dir", "compiler", "wait_for_compiles"]
+
 COMPILER_ENV = "DLOTAMP_CC"
 COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
 """Flags of the compile: -O1 gives nearly all of -O2's speed in a quarter of its time."""
 COMPILE_TIMEOUT_S = 600.0
-_SUFFIX = ".so"
-
-
-def cache_dir() -> Path:
-    """The directory of compiled functions: ``$DLOTAMP_CACHE_DIR``, else
-    ``$XDG_CACHE_HOME/dlotamp``, else ``~/.cache/dlotamp`` (created when first written)."""
-    explicit = os.environ.get(CACHE_ENV)
-    if explicit:
-        return Path(explicit)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "dlotamp"
+"""Seconds a compile may take before its guard kills it."""
 
 
 def compiler() -> str | None:
@@ -118,84 +135,122 @@ def entry_key(name: str, parts: tuple[object, ...], builder: Callable[..., objec
     for item in (ca.CasadiMeta.version(), name, repr(parts), COMPILE_FLAGS):
         digest.update(repr(item).encode())
     for source in sources:
-        digest.update(_source_digest(source))
+        if Path(source).is_file():  # not a builder defined in ``python -c`` ("<string>")
+            digest.update(_source_digest(source))
     return f"{name}-{digest.hexdigest()[:24]}"
 
 
-def _checksum(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename (a reader sees the
-    old file or the new one, never a part)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as out:
-            out.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def load_entry(key: str, name: str) -> ca.Function | None:
-    """The compiled function of cache entry ``key``, or None when it is missing or corrupt
-    (checksum mismatch, unloadable library: the entry is then removed, to be rebuilt)."""
-    lib = cache_dir() / (key + _SUFFIX)
-    check = lib.with_suffix(".sha256")
-    try:
-        if not lib.is_file() or not check.is_file():
-            return None
-        if check.read_text().strip() != _checksum(lib):
-            raise ValueError("checksum mismatch")
-        return ca.external(name, str(lib))
-    except (OSError, RuntimeError, ValueError) as err:
-        log.debug("cache entry %s is unusable (%s): rebuilding it", lib, err)
-        for path in (lib, check):
-            path.unlink(missing_ok=True)
+    """The compiled function of cache entry ``key``, or None when it is missing, damaged
+    (the entry is then removed, to be rebuilt) or unsafe to load (warned once; see
+    :mod:`geometry.compile_cache`). Marks the entry used."""
+    folder = safe_dir(create=False)
+    if folder is None:
         return None
+    state, why = entry_state(folder, key)
+    if state is EntryState.UNSAFE:
+        warn_once(lib_path(folder, key), f"cache entry refused: {why}")
+        return None
+    if state is EntryState.DAMAGED:
+        log.warning("cache entry %s is damaged (%s): rebuilding it", lib_path(folder, key), why)
+        remove_entry(folder, key)
+        return None
+    if state is EntryState.MISSING:
+        return None
+    try:
+        loaded = ca.external(name, str(lib_path(folder, key)))
+    except RuntimeError as err:
+        log.warning("cache entry %s does not load (%s): rebuilding it", key, err)
+        remove_entry(folder, key)
+        return None
+    mark_used(folder, key)
+    return loaded
 
 
-def compile_entry(fun: ca.Function, key: str, cc: str) -> ca.Function:
-    """Generate C for ``fun``, compile it with ``cc`` and store it as cache entry ``key``;
-    returns the loaded compiled function. Raises ``OSError`` / ``RuntimeError`` /
-    ``subprocess.SubprocessError`` when generating, compiling or loading fails."""
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    _remove_stale_builds(folder)
-    with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as tmp:
+def compile_entry(
+    fun: ca.Function, key: str, cc: str, parts: tuple[object, ...] = ()
+) -> ca.Function:
+    """Generate C for ``fun``, compile it with ``cc`` (guarded: :func:`run_compiler`) and
+    store it as cache entry ``key``; returns the loaded compiled function. Raises
+    ``OSError`` / ``RuntimeError`` / ``subprocess.SubprocessError`` when the cache is
+    refused or generating, compiling or loading fails."""
+    folder = safe_dir(create=True)
+    if folder is None:
+        raise OSError(f"cache directory {cache_dir()} refused")
+    remove_stale_builds(folder)
+    build = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
+    alive = try_lock(build / "lock")  # held while this build lives (stale = lock free)
+    try:
         # a fixed source name: the library's bytes do not depend on the temporary folder
         gen = ca.CodeGenerator(f"{fun.name()}.c", {"with_header": False})
         gen.add(fun)
-        gen.generate(tmp + os.sep)
-        out = Path(tmp) / (key + _SUFFIX)
-        subprocess.run(
+        gen.generate(str(build) + os.sep)
+        out = build / (key + LIB_SUFFIX)
+        run_compiler(
             [cc, *COMPILE_FLAGS, f"{fun.name()}.c", "-o", out.name, "-lm"],
-            cwd=tmp,
-            # the compiler's own temporary files stay in the build folder, so a process killed
-            # mid-build leaves nothing in the caller's TMPDIR (stale builds are removed later)
-            env={**os.environ, "TMPDIR": tmp},
-            check=True,
-            capture_output=True,
-            timeout=COMPILE_TIMEOUT_S,
+            cwd=build,
+            # the compiler's own temporary files stay in the build folder
+            env={**os.environ, "TMPDIR": str(build)},
         )
         data = out.read_bytes()
-    lib = folder / (key + _SUFFIX)
-    _write_atomic(lib, data)
-    _write_atomic(lib.with_suffix(".sha256"), hashlib.sha256(data).hexdigest().encode())
+    finally:
+        shutil.rmtree(build, ignore_errors=True)
+        if alive is not None:
+            alive.close()
+    damage = elf_damage(data)
+    if damage is not None:
+        raise OSError(f"the compiler wrote a broken library: {damage}")
+    lib = write_entry(folder, key, data, fun.name(), parts)
+    prune(folder, key)
     return ca.external(fun.name(), str(lib))
 
 
-def _remove_stale_builds(folder: Path, age_s: float = 3600.0) -> None:
-    """Remove build folders older than ``age_s`` (left by a process that exited mid-build)."""
-    now = time.time()
-    for old in folder.glob(".build-*"):
+_GUARD = str(Path(__file__).with_name("compile_guard.py"))
+_RUNNING: set[subprocess.Popen[bytes]] = set()
+_RUNNING_LOCK = threading.Lock()
+_AT_EXIT: list[bool] = []
+
+
+def run_compiler(command: list[str], cwd: Path, env: dict[str, str]) -> None:
+    """Run ``command`` under :mod:`geometry.compile_guard`: the compiler and its children
+    are killed when this process ends (normally: an ``atexit`` hook; by a signal or a kill:
+    the kernel's parent-death signal to the guard) or after :data:`COMPILE_TIMEOUT_S`.
+    Raises ``subprocess.CalledProcessError`` when it fails or times out."""
+    proc = subprocess.Popen(
+        [sys.executable, "-I", "-S", _GUARD, str(COMPILE_TIMEOUT_S), str(os.getpid()), *command],
+        cwd=cwd,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    with _RUNNING_LOCK:
+        _RUNNING.add(proc)
+        if not _AT_EXIT:
+            atexit.register(stop_compiles)
+            _AT_EXIT.append(True)
+    try:
+        out, err = proc.communicate()
+    finally:
+        with _RUNNING_LOCK:
+            _RUNNING.discard(proc)
+    if proc.returncode != 0:
+        raise subprocess.CalledProcessError(proc.returncode, command, out, err)
+
+
+def stop_compiles(wait_s: float = 2.0) -> None:
+    """Kill every compile this process runs (their guards kill the compilers' process
+    groups); registered with ``atexit`` at the first compile."""
+    with _RUNNING_LOCK:
+        running = list(_RUNNING)
+    for proc in running:
+        with contextlib.suppress(OSError):
+            proc.terminate()
+    for proc in running:
         try:
-            if now - old.stat().st_mtime > age_s:
-                shutil.rmtree(old, ignore_errors=True)
-        except OSError:
-            pass
+            proc.wait(wait_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
 
 
 def _same_outputs(a: BufferedFunction, b: BufferedFunction) -> bool:
@@ -288,7 +343,15 @@ class CompiledFunction:
 
     def _compile(self, fun: ca.Function, key: str, cc: str, interpreted: BufferedFunction) -> None:
         try:
-            native = BufferedFunction(compile_entry(fun, key, cc))
+            folder = safe_dir(create=True)
+            lock = None if folder is None else try_lock(lock_path(folder, key))
+            if lock is None:
+                log.debug("%s: cache refused or compiled by another process: interpreted", key)
+                return
+            with lock:
+                found = load_entry(key, self.name)  # another process may have just built it
+                compiled = found if found is not None else compile_entry(fun, key, cc, self.parts)
+            native = BufferedFunction(compiled)
             if _same_outputs(native, interpreted):
                 self._impl, self._native = native, True
                 log.debug("%s compiled with %s", self.name, cc)

@@ -234,3 +234,23 @@ def test_a_row_names_its_problem_metadata(suite: Path, monkeypatch: pytest.Monke
     monkeypatch.setattr(type(problem), "metadata", labels, raising=False)
     row = run_task(task)
     assert (row.family, row.expected, row.cables, row.interlinks) == ("bay", "feasible", 2, 1)
+
+
+def test_bench_builds_the_compiled_functions_before_any_task_runs(
+    suite: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Workers are timed: none may meet an empty cache and compile while it plans."""
+    import geometry.warm
+    import tamp.suite
+
+    events: list[str] = []
+    monkeypatch.setattr(geometry.warm, "build_cache", lambda: events.append("build") or {})
+    real_plan = tamp.suite.plan
+
+    def plan(*args: object, **kwargs: object) -> object:
+        events.append("plan")
+        return real_plan(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(tamp.suite, "plan", plan)
+    assert main(["bench", str(suite / SMALL[0]), "-q"]) == 0
+    assert events == ["build", "plan"]

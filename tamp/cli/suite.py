@@ -155,6 +155,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     todo = pending_tasks(tasks, before)
     if resumed is not None:
         info(args, f"resuming {out}: {len(tasks) - len(todo)} of {len(tasks)} tasks done")
+    if todo and not (args.executor == "dask" and args.scheduler):
+        _build_compiled_cache(args)
     rows = []
     if stream and out is not None:
         header = _header(args, planners, files)
@@ -174,6 +176,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
     else:
         print(format_table(rows))
     return EXIT_NEGATIVE if any(r.invalid_plan for r in rows) else EXIT_OK
+
+
+def _build_compiled_cache(args: argparse.Namespace) -> None:
+    """Load or build the compiled shape functions here, before any task runs, so that no
+    worker compiles them while it is timed (rows would then depend on the cache's state)."""
+    from geometry.warm import build_cache
+
+    info(args, "loading the compiled shape functions (built once per machine, ~1 min)")
+    states = build_cache()
+    if not all(states.values()):
+        interpreted = sorted(name for name, native in states.items() if not native)
+        info(args, f"interpreted (no compiled code): {', '.join(interpreted)}")
 
 
 def _header(args: argparse.Namespace, planners: list[str], files: list[Path]) -> dict[str, Any]:

@@ -1,0 +1,49 @@
+"""Build the compiled-function cache before timed work starts (``dlotamp bench``).
+
+A process that meets an empty cache runs its shape functions interpreted while it compiles
+them in the background (:mod:`geometry.compiled`), which costs CPU time and changes its
+speed midway; timed runs would then depend on the cache's state. :func:`build_cache`
+pays that once, up front.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from geometry import guess, planar, rod3d
+from geometry.compiled import CompiledFunction, wait_for_compiles
+from geometry.pose import Pose, RodParams
+from geometry.solve import SolverOptions, solve_hanging, solve_segment
+
+_ROD = RodParams(2.0, 0.3, 0.2, 1.0)
+_START = Pose(np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
+_ENDS = (
+    Pose(np.array([1.2, 0.0, 0.8]), np.array([1.0, 0.0, 0.0])),
+    Pose(np.array([1.0, 0.6, 1.1]), np.array([0.0, 1.0, 0.0]), 0.3),
+)
+
+
+def build_cache(
+    options: SolverOptions | None = None, timeout_s: float | None = None
+) -> dict[str, bool]:
+    """Load or build every compiled function the default solver paths use with ``options``
+    (default :class:`SolverOptions`): the 3D rod's, the planar segment's and the guess's
+    (each resolved, whether or not a solve would call it), after solving one planar, one 3D
+    and one hanging shape (for any other a solve needs); wait for the builds (each at most
+    ``timeout_s`` s).
+
+    Returns ``{function and discretisation: native}`` (False where it runs interpreted: no
+    compiler, a refused cache, a failed or unfinished compile). Never raises for a shape
+    that does not converge (the functions are resolved all the same).
+    """
+    opts = options if options is not None else SolverOptions()
+    for end in _ENDS:
+        solve_segment(_START, end, _ROD, options=opts)
+    solve_hanging(_START, _ROD, options=opts)
+    rod = rod3d.rod_functions(opts.segments)
+    functions: list[CompiledFunction] = [rod.full, rod.merit, rod.step, guess._curve_function()]
+    functions += [*planar.planar_functions(opts.planar_segments)]
+    functions.append(planar.planar_step_function(opts.planar_segments))
+    for fun in functions:
+        fun.wait(0.0)  # resolves it: loaded, or built and compiling
+    return wait_for_compiles(timeout_s)
