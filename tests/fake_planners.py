@@ -31,3 +31,8 @@ def slow(problem: Problem, config: PlannerConfig) -> PlanResult:
     """No plan, after a second."""
     time.sleep(1.0)
     return PlanResult(None, PlanStatus.NO_PLAN, "slow on purpose")
+
+
+def instant(problem: Problem, config: PlannerConfig) -> PlanResult:
+    """No plan, at once."""
+    return PlanResult(None, PlanStatus.NO_PLAN, "instant on purpose")

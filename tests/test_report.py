@@ -86,7 +86,7 @@ def test_report_writes_the_page_and_figures(tmp_path: Path) -> None:
             assert path.read_bytes().startswith(PNG)
     md = (out / "report.md").read_text()
     assert "| heuristic | 5 | 5 | 5 | 4 | 5/5 | - |" in md
-    assert "| tamp | 5 | 3 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 |" in md
+    assert "| tamp | 5 | 3 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 | 0 |" in md
     assert "heuristic against cables: t ∝ n^2.50 (5 runs)" in md
     for name in ("time_vs_size.png", "plan_quality.png", "effort.png", "coverage_by_family.png"):
         assert f"]({name})" in md and f'src="{name}"' in (out / "report.html").read_text()
@@ -102,3 +102,63 @@ def test_report_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     (tmp_path / "bad.jsonl").write_text('{"format": "dlotamp-bench/1"}\n')
     assert main(["report", str(tmp_path / "bad.jsonl"), "-o", str(tmp_path / "x")]) == 2
     assert "bad.jsonl: line 1: not a dlotamp-results/1 header" in capsys.readouterr().err
+
+
+def _report_of(tmp_path: Path, rows: list[Row], header: dict[str, object]) -> str:
+    """The report.md of ``rows`` written through the CLI (exit 0 asserted)."""
+    results = tmp_path / "r.jsonl"
+    with ResultsWriter(results, header) as w:
+        for row in rows:
+            w.write(row)
+    assert main(["report", str(results), "-o", str(tmp_path / "out"), "-q"]) == 0
+    for name in ("time_vs_size.png", "plan_quality.png", "effort.png"):
+        assert (tmp_path / "out" / name).read_bytes().startswith(PNG)
+    return (tmp_path / "out" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("status", [RowStatus.INFEASIBLE, RowStatus.TIMEOUT, RowStatus.NO_PLAN])
+def test_a_results_file_without_a_valid_plan_gets_a_report(
+    tmp_path: Path, status: RowStatus
+) -> None:
+    rows = [
+        synthetic(p, n, status, time_s=0.0 if status is RowStatus.INFEASIBLE else 60.0)
+        for p in ("heuristic", "tamp")
+        for n in (2, 3)
+    ]
+    md = _report_of(tmp_path, rows, {"suites": ["x"]})
+    assert "No valid plans: nothing to draw." in md
+    assert "No valid plans of heuristic and another planner on one problem." in md
+
+
+def test_the_largest_values_the_reader_accepts_get_a_report(tmp_path: Path) -> None:
+    from tamp.suite.rows import MAX_COUNT, MAX_MEASURE
+
+    big = dict(
+        action_sets=MAX_COUNT, actions=MAX_COUNT, shape_solves=MAX_COUNT, oracle_calls=MAX_COUNT
+    )
+    rows = [
+        synthetic("heuristic", 1, RowStatus.SOLVED, time_s=1e-3, **big),
+        synthetic("heuristic", 2, RowStatus.SOLVED, time_s=MAX_MEASURE, cables=MAX_COUNT, **big),
+        synthetic(
+            "tamp",
+            2,
+            RowStatus.SOLVED,
+            time_s=MAX_MEASURE,
+            cables=MAX_COUNT - 1,
+            interlinks=MAX_COUNT,
+            peak_rss_mb=MAX_MEASURE,
+            **big,
+        ),
+    ]
+    assert "| heuristic | 2 | 2 | 2 |" in _report_of(tmp_path, rows, {})
+
+
+def test_a_header_of_other_types_is_reported_as_it_is(tmp_path: Path) -> None:
+    md = _report_of(tmp_path, rows(), {"suites": 5, "jobs": "two"})
+    assert "(suites: 5;" in md and "with two jobs" in md
+
+
+def test_the_report_keeps_one_row_per_task(tmp_path: Path) -> None:
+    twice = [*rows(), *rows()]  # a run repeated onto the same file
+    md = _report_of(tmp_path, twice, {})
+    assert "| tamp | 5 | 3 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 | 0 |" in md

@@ -72,6 +72,9 @@ def test_rows_and_tasks_pickle_and_round_trip_through_json(suite: Path) -> None:
     row = run_task(back)
     assert row.status is RowStatus.SOLVED and row.valid and row.action_sets > 0
     assert pickle.loads(pickle.dumps(row)) == row
+    carried = pickle.loads(pickle.dumps(row)).plan  # the plan crosses the process boundary
+    assert carried is not None and len(carried.action_sets) == row.action_sets
+    assert "plan" not in row.to_data()
     assert row_from_data(json.loads(json.dumps(row.to_data())), "x") == row
     with pytest.raises(ValueError, match="x: status: 'done' is not one of"):
         row_from_data({**row.to_data(), "status": "done"}, "x")
@@ -113,7 +116,7 @@ def test_hung_crashing_and_hungry_tasks_become_rows(suite: Path, fake_planners: 
     assert rows["sleep_forever"].status is RowStatus.TIMEOUT
     assert "hard wall limit of 1 s" in rows["sleep_forever"].reason
     assert rows["crash"].status is RowStatus.ERROR and "code 3" in rows["crash"].reason
-    assert rows["hog"].status is RowStatus.ERROR and rows["hog"].reason == "out of memory"
+    assert rows["hog"].status is RowStatus.OUT_OF_MEMORY
     assert rows["heuristic"].status is RowStatus.SOLVED and rows["heuristic"].valid
 
 
@@ -156,7 +159,7 @@ def test_a_torn_last_line_is_dropped_and_the_run_appends_after_it(suite: Path) -
     results = read_results(out)
     assert results.torn and results.rows == (row,) and results.whole_bytes == len(whole)
     assert [t.key for t in pending_tasks(tasks, results.rows)] == [t.key for t in tasks[1:]]
-    with ResultsWriter(out, {}, resume_from=results) as writer:
+    with ResultsWriter(out, {}, resume=True) as writer:
         writer.write(row)
     again = read_results(out)
     assert not again.torn and again.rows == (row, row)

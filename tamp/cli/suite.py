@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from domain import InputError
-from tamp.cli.output import info, plain, print_json, refuse_inputs, write_bytes
+from tamp.cli.output import (
+    info,
+    plain,
+    print_json,
+    refuse_inputs,
+    write_bytes,
+    write_plan,
+    writing,
+)
 from tamp.planner import PlannerConfig, get_planner
 
 EXIT_OK, EXIT_NEGATIVE = 0, 1
@@ -32,7 +41,16 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         "any other name gets one JSON document at the end",
     )
     p.add_argument(
-        "--resume", action="store_true", help="skip the tasks the -o RESULTS.jsonl file holds"
+        "--resume",
+        action="store_true",
+        help="skip the tasks the -o RESULTS.jsonl file holds; tasks whose row is an error "
+        "(a crashed or killed worker) run again",
+    )
+    p.add_argument(
+        "--plans",
+        metavar="DIR",
+        help="keep every returned plan as DIR/PROBLEM--PLANNER--seedN.json (dlotamp validate, "
+        "render and simulate read them)",
     )
     p.add_argument(
         "--executor",
@@ -104,15 +122,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from tamp.suite import (
         ExecutorOptions,
         ExecutorUnavailable,
-        ResultsWriter,
         format_table,
-        in_task_order,
         load_suites,
         make_tasks,
-        pending_tasks,
-        read_results,
         results_data,
-        run_tasks,
         suite_files,
     )
     from tamp.suite.executors import get_executor
@@ -147,27 +160,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
         executor = get_executor(args.executor, options)
     except (ValueError, ExecutorUnavailable) as exc:
         raise InputError(f"--executor {args.executor}", "", str(exc)) from None
-    before: tuple[Any, ...] = ()
-    resumed = None
-    if stream and args.resume and out is not None and out.exists():
-        resumed = read_results(out)
-        before = resumed.rows
-    todo = pending_tasks(tasks, before)
-    if resumed is not None:
-        info(args, f"resuming {out}: {len(tasks) - len(todo)} of {len(tasks)} tasks done")
-    if todo and not (args.executor == "dask" and args.scheduler):
-        _build_compiled_cache(args)
-    rows = []
-    if stream and out is not None:
-        header = _header(args, planners, files)
-        with ResultsWriter(out, header, resumed) as writer:
-            for row in run_tasks(todo, executor):
-                writer.write(row)
-                rows.append(row)
-        info(args, f"wrote {out}")
-    else:
-        rows = list(run_tasks(todo, executor))
-    rows = in_task_order([*before, *rows], tasks)
+    try:
+        executor.__enter__()  # connect before the results file is touched
+    except ExecutorUnavailable as exc:
+        where = f"--scheduler {args.scheduler}" if args.scheduler else f"--executor {args.executor}"
+        raise InputError(where, "", str(exc)) from None
+    try:
+        rows = _run(args, tasks, executor, out if stream else None, _header(args, planners, files))
+    finally:
+        executor.__exit__(None, None, None)
     if out is not None and not stream:
         write_bytes(out, (json.dumps(plain(results_data(rows)), indent=1) + "\n").encode())
         info(args, f"wrote {out}")
@@ -176,6 +177,86 @@ def cmd_bench(args: argparse.Namespace) -> int:
     else:
         print(format_table(rows))
     return EXIT_NEGATIVE if any(r.invalid_plan for r in rows) else EXIT_OK
+
+
+def _run(
+    args: argparse.Namespace,
+    tasks: list[Any],
+    executor: Any,
+    stream: Path | None,
+    header: dict[str, Any],
+) -> list[Any]:
+    """Run the tasks not yet done (streaming their rows to ``stream`` under its lock);
+    returns one row per task in task order, old and new."""
+    from tamp.suite import ResultsWriter, pending_tasks
+    from tamp.suite.runner import rows_of_tasks
+
+    before: tuple[Any, ...] = ()
+    base = None
+    if stream is None:
+        new = _execute(args, tasks, executor, None)
+    else:
+        with ResultsWriter(stream, header, resume=args.resume) as writer:
+            if writer.resumed is not None:
+                before, base = writer.resumed.rows, writer.resumed.base
+            todo = pending_tasks(tasks, before, base)
+            if writer.resumed is not None:
+                done = len(tasks) - len(todo)
+                info(args, f"resuming {stream}: {done} of {len(tasks)} tasks done")
+            new = _execute(args, todo, executor, writer.write)
+        info(args, f"wrote {stream}")
+    found = rows_of_tasks(tasks, before, base)
+    found.update(rows_of_tasks(tasks, new))
+    return [found[i] for i in sorted(found)]
+
+
+def _execute(
+    args: argparse.Namespace, todo: list[Any], executor: Any, write: Callable[[Any], None] | None
+) -> list[Any]:
+    """The rows of ``todo``, each passed to ``write`` as it comes and its plan kept in
+    ``--plans DIR``."""
+    from dataclasses import replace
+
+    from tamp.suite import run_tasks
+
+    if todo and not (args.executor == "dask" and args.scheduler):
+        _build_compiled_cache(args)
+    keeper = PlanKeeper(Path(args.plans)) if args.plans else None
+    rows = []
+    for row in run_tasks(todo, executor):
+        if keeper is not None and row.plan is not None:
+            keeper.keep(row)
+        row = replace(row, plan=None)
+        if write is not None:
+            write(row)
+        rows.append(row)
+    return rows
+
+
+class PlanKeeper:
+    """Writes each returned plan of a run to ``folder``/PROBLEM--PLANNER--seedN.json (the
+    problem file's stem; a stem two different files share gets a digest of the path)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.used: dict[str, str] = {}
+
+    def keep(self, row: Any) -> Path:
+        """Write ``row.plan``; returns its path. InputError naming it when it cannot."""
+        import hashlib
+        import os
+        import re
+
+        real = os.path.realpath(row.file)
+        stem = Path(row.file).stem or row.problem
+        name = f"{stem}--{row.planner}--seed{row.seed}"
+        if self.used.setdefault(name, real) != real:
+            name += "-" + hashlib.sha256(real.encode()).hexdigest()[:8]
+        path = self.folder / (re.sub(r"[^A-Za-z0-9._-]", "_", name) + ".json")
+        with writing(path):
+            self.folder.mkdir(parents=True, exist_ok=True)
+        write_plan(row.plan, path)
+        return path
 
 
 def _build_compiled_cache(args: argparse.Namespace) -> None:
@@ -201,6 +282,7 @@ def _header(args: argparse.Namespace, planners: list[str], files: list[Path]) ->
         "time_limit_s": plain(args.time_limit),
         "memory_limit_mb": args.memory_limit,
         "seed": args.seed,
+        "cwd": os.getcwd(),
         "started": datetime.now(UTC).isoformat(timespec="seconds"),
     }
 

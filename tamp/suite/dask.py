@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import threading
 import time
 import uuid
 from collections import deque
@@ -34,14 +35,20 @@ log = logging.getLogger(__name__)
 CONNECT_TIMEOUT_S = 30.0
 """Seconds to wait for a scheduler and its first worker."""
 
+SCHEMES = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+"""The address schemes of Dask distributed's comms."""
+
 INSTALL_HINT = "install dlotamp[dask] (pip install 'dlotamp[dask]')"
 
 
 class DaskExecutor:
     """Tasks on a Dask cluster; see the module docstring.
 
-    Raises :class:`ExecutorUnavailable` when Dask distributed is not installed, and (on
-    entering) OSError when the scheduler cannot be reached.
+    Raises :class:`ExecutorUnavailable` when Dask distributed is not installed, ValueError
+    for a scheduler address that is not ``SCHEME://HOST:PORT``, and (on entering; entering
+    twice enters once) :class:`ExecutorUnavailable` when the scheduler does not answer as a
+    Dask scheduler within :data:`CONNECT_TIMEOUT_S` (plus 5 s), a bounded wait even for a
+    listener that never answers.
     """
 
     def __init__(self, options: ExecutorOptions) -> None:
@@ -52,6 +59,8 @@ class DaskExecutor:
                 f"the dask executor needs Dask distributed: {INSTALL_HINT}"
             ) from None
         self.distributed: Any = distributed
+        if options.scheduler is not None:
+            check_address(options.scheduler)
         self.options = options
         self.cluster: Any = None
         self.client: Any = None
@@ -59,6 +68,8 @@ class DaskExecutor:
     def __enter__(self) -> DaskExecutor:
         import dask
 
+        if self.client is not None:
+            return self
         d = self.distributed
         if logging.getLogger().getEffectiveLevel() > logging.INFO:
             # Dask sets its loggers to INFO; keep its shutdown chatter out of a quiet run
@@ -66,7 +77,7 @@ class DaskExecutor:
                 if name.split(".")[0] == "distributed":
                     logging.getLogger(name).setLevel(logging.WARNING)
         if self.options.scheduler is not None:
-            self.client = d.Client(self.options.scheduler, timeout=CONNECT_TIMEOUT_S)
+            self.client = _connect(d, self.options.scheduler)
         else:
             extra: dict[str, Any] = {}
             if self.options.memory_mb is not None:
@@ -81,7 +92,13 @@ class DaskExecutor:
                     **extra,
                 )
                 self.client = d.Client(self.cluster)
-        self.client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        try:
+            self.client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        except (TimeoutError, OSError) as exc:
+            self.__exit__()
+            raise ExecutorUnavailable(
+                f"no Dask worker joined within {CONNECT_TIMEOUT_S:g} s"
+            ) from exc
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -147,3 +164,39 @@ class DaskExecutor:
         fut.cancel()
         if holders:
             self.client.restart_workers(holders, raise_for_error=False)
+
+
+def check_address(address: str) -> None:
+    """ValueError unless ``address`` is ``SCHEME://HOST[:PORT]`` with a Dask scheme."""
+    scheme, sep, rest = address.partition("://")
+    if not sep or scheme not in SCHEMES or not rest:
+        known = ", ".join(f"{s}://" for s in SCHEMES)
+        raise ValueError(f"not a Dask scheduler address: {address!r} (expected {known}HOST:PORT)")
+
+
+def _connect(d: Any, address: str) -> Any:
+    """A client of the scheduler at ``address``; :class:`ExecutorUnavailable` with the reason
+    in one line when it cannot be made within :data:`CONNECT_TIMEOUT_S` + 5 s. The client is
+    made in a daemon thread, so a listener that accepts and never answers (where Dask's own
+    timeout does not end the handshake) cannot hang the run."""
+    box: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            box["client"] = d.Client(address, timeout=CONNECT_TIMEOUT_S)
+        except BaseException as exc:  # noqa: BLE001 - reported below, in one line
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, daemon=True, name="dlotamp-dask-connect")
+    thread.start()
+    thread.join(CONNECT_TIMEOUT_S + 5.0)
+    if "client" in box:
+        return box["client"]
+    exc = box.get("error")
+    if exc is None:
+        reason = f"no answer within {CONNECT_TIMEOUT_S + 5.0:g} s"
+    elif isinstance(exc, MemoryError):
+        reason = "it does not speak the Dask protocol (an HTTP server?)"
+    else:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+    raise ExecutorUnavailable(f"cannot connect to the Dask scheduler at {address}: {reason}")

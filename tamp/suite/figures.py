@@ -35,7 +35,21 @@ def fit_exponent(sizes: Sequence[float], times: Sequence[float]) -> Fit | None:
     x = np.log([n for n, _ in pairs])
     y = np.log([t for _, t in pairs])
     slope, intercept = np.polyfit(x, y, 1)
-    return Fit(float(slope), float(math.exp(intercept)), len(pairs))
+    with np.errstate(over="ignore"):
+        prefactor = float(np.exp(intercept))
+    if not (math.isfinite(slope) and 0.0 < prefactor < math.inf):
+        return None  # sizes too close for their times: no usable line
+    return Fit(float(slope), prefactor, len(pairs))
+
+
+NOTHING = "no valid plans"
+"""What a panel that has nothing to draw says."""
+
+
+def _nothing(ax: Any, text: str = NOTHING) -> None:
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="grey")
+    ax.set_xticks([])
+    ax.set_yticks([])
 
 
 def _figure(width: float, height: float, cols: int = 1) -> tuple[Any, list[Any]]:
@@ -86,6 +100,10 @@ def time_vs_size(rows: Sequence[Row], planners: Sequence[str]) -> tuple[bytes, d
     fig, axes = _figure(10.0, 4.0, cols=2)
     fits: dict[str, Fit] = {}
     for ax, size in zip(axes, ("cables", "interlinks"), strict=True):
+        ax.set_title(f"time vs {size}")
+        if not any(solved(r) and r.time_s > 0 for r in rows):
+            _nothing(ax)
+            continue
         for k, planner in enumerate(planners):
             mine = [r for r in rows if r.planner == planner and solved(r) and r.time_s > 0]
             ns = [float(getattr(r, size)) for r in mine]
@@ -96,7 +114,10 @@ def time_vs_size(rows: Sequence[Row], planners: Sequence[str]) -> tuple[bytes, d
             if fit is not None:
                 fits[f"{planner}/{size}"] = fit
                 grid = np.geomspace(min(n for n in ns if n > 0), max(ns), 20)
-                ax.plot(grid, fit.prefactor * grid**fit.exponent, color=colour, linewidth=1)
+                with np.errstate(over="ignore"):
+                    line = fit.prefactor * grid**fit.exponent
+                keep = np.isfinite(line)
+                ax.plot(grid[keep], line[keep], color=colour, linewidth=1)
                 label = f"{planner}: t ∝ n^{fit.exponent:.2f}"
             ax.scatter([max(n, 0.5) for n in ns], ts, s=14, color=colour, label=label)
         ax.set_xscale("log")
@@ -104,7 +125,6 @@ def time_vs_size(rows: Sequence[Row], planners: Sequence[str]) -> tuple[bytes, d
         _plain_ticks(ax)
         ax.set_xlabel(f"{size} (log)")
         ax.set_ylabel("planning time [s] (log)")
-        ax.set_title(f"time vs {size}")
         ax.legend(fontsize=8)
     return _png(fig), fits
 
@@ -140,12 +160,14 @@ def plan_quality(rows: Sequence[Row], planners: Sequence[str], base: str) -> byt
                     color=COLOURS[(k + 1) % len(COLOURS)],
                     label=f"{planner} ({len(pairs)} problems)",
                 )
+        ax.set_title(f"{what.replace('_', ' ')}: below the diagonal is shorter")
+        if not ax.get_legend_handles_labels()[0]:
+            _nothing(ax, f"{NOTHING} of {base} and another planner on one problem")
+            continue
         ax.plot([0, top * 1.05], [0, top * 1.05], color="grey", linewidth=0.8, linestyle="--")
         ax.set_xlabel(f"{what.replace('_', ' ')} of {base}")
         ax.set_ylabel(f"{what.replace('_', ' ')} of the other planner")
-        ax.set_title(f"{what.replace('_', ' ')}: below the diagonal is shorter")
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
+        ax.legend(fontsize=8)
     return _png(fig)
 
 

@@ -79,24 +79,28 @@ def planners_of(rows: Sequence[Row]) -> list[str]:
 
 def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -> list[Block]:
     """The page of ``results`` as blocks (figures referenced by file name)."""
-    rows = list(results.rows)
+    rows = list(results.latest())
     planners = planners_of(rows)
     head = results.header
-    problems = list(dict.fromkeys(r.file for r in rows))
+    first_of: dict[str, Row] = {}
+    for row in rows:
+        first_of.setdefault(row.file, row)
+    problems = list(first_of)
     blocks: list[Block] = [
         ("h1", "Benchmark report"),
         (
             "p",
             f"{len(rows)} runs of {len(planners)} planners ({', '.join(planners)}) on "
             f"{len(problems)} problems, from `{source}` (suites: "
-            f"{', '.join(map(str, head.get('suites', []))) or '?'}; time limit "
+            f"{_listed(head.get('suites'))}; time limit "
             f"{head.get('time_limit_s', '?')} s per run; seed {head.get('seed', '?')}; "
             f"executor {head.get('executor', '?')} with {head.get('jobs', '?')} jobs).",
         ),
         ("h2", "Coverage per planner"),
     ]
     header = ["planner", "runs", "solved", "valid", "valid in motion", "expected-feasible solved"]
-    header += ["infeasible proven", "no-plan", "timeout", "invalid-plan", "error"]
+    header += ["infeasible proven", "no-plan", "timeout", "invalid-plan", "out-of-memory"]
+    header += ["error"]
     header += ["median time of valid [s]"]
     table = []
     for name in planners:
@@ -113,6 +117,7 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
                 c.by_status["no-plan"],
                 c.by_status["timeout"],
                 c.by_status["invalid-plan"],
+                c.by_status["out-of-memory"],
                 c.by_status["error"],
                 "-" if c.median_time_s is None else f"{c.median_time_s:.2f}",
             ]
@@ -122,9 +127,13 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
     blocks += [
         ("h2", "Time against problem size"),
         ("img", "time_vs_size.png", "planning time against cables and interlinks, log-log"),
-        ("p", _fit_text(fits)),
+        (
+            "p",
+            _fit_text(fits) if any(map(figures.solved, rows)) else f"{NO_PLANS}: nothing to draw.",
+        ),
         ("h2", "Plan quality against the heuristic planner"),
         ("img", "plan_quality.png", "action sets and actions against the heuristic planner"),
+        *_quality_note(rows, planners),
         ("h2", "Shape solves and oracle calls"),
         ("img", "effort.png", "shape solves and oracle calls per task"),
         ("h2", "Per problem"),
@@ -134,7 +143,7 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
     by_key = {(r.file, r.planner): r for r in rows}
     per_rows = []
     for file in problems:
-        first = next(r for r in rows if r.file == file)
+        first = first_of[file]
         line: list[Any] = [first.problem, first.family or "-", first.expected or "-"]
         line += [first.cables, first.interlinks]
         for p in planners:
@@ -143,6 +152,25 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
         per_rows.append(line)
     blocks.append(("table", per_header, per_rows))
     return blocks
+
+
+NO_PLANS = figures.NOTHING.capitalize()
+
+
+def _quality_note(rows: Sequence[Row], planners: Sequence[str]) -> list[Block]:
+    """A line when no problem has valid plans of the first planner and another one."""
+    base = {r.file for r in rows if r.planner == planners[0] and figures.solved(r)}
+    if any(r.planner != planners[0] and figures.solved(r) and r.file in base for r in rows):
+        return []
+    return [("p", f"{NO_PLANS} of {planners[0]} and another planner on one problem.")]
+
+
+def _listed(value: Any) -> str:
+    """A header value as text: a list joined by commas, anything else as itself, '?' when
+    missing or empty (the header is the run's own record; the report does not judge it)."""
+    if isinstance(value, list | tuple):
+        return ", ".join(map(str, value)) or "?"
+    return "?" if value is None or value == "" else str(value)
 
 
 def _family_blocks(rows: Sequence[Row], planners: Sequence[str]) -> list[Block]:
@@ -244,7 +272,7 @@ def write_report(results: Results, out: Path, source: str = "") -> list[Path]:
     Returns the paths written. Raises ValueError when ``results`` holds no row and OSError
     when a file cannot be written (each file is written atomically).
     """
-    rows = list(results.rows)
+    rows = list(results.latest())
     if not rows:
         raise ValueError("no rows to report")
     planners = planners_of(rows)

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from domain.plan import Plan
 from tamp.planner import PlanStatus
 
 BENCH_FORMAT = "dlotamp-bench/1"
@@ -23,15 +24,18 @@ class RowStatus(enum.Enum):
     """How one task of a run ended; code branches on this, never on ``Row.reason``.
 
     The :class:`~tamp.planner.PlanStatus` values, plus ``INVALID_PLAN``: the planner
-    returned a plan that the validator rejects. ``TIMEOUT`` is also the status of a task
-    killed at its hard wall limit, ``ERROR`` that of a task whose worker crashed or ran out
-    of memory, and ``INFEASIBLE`` that of a problem whose initial state breaks a rule.
+    returned a plan that the validator rejects, and ``OUT_OF_MEMORY``: an allocation failed
+    (``MemoryError``, e.g. beyond ``--memory-limit``). ``TIMEOUT`` is also the status of a
+    task killed at its hard wall limit, ``ERROR`` that of a task whose worker crashed (the
+    kernel's OOM killer included), and ``INFEASIBLE`` that of a problem whose initial state
+    breaks a rule.
     """
 
     SOLVED = PlanStatus.SOLVED.value
     NO_PLAN = PlanStatus.NO_PLAN.value
     TIMEOUT = PlanStatus.TIMEOUT.value
     INVALID_PLAN = "invalid-plan"
+    OUT_OF_MEMORY = "out-of-memory"
     ERROR = PlanStatus.ERROR.value
     INFEASIBLE = PlanStatus.INFEASIBLE.value
 
@@ -60,7 +64,9 @@ class Row:
     (``feasible`` / ``infeasible`` / '') come from the problem's metadata. ``reason`` says
     why a run did not solve ('' on success). ``counters`` holds every integer counter of
     the planner's stats (nested ones as ``outer.inner``: ``cache_hits``,
-    ``resolutions.single_step``, ``expansions``...).
+    ``resolutions.single_step``, ``expansions``...). ``plan`` is the returned plan, carried
+    back from the worker (``bench --plans DIR`` keeps it) and not part of the row's data
+    (:data:`ROW_FIELDS`, :meth:`to_data`) or its equality.
     """
 
     file: str
@@ -85,6 +91,7 @@ class Row:
     expected: str = ""
     reason: str = ""
     counters: dict[str, int] = field(default_factory=dict)
+    plan: Plan | None = field(default=None, compare=False, repr=False, metadata={"data": False})
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, RowStatus):
@@ -126,15 +133,24 @@ class Row:
         return data
 
 
-ROW_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Row))
-"""The fields of :class:`Row`, in order (the keys of its JSON form)."""
+ROW_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Row) if f.metadata.get("data", True))
+"""The data fields of :class:`Row`, in order (the keys of its JSON form)."""
+
+
+MAX_MEASURE = 1e9
+"""The largest time [s] or memory [MB] a row may hold (31 years, a petabyte)."""
+MAX_COUNT = 10**12
+"""The largest count (sets, actions, solves, size...) a row may hold."""
+MAX_SEED = 2**63
 
 
 def row_from_data(data: Any, where: str) -> Row:
     """The :class:`Row` of JSON data written by :meth:`Row.to_data`.
 
     Raises ValueError naming ``where`` (e.g. ``results.jsonl: line 3``) and the field for a
-    missing or unknown field, a wrong type or an unknown status.
+    missing or unknown field, a wrong type, an unknown status, a time or memory that is NaN,
+    infinite, negative or above :data:`MAX_MEASURE`, a count that is negative or above
+    :data:`MAX_COUNT`, and a seed or counter beyond ``±2**63``.
     """
     if not isinstance(data, dict):
         raise ValueError(f"{where}: a row must be an object, got {type(data).__name__}")
@@ -143,12 +159,15 @@ def row_from_data(data: Any, where: str) -> Row:
         raise ValueError(f"{where}: unknown row field {unknown[0]!r}")
     values: dict[str, Any] = {}
     for f in fields(Row):
+        if f.name not in ROW_FIELDS:
+            continue
         if f.name not in data:
             raise ValueError(f"{where}: missing row field {f.name!r}")
         value = data[f.name]
         if f.name == "counters":
             if not isinstance(value, dict) or not all(
-                isinstance(k, str) and _has_type(v, "int") for k, v in value.items()
+                isinstance(k, str) and _has_type(v, "int") and abs(v) < MAX_SEED
+                for k, v in value.items()
             ):
                 raise ValueError(f"{where}: counters: expected names to integers, got {value!r}")
         elif f.name == "status":
@@ -159,6 +178,12 @@ def row_from_data(data: Any, where: str) -> Row:
                 raise ValueError(f"{where}: status: {value!r} is not one of {known}") from None
         elif not _has_type(value, f.type):
             raise ValueError(f"{where}: {f.name}: expected {f.type}, got {value!r}")
+        elif f.type == "float" and not 0.0 <= value <= MAX_MEASURE:  # NaN fails both
+            raise ValueError(f"{where}: {f.name}: expected 0 to {MAX_MEASURE:g}, got {value!r}")
+        elif f.name == "seed" and not abs(value) < MAX_SEED:
+            raise ValueError(f"{where}: seed: expected |seed| < 2**63, got {value!r}")
+        elif f.type == "int" and f.name != "seed" and not 0 <= value <= MAX_COUNT:
+            raise ValueError(f"{where}: {f.name}: expected 0 to {MAX_COUNT}, got {value!r}")
         values[f.name] = float(value) if f.type == "float" else value
     return Row(**values)
 

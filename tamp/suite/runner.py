@@ -7,7 +7,6 @@ task). Rows come in completion order; :func:`in_task_order` sorts them back.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
@@ -15,7 +14,8 @@ from domain.model import Problem
 from domain.progress import stage
 from tamp.planner import PlannerConfig
 from tamp.suite.executors import Executor, ExecutorOptions, get_executor
-from tamp.suite.rows import Row
+from tamp.suite.results import task_key
+from tamp.suite.rows import Row, RowStatus
 from tamp.suite.task import Task, make_task
 
 
@@ -39,10 +39,28 @@ def make_tasks(
     ]
 
 
-def pending_tasks(tasks: Sequence[Task], done: Iterable[Row]) -> list[Task]:
-    """The tasks whose (problem file, planner, seed) no row of ``done`` has."""
-    keys = {_key(r.file, r.planner, r.seed) for r in done}
-    return [t for t in tasks if _key(t.file, t.planner, t.config.seed) not in keys]
+def rows_of_tasks(
+    tasks: Sequence[Task], rows: Iterable[Row], base: str | None = None
+) -> dict[int, Row]:
+    """Task index → the last row of ``rows`` with that task's (problem file, planner,
+    seed), row files resolved against ``base`` (:func:`~tamp.suite.results.task_key`);
+    rows of other tasks are left out."""
+    rank = {task_key(t.file, t.planner, t.config.seed): i for i, t in enumerate(tasks)}
+    found: dict[int, Row] = {}
+    for row in rows:
+        i = rank.get(task_key(row.file, row.planner, row.seed, base))
+        if i is not None:
+            found[i] = row
+    return found
+
+
+def pending_tasks(
+    tasks: Sequence[Task], done: Iterable[Row], base: str | None = None
+) -> list[Task]:
+    """The tasks without a row in ``done`` (files resolved against ``base``), or whose last
+    row is an ``error`` (a crashed or killed worker: it runs again)."""
+    found = rows_of_tasks(tasks, done, base)
+    return [t for i, t in enumerate(tasks) if i not in found or found[i].status is RowStatus.ERROR]
 
 
 def run_tasks(
@@ -83,17 +101,9 @@ def run_suites(
     yield from run_tasks(tasks, executor, options)
 
 
-def in_task_order(rows: Iterable[Row], tasks: Sequence[Task]) -> list[Row]:
-    """The rows of ``tasks`` in task order, one per task (the first row of each (problem
-    file, planner, seed)); rows of other tasks are left out."""
-    rank = {_key(t.file, t.planner, t.config.seed): i for i, t in enumerate(tasks)}
-    first: dict[int, Row] = {}
-    for row in rows:
-        i = rank.get(_key(row.file, row.planner, row.seed))
-        if i is not None:
-            first.setdefault(i, row)
-    return [first[i] for i in sorted(first)]
-
-
-def _key(file: str, planner: str, seed: int) -> tuple[str, str, int]:
-    return (os.path.realpath(file), planner, seed)
+def in_task_order(rows: Iterable[Row], tasks: Sequence[Task], base: str | None = None) -> list[Row]:
+    """The rows of ``tasks`` in task order, one per task (the last row of each (problem
+    file, planner, seed), files resolved against ``base``); rows of other tasks are left
+    out."""
+    found = rows_of_tasks(tasks, rows, base)
+    return [found[i] for i in sorted(found)]

@@ -57,13 +57,30 @@ def make_task(file: str, problem: Problem, planner: str, config: PlannerConfig) 
 
 def run_task(task: Task) -> Row:
     """Run one task in this process and return its row; never raises for what the planner
-    does (an exception, a MemoryError included, becomes an ``error`` row).
+    or the problem's checks do: an exception becomes an ``error`` row, a MemoryError
+    (anywhere: the initial-state check, the planner, the validator) an ``out-of-memory``
+    row.
 
     The initial state is checked first (an infeasible one gives an ``infeasible`` row and no
     planner runs); a returned plan is validated once, here.
     """
     if task.entry is not None:
         PLANNERS.setdefault(task.planner, task.entry)
+    t0 = time.perf_counter()
+    try:
+        return _run(task)
+    except MemoryError:
+        return _row(task, RowStatus.OUT_OF_MEMORY, time.perf_counter() - t0, reason=OOM_REASON)
+    except Exception as exc:  # any failure is a row, not a lost suite
+        log.debug("%s / %s failed", task.problem.name, task.planner, exc_info=True)
+        reason = f"{type(exc).__name__}: {exc}"
+        return _row(task, RowStatus.ERROR, time.perf_counter() - t0, reason=reason)
+
+
+OOM_REASON = "out of memory"
+
+
+def _run(task: Task) -> Row:
     problem = task.problem
     peak_before = _peak_rss_mb()
     try:
@@ -73,16 +90,9 @@ def run_task(task: Task) -> Row:
         log.info("%s: infeasible initial state: %s", problem.name, reason)
         return _row(task, RowStatus.INFEASIBLE, 0.0, reason=reason)
     t0 = time.perf_counter()
-    try:
-        result = _planner_entry_point()(problem, task.planner, task.config)
-        elapsed = time.perf_counter() - t0
-        return _result_row(task, result, elapsed, peak_before)
-    except MemoryError:
-        return _row(task, RowStatus.ERROR, time.perf_counter() - t0, reason="out of memory")
-    except Exception as exc:  # any planner failure is a row, not a lost suite
-        log.debug("%s / %s failed", problem.name, task.planner, exc_info=True)
-        reason = f"{type(exc).__name__}: {exc}"
-        return _row(task, RowStatus.ERROR, time.perf_counter() - t0, reason=reason)
+    result = _planner_entry_point()(problem, task.planner, task.config)
+    elapsed = time.perf_counter() - t0
+    return _result_row(task, result, elapsed, peak_before)
 
 
 def _planner_entry_point() -> Any:
@@ -121,6 +131,7 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         rss_growth_mb=round(max(peak - peak_before, 0.0), 1),
         reason=reason,
         counters=integer_counters(result.stats),
+        plan=plan,
     )
 
 
