@@ -55,8 +55,11 @@ class Results:
         run's retry of an ``error`` row, or a task a second run repeated), at the place of
         the task's first row."""
         last: dict[tuple[str, str, int], Row] = {}
+        real: dict[str, str] = {}  # one path lookup per file, not per row
         for row in self.rows:
-            last[task_key(row.file, row.planner, row.seed, self.base)] = row
+            if row.file not in real:
+                real[row.file] = task_key(row.file, "", 0, self.base)[0]
+            last[(real[row.file], row.planner, row.seed)] = row
         return tuple(last.values())
 
 
