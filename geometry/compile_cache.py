@@ -239,7 +239,7 @@ def _write_atomic(path: Path, data: bytes) -> None:
 def try_lock(path: Path) -> IO[bytes] | None:
     """An open file holding an exclusive ``flock`` on ``path`` (created), or None when
     another process holds it. The lock lasts until the file is closed or the process ends."""
-    handle = open(path, "ab")  # noqa: SIM115 - the caller closes it
+    handle = os.fdopen(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600), "ab")
     try:
         fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:

@@ -180,6 +180,8 @@ def compile_entry(
     remove_stale_builds(folder)
     build = Path(tempfile.mkdtemp(dir=folder, prefix=".build-"))
     alive = try_lock(build / "lock")  # held while this build lives (stale = lock free)
+    with _RUNNING_LOCK:
+        _BUILDS.add(build)
     try:
         # a fixed source name: the library's bytes do not depend on the temporary folder
         gen = ca.CodeGenerator(f"{fun.name()}.c", {"with_header": False})
@@ -195,6 +197,8 @@ def compile_entry(
         data = out.read_bytes()
     finally:
         shutil.rmtree(build, ignore_errors=True)
+        with _RUNNING_LOCK:
+            _BUILDS.discard(build)
         if alive is not None:
             alive.close()
     damage = elf_damage(data)
@@ -207,6 +211,7 @@ def compile_entry(
 
 _GUARD = str(Path(__file__).with_name("compile_guard.py"))
 _RUNNING: set[subprocess.Popen[bytes]] = set()
+_BUILDS: set[Path] = set()
 _RUNNING_LOCK = threading.Lock()
 _AT_EXIT: list[bool] = []
 
@@ -240,7 +245,8 @@ def run_compiler(command: list[str], cwd: Path, env: dict[str, str]) -> None:
 
 def stop_compiles(wait_s: float = 2.0) -> None:
     """Kill every compile this process runs (their guards kill the compilers' process
-    groups); registered with ``atexit`` at the first compile."""
+    groups) and remove their build folders; registered with ``atexit`` at the first
+    compile."""
     with _RUNNING_LOCK:
         running = list(_RUNNING)
     for proc in running:
@@ -251,6 +257,10 @@ def stop_compiles(wait_s: float = 2.0) -> None:
             proc.wait(wait_s)
         except subprocess.TimeoutExpired:
             proc.kill()
+    with _RUNNING_LOCK:
+        builds = list(_BUILDS)
+    for build in builds:  # the compile threads may not run again before the process ends
+        shutil.rmtree(build, ignore_errors=True)
 
 
 def _same_outputs(a: BufferedFunction, b: BufferedFunction) -> bool:

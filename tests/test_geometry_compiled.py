@@ -234,6 +234,8 @@ def test_a_hanging_compiler_ends_with_its_process(fresh: Path, end: str) -> None
         assert proc.returncode == 0
     assert _wait_dead(compiler_pids) == [], f"compiler processes outlived their process ({end})"
     assert not list((fresh / "cache").glob("*.so"))
+    if end == "exit":  # a killed process cannot clean up: the next build removes them
+        assert not list((fresh / "cache").glob(".build-*"))
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
