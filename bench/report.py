@@ -4,14 +4,17 @@ Run: ``.venv/bin/python bench/report.py [--sizes 5000,20000,40000] [--runs 3]``.
 size, writes a synthetic results file of that many rows (two planners, half as many
 problems, sizes 1-40 cables, five families, mixed statuses; a fixed seed) and times the
 whole command ``python -m tamp report FILE -o DIR`` in a fresh process, ``runs`` times.
-Prints a table of the median wall time and the median per 1,000 rows (linear code keeps
-the last column flat); the machine may be shared, so the numbers are indicative.
+Prints a table of the median wall time, the median CPU time of the process (user + system:
+on a shared machine the wall time also counts waiting for a core) and the CPU time per
+1,000 rows above that of a 10-row report (imports and drawing the empty axes): linear code
+keeps that column flat.
 """
 
 from __future__ import annotations
 
 import argparse
 import random
+import resource
 import statistics
 import subprocess
 import sys
@@ -57,12 +60,16 @@ def write_rows(path: Path, n: int, seed: int = 0) -> None:
             )
 
 
-def time_report(path: Path, out: Path) -> float:
-    """Wall time [s] of one ``python -m tamp report`` in a fresh process."""
+def time_report(path: Path, out: Path) -> tuple[float, float]:
+    """(wall, CPU) time [s] of one ``python -m tamp report`` in a fresh process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     cmd = [sys.executable, "-m", "tamp", "report", str(path), "-o", str(out), "-q"]
     subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    return wall, cpu
 
 
 def main() -> None:
@@ -70,14 +77,18 @@ def main() -> None:
     parser.add_argument("--sizes", default="5000,20000,40000")
     parser.add_argument("--runs", type=int, default=3)
     args = parser.parse_args()
-    print(f"{'rows':>8}{'median s':>10}{'s per 1k rows':>15}{'runs':>6}")
+    print(f"{'rows':>8}{'wall s':>8}{'CPU s':>8}{'CPU s per 1k rows':>19}{'runs':>6}")
     with tempfile.TemporaryDirectory() as tmp:
-        for n in (int(s) for s in args.sizes.split(",")):
+        base = 0.0
+        for n in (10, *(int(s) for s in args.sizes.split(","))):
             path = Path(tmp) / f"r{n}.jsonl"
             write_rows(path, n)
-            times = [time_report(path, Path(tmp) / f"out{n}") for _ in range(args.runs)]
-            median = statistics.median(times)
-            print(f"{n:>8}{median:>10.2f}{1000 * median / n:>15.3f}{len(times):>6}", flush=True)
+            runs = [time_report(path, Path(tmp) / f"out{n}") for _ in range(args.runs)]
+            wall = statistics.median(w for w, _ in runs)
+            cpu = statistics.median(c for _, c in runs)
+            base = cpu if n == 10 else base
+            per = "-" if n == 10 else f"{1000 * (cpu - base) / n:.3f}"
+            print(f"{n:>8}{wall:>8.2f}{cpu:>8.2f}{per:>19}{len(runs):>6}", flush=True)
 
 
 if __name__ == "__main__":
