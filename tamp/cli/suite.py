@@ -220,7 +220,8 @@ def _execute(
     from tamp.suite import run_tasks
 
     if todo and not (args.executor == "dask" and args.scheduler):
-        _build_compiled_cache(args)
+        # run_tasks loads or builds them before the first task (geometry/warm.py)
+        info(args, "loading the compiled shape functions (built once per machine, ~1 min)")
     keeper = PlanKeeper(Path(args.plans)) if args.plans else None
     rows = []
     for row in run_tasks(todo, executor):
@@ -257,18 +258,6 @@ class PlanKeeper:
             self.folder.mkdir(parents=True, exist_ok=True)
         write_plan(row.plan, path)
         return path
-
-
-def _build_compiled_cache(args: argparse.Namespace) -> None:
-    """Load or build the compiled shape functions here, before any task runs, so that no
-    worker compiles them while it is timed (rows would then depend on the cache's state)."""
-    from geometry.warm import build_cache
-
-    info(args, "loading the compiled shape functions (built once per machine, ~1 min)")
-    states = build_cache()
-    if not all(states.values()):
-        interpreted = sorted(name for name, native in states.items() if not native)
-        info(args, f"interpreted (no compiled code): {', '.join(interpreted)}")
 
 
 def _header(args: argparse.Namespace, planners: list[str], files: list[Path]) -> dict[str, Any]:

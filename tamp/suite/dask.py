@@ -65,6 +65,11 @@ class DaskExecutor:
         self.cluster: Any = None
         self.client: Any = None
 
+    @property
+    def remote(self) -> bool:
+        """True for an existing cluster (its workers have caches of their own)."""
+        return self.options.scheduler is not None
+
     def __enter__(self) -> DaskExecutor:
         import dask
 

@@ -71,6 +71,10 @@ def run_tasks(
     """Run ``tasks`` on ``executor`` (a name of the registry, made with ``options``, or an
     executor not yet entered); yields each row as it finishes.
 
+    Before the first task, the compiled shape functions are loaded or built here
+    (:func:`geometry.warm.build_cache`; not for a remote cluster), so that no task is timed
+    while its worker compiles them and rows do not depend on the cache's state.
+
     Raises what :func:`~tamp.suite.executors.get_executor` raises for a bad executor or
     option; a task's own failure is a row, never an exception.
     """
@@ -78,6 +82,10 @@ def run_tasks(
         ex = get_executor(executor, options if options is not None else ExecutorOptions())
     else:
         ex = executor
+    if tasks and not getattr(ex, "remote", False):
+        import geometry.warm
+
+        geometry.warm.build_cache()
     with stage("bench", total=len(tasks)) as advance, ex:
         for row in ex.run(tasks):
             advance()
