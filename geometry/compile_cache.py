@@ -123,8 +123,8 @@ def meta_path(folder: Path, key: str) -> Path:
 
 
 def lock_path(folder: Path, key: str) -> Path:
-    """The lock a process holds while it compiles entry ``key`` (others then wait for
-    nothing: they run interpreted)."""
+    """The lock a process holds while it compiles entry ``key`` (others run the function
+    interpreted and wait for the lock, then load the entry)."""
     return folder / f".{key}.lock"
 
 
@@ -236,12 +236,13 @@ def _write_atomic(path: Path, data: bytes) -> None:
         raise
 
 
-def try_lock(path: Path) -> IO[bytes] | None:
+def try_lock(path: Path, wait: bool = False) -> IO[bytes] | None:
     """An open file holding an exclusive ``flock`` on ``path`` (created), or None when
-    another process holds it. The lock lasts until the file is closed or the process ends."""
+    another process holds it (with ``wait``, blocks until it can take it instead). The lock
+    lasts until the file is closed or the process ends."""
     handle = os.fdopen(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600), "ab")
     try:
-        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
     except OSError:
         handle.close()
         return None

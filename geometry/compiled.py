@@ -12,7 +12,7 @@ CasADi's virtual machine at once, while a background thread generates C code
 cache atomically; the compiled function replaces the interpreted one when it is ready and
 gives the same outputs (the same operations in the same order; checked on a probe input
 before the swap, else the interpreted function stays). One process compiles an entry at a
-time (a lock per entry); the others run it interpreted meanwhile.
+time (a lock per entry); the others run it interpreted meanwhile and then load its entry.
 
 No compile outlives this process: the compiler runs under :mod:`geometry.compile_guard`,
 which kills it and its children when this process ends (however it ends) or after
@@ -354,9 +354,14 @@ class CompiledFunction:
     def _compile(self, fun: ca.Function, key: str, cc: str, interpreted: BufferedFunction) -> None:
         try:
             folder = safe_dir(create=True)
-            lock = None if folder is None else try_lock(lock_path(folder, key))
+            if folder is None:
+                return  # refused (warned once): interpreted
+            lock = try_lock(lock_path(folder, key))
             if lock is None:
-                log.debug("%s: cache refused or compiled by another process: interpreted", key)
+                # another process compiles it: run interpreted until its entry is written
+                log.debug("%s is compiled by another process: waiting for it", key)
+                lock = try_lock(lock_path(folder, key), wait=True)
+            if lock is None:
                 return
             with lock:
                 found = load_entry(key, self.name)  # another process may have just built it

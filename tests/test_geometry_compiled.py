@@ -372,7 +372,8 @@ def test_an_entry_another_process_compiles_runs_interpreted_meanwhile(fresh: Pat
         fun = CompiledFunction("tiny_square", (3,), _tiny)
         squares, _ = fun(np.array([1.0, 2.0, 3.0]))
         assert list(squares) == [1.0, 4.0, 9.0]
-        assert not fun.wait(30.0)
+        assert not fun.wait(2.0) and not list(fresh.glob("*.so"))  # waits for the holder
     finally:
-        holder.close()
-    assert not list(fresh.glob("*.so"))
+        holder.close()  # the holder died without writing the entry: this process builds it
+    assert fun.wait(60.0)
+    assert len(list(fresh.glob("*.so"))) == 1
