@@ -8,7 +8,9 @@ scenario (:class:`~tamp.generate.builder.Reject`) is drawn again with the next a
 the output depends on (family, seed, options) only: same seed, same bytes.
 
 Problem ``i`` of ``generate_problems(family, n, seed)`` is ``generate_problem(family,
-seed + i)``: any one problem of a suite can be regenerated alone.
+seed + i)``: any one problem of a suite can be regenerated alone. :func:`iter_problems`
+makes them one at a time, so that a caller can write each as it is made. Sizes are bounded
+(:data:`MAX_PROBLEMS`, :data:`MAX_CABLES`; docs/generate.md "Limits").
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from __future__ import annotations
 import importlib
 import logging
 import random
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,6 +32,8 @@ __all__ = [
     "Options",
     "generate_problem",
     "generate_problems",
+    "iter_problems",
+    "problem_name",
 ]
 
 log = logging.getLogger(__name__)
@@ -47,6 +51,14 @@ FAMILIES: dict[str, tuple[str, str]] = {
 
 MAX_ATTEMPTS = 40
 """Draws tried per problem before :class:`GenerationError`."""
+
+MAX_PROBLEMS = 1000
+"""Most problems of one run (``-n``). Each is written as it is made; a family takes from
+well under a second (``ring``) to several seconds (``two-on-one``) per problem."""
+
+MAX_CABLES = 100
+"""Most cables of a generated problem (``--cables``), 2.5 times the largest shipped
+``scale`` problem (40 cables, about 20 s to generate)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +117,12 @@ def family_function(family: str) -> Family:
     return func
 
 
+def problem_name(family: str, seed: int, options: Options = Options()) -> str:
+    """The name (and file stem) of the problem of ``family`` for ``seed``: ``FAMILY-SEED``,
+    ``FAMILY-SEED-kK`` with ``options.cables`` K; known before the problem is made."""
+    return f"{family}-{seed}" + ("" if options.cables is None else f"-k{options.cables}")
+
+
 def generate_problem(family: str, seed: int, options: Options = Options()) -> Generated:
     """The problem of ``family`` for ``seed``, named ``FAMILY-SEED`` (``FAMILY-SEED-kK``
     with ``options.cables`` K): it loads with ``load_problem`` (initial state checked) and
@@ -114,7 +132,9 @@ def generate_problem(family: str, seed: int, options: Options = Options()) -> Ge
     refuses or when :data:`MAX_ATTEMPTS` draws all fail.
     """
     func = family_function(family)
-    name = f"{family}-{seed}" + ("" if options.cables is None else f"-k{options.cables}")
+    if options.cables is not None and not 1 <= options.cables <= MAX_CABLES:
+        raise GenerationError(f"--cables must be 1 to {MAX_CABLES}, got {options.cables}")
+    name = problem_name(family, seed, options)
     reasons = []
     for attempt in range(MAX_ATTEMPTS):
         rng = random.Random(f"dlotamp-generate:{family}:{seed}:{attempt}")
@@ -142,11 +162,20 @@ def generate_problem(family: str, seed: int, options: Options = Options()) -> Ge
     )
 
 
+def iter_problems(
+    family: str, n: int, seed: int, options: Options = Options()
+) -> Iterator[Generated]:
+    """The ``n`` problems of ``family`` for seeds ``seed`` … ``seed + n - 1`` (see
+    :func:`generate_problem`), made one at a time as the iterator is advanced. ValueError for
+    ``n`` outside 1 … :data:`MAX_PROBLEMS` (raised at the call, before any is made)."""
+    if not 1 <= n <= MAX_PROBLEMS:
+        raise ValueError(f"n must be 1 to {MAX_PROBLEMS}, got {n}")
+    return (generate_problem(family, seed + i, options) for i in range(n))
+
+
 def generate_problems(
     family: str, n: int, seed: int, options: Options = Options()
 ) -> list[Generated]:
-    """``n`` problems of ``family`` for seeds ``seed`` … ``seed + n - 1`` (see
-    :func:`generate_problem`); ValueError for ``n < 1``."""
-    if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
-    return [generate_problem(family, seed + i, options) for i in range(n)]
+    """The list of :func:`iter_problems`; ValueError for ``n`` outside 1 …
+    :data:`MAX_PROBLEMS`."""
+    return list(iter_problems(family, n, seed, options))

@@ -1,15 +1,23 @@
 """Writing generated problems and the suite index, deterministically and atomically.
 
 The YAML text depends only on the data (keys in file order, leaf lists in flow style, no
-timestamp), so the same seed gives the same bytes. A problem file that exists is never
-replaced unless ``force``; the directory's ``index.yaml`` (format ``dlotamp-suite/1``,
-docs/format.md "Suites") is updated: entries of the same file are replaced, others kept, and
-the generating command is added to its ``commands``.
+timestamp), so the same seed gives the same bytes. :func:`open_suite` checks everything
+before anything is written: the directory's ``index.yaml`` (format ``dlotamp-suite/1``,
+docs/format.md "Suites") is a valid index, and every output path is absent or a regular
+file (never a FIFO, device or symbolic link, so nothing is written outside the directory);
+an existing problem file is refused unless ``force``. :func:`write_problem` then writes one
+problem and the updated index, so that a long run leaves each problem as it is made, listed.
+The index keeps the entries it had (entries of the same file are replaced) and, when the
+directory had no index, lists the problem files already in it, which a directory with an
+index would otherwise hide from ``dlotamp bench``.
 """
 
 from __future__ import annotations
 
+import os
+import stat
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -28,10 +36,40 @@ WIDTH = 96
 """Longest line the writer puts a collection on in flow style."""
 
 
+_FLOWS: dict[str, str] = {}
+"""Flow texts of collections by ``repr`` (an index rewritten after each problem renders
+each entry once); cleared when it holds :data:`_FLOWS_KEPT`."""
+_FLOWS_KEPT = 8192
+
+
 def _flow(value: Any) -> str:
     """``value`` on one line (flow style)."""
+    if not isinstance(value, dict | list):
+        return _flow_yaml(value)
+    key = repr(value)
+    text = _FLOWS.get(key)
+    if text is None:
+        if len(_FLOWS) >= _FLOWS_KEPT:
+            _FLOWS.clear()
+        text = _FLOWS[key] = _flow_yaml(value)
+    return text
+
+
+def _flow_yaml(value: Any) -> str:
     text = yaml.safe_dump(value, default_flow_style=True, width=10**9, sort_keys=False)
     return text.removesuffix("\n...\n").strip()
+
+
+def _shortest_flow(value: Any) -> int:
+    """A lower bound of ``len(_flow(value))``, cheap for a long list (a scalar is at least
+    one character, a string at least itself: the flow text only quotes and escapes)."""
+    if isinstance(value, dict):
+        items = [len(str(k)) + 2 + _shortest_flow(v) for k, v in value.items()]
+    elif isinstance(value, list):
+        items = [_shortest_flow(v) for v in value]
+    else:
+        return len(value) if isinstance(value, str) else 1
+    return 2 + sum(items) + 2 * max(len(items) - 1, 0)
 
 
 def _block(value: Any, indent: str) -> list[str]:
@@ -40,15 +78,17 @@ def _block(value: Any, indent: str) -> list[str]:
     items = value.items() if isinstance(value, dict) else ((None, v) for v in value)
     for key, child in items:
         lead = f"{indent}{_flow(key)}:" if key is not None else f"{indent}-"
-        flat = _flow(child)
         nested = isinstance(child, dict | list) and child
-        if not nested or len(indent) + len(lead) + len(flat) < WIDTH:
+        room = WIDTH - len(indent) - len(lead)
+        # a collection that cannot fit is not rendered flat (a long index list, per entry)
+        flat = None if nested and _shortest_flow(child) >= room else _flow(child)
+        if flat is not None and (not nested or len(flat) < room):
             lines.append(f"{lead} {flat}")
         elif key is None and isinstance(child, dict):
             inner = _block(child, indent + "  ")
             lines += [f"{lead} {inner[0].lstrip()}", *inner[1:]]
         else:
-            lines += [lead, *_block(child, indent + ("  " if key is not None else "  "))]
+            lines += [lead, *_block(child, indent + "  ")]
     return lines
 
 
@@ -85,44 +125,151 @@ def index_entry(problem: Generated) -> dict[str, Any]:
     }
 
 
+def _entry_file(entry: Any) -> str | None:
+    """The file an index entry names (``NAME`` or ``{file: NAME}``, as ``dlotamp bench``
+    reads it), or None."""
+    if isinstance(entry, str):
+        return entry
+    if isinstance(entry, dict):
+        value = entry.get("file", entry.get("path"))
+        return value if isinstance(value, str) else None
+    return None
+
+
 def read_index(directory: Path) -> dict[str, Any]:
     """The suite index of ``directory``: an empty one (no commands, no problems) when there is
-    none. Raises InputError for an index that is not a ``dlotamp-suite/1`` document."""
+    none. Raises InputError naming the index and the field for an index that is not a
+    ``dlotamp-suite/1`` document: ``commands`` not a list of strings, ``problems`` not a list
+    of entries each naming a file (``NAME`` or ``{file: NAME, ...}``) once."""
     path = directory / INDEX_NAME
+    check_output(path)
     if not path.exists():
         return {"format": SUITE_FORMAT, "suite": directory.name, "commands": [], "problems": []}
     data = read_document(path)
-    if not isinstance(data, dict) or data.get("format") != SUITE_FORMAT:
+    if data.get("format") != SUITE_FORMAT:
         raise InputError(str(path), "format", f"not a {SUITE_FORMAT} index")
     for key in ("commands", "problems"):
         if not isinstance(data.get(key), list):
             raise InputError(str(path), key, "must be a list")
+    for i, command in enumerate(data["commands"]):
+        if not isinstance(command, str):
+            raise InputError(str(path), f"commands[{i}]", "must be a string")
+    seen: set[str] = set()
+    for i, entry in enumerate(data["problems"]):
+        name = _entry_file(entry)
+        if name is None or not name:
+            raise InputError(str(path), f"problems[{i}]", "expected a file name or {file: NAME}")
+        if name in seen:
+            raise InputError(str(path), f"problems[{i}]", f"lists {name!r} a second time")
+        seen.add(name)
     return data
+
+
+def check_output(path: Path) -> None:
+    """InputError naming ``path`` unless it is absent or a regular file: a symbolic link
+    (which would write elsewhere, even outside the suite), a FIFO (which would hang), a
+    device or a directory is never written."""
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise InputError(str(path), "", exc.strerror or str(exc)) from exc
+    if stat.S_ISLNK(info.st_mode):
+        raise InputError(str(path), "", "is a symbolic link; not writing through it")
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(str(path), "", "exists and is not a regular file; not writing there")
+
+
+def _unlisted_entry(path: Path) -> dict[str, Any]:
+    """The index entry of a problem file found in a directory that had no index: its name
+    and metadata as the file gives them (null where it gives none)."""
+    try:
+        data = read_document(path)
+    except InputError:
+        data = {}
+    md = data.get("metadata")
+    md = md if isinstance(md, dict) else {}
+    name = data.get("name")
+    return {
+        "file": path.name,
+        "name": name if isinstance(name, str) else None,
+        "family": md.get("family"),
+        "seed": md.get("seed"),
+        "expected": md.get("expected"),
+        "reason": md.get("reason"),
+    }
+
+
+@dataclass(slots=True)
+class Suite:
+    """A suite directory being written: its index ``head`` (``problems`` replaced by the
+    ``entries``, by file, when written) and the command that writes it."""
+
+    directory: Path
+    command: str
+    head: dict[str, Any]
+    entries: dict[str, Any] = field(default_factory=dict)
+
+    def index_text(self) -> str:
+        index = dict(self.head)
+        index["problems"] = [self.entries[name] for name in sorted(self.entries)]
+        return dump_yaml(index)
+
+
+def open_suite(
+    directory: Path, file_names: Sequence[str], command: str, force: bool = False
+) -> Suite:
+    """Check the suite ``directory`` for writing the problem files ``file_names``; nothing
+    is written.
+
+    Raises InputError naming the path and field for a broken index, an output path
+    (``index.yaml`` or a problem file) that is a symbolic link, FIFO, device or directory,
+    and a problem file that exists when ``force`` is False.
+    """
+    from tamp.suite.files import suite_files
+
+    if directory.is_symlink() and not directory.exists():
+        raise InputError(str(directory), "", "is a symbolic link to nothing; not writing there")
+    index = read_index(directory)
+    for name in file_names:
+        path = directory / name
+        check_output(path)
+        if not force and path.exists():
+            raise InputError(str(path), "", "exists; not overwriting it (use --force)")
+    entries = {_entry_file(e): e for e in index["problems"]}
+    if not (directory / INDEX_NAME).exists() and directory.is_dir():
+        for path in suite_files([directory]):
+            entries[path.name] = _unlisted_entry(path)
+    commands = list(index["commands"])
+    if command not in commands:
+        commands.append(command)
+    head = {**index, "commands": commands}
+    return Suite(directory, command, head, {str(k): v for k, v in entries.items()})
+
+
+def write_problem(suite: Suite, problem: Generated) -> Path:
+    """Write ``problem`` into the suite's directory (created if missing), then the index
+    listing it. Returns the problem file. Raises InputError if the path has become a link
+    or a non-regular file since :func:`open_suite`, OSError when a file cannot be written."""
+    path = suite.directory / problem.file_name
+    check_output(path)
+    check_output(suite.directory / INDEX_NAME)
+    suite.directory.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(path, problem_text(problem))
+    suite.entries[problem.file_name] = index_entry(problem)
+    write_text_atomic(suite.directory / INDEX_NAME, suite.index_text())
+    return path
 
 
 def write_suite(
     directory: Path, problems: Sequence[Generated], command: str, force: bool = False
 ) -> list[Path]:
-    """Write every problem into ``directory`` (created if missing) and update its index.
+    """Write every problem into ``directory`` (created if missing) and update its index
+    (:func:`open_suite`, then :func:`write_problem` for each).
 
-    Returns the problem files written, in order. Raises InputError naming the first file
-    that exists when ``force`` is False (nothing is written then) or a broken index;
-    OSError when a file cannot be written.
+    Returns the problem files written, in order. Raises InputError as :func:`open_suite`
+    does (nothing is written then); OSError when a file cannot be written.
     """
-    paths = [directory / p.file_name for p in problems]
-    if not force:
-        for path in paths:
-            if path.exists():
-                raise InputError(str(path), "", "exists; not overwriting it (use --force)")
-    index = read_index(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    for problem, path in zip(problems, paths, strict=True):
-        write_text_atomic(path, problem_text(problem))
-    entries = {e.get("file"): e for e in index["problems"] if isinstance(e, dict)}
-    for problem in problems:
-        entries[problem.file_name] = index_entry(problem)
-    index["problems"] = sorted(entries.values(), key=lambda e: str(e.get("file")))
-    if command not in index["commands"]:
-        index["commands"].append(command)
-    write_text_atomic(directory / INDEX_NAME, dump_yaml(index))
-    return paths
+    suite = open_suite(directory, [p.file_name for p in problems], command, force)
+    return [write_problem(suite, p) for p in problems]
