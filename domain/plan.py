@@ -21,6 +21,11 @@ from domain.reading import check_plain_data, read_document
 from domain.schema import PLAN_FORMAT, PlanIn
 from geometry import Pose
 
+MAX_PLAN_STEPS = 10_000
+"""Most action sets, and most actions over all sets, of a plan file; most steps of a PDDL
+plan file (:mod:`domain.symbolic.plan_text`). Real plans have a few hundred at most (the
+40-cable ``scale-3-k40`` plan: 52 sets); a replay costs about 10 ms per set or more."""
+
 
 @dataclass(frozen=True, slots=True)
 class GraspCable:
@@ -120,9 +125,11 @@ def plan_from_data(data: Any, source: str = "<data>") -> Plan:
     """Validate plain data into a :class:`Plan`.
 
     Returns the :class:`Plan`. Raises :class:`InputError` naming ``source`` and the field for
-    data beyond the limits of :func:`domain.reading.check_plain_data` or not of docs/format.md.
+    data beyond the limits of :func:`domain.reading.check_plain_data`, more than
+    :data:`MAX_PLAN_STEPS` action sets or actions, or data not of docs/format.md.
     """
     check_plain_data(data, source)
+    check_plan_size(data, source)
     try:
         parsed = PlanIn.model_validate(data)
     except ValidationError as exc:
@@ -142,6 +149,21 @@ def plan_from_data(data: Any, source: str = "<data>") -> Plan:
                 actions.append(ReleaseManipulator(a.manipulator))
         sets.append(tuple(actions))
     return Plan(parsed.problem, tuple(sets), dict(parsed.stats))
+
+
+def check_plan_size(data: Any, source: str) -> None:
+    """InputError naming ``action_sets`` when the plan data ``data`` has more than
+    :data:`MAX_PLAN_STEPS` action sets or actions (counted before anything else is read, so
+    a huge plan is refused at once); data of another shape is left to the schema."""
+    sets = data.get("action_sets") if isinstance(data, dict) else None
+    if not isinstance(sets, list):
+        return
+    actions = sum(len(s) for s in sets if isinstance(s, list))
+    for what, count in (("action sets", len(sets)), ("actions", actions)):
+        if count > MAX_PLAN_STEPS:
+            raise InputError(
+                source, "action_sets", f"{count} {what}, more than the limit of {MAX_PLAN_STEPS}"
+            )
 
 
 def action_to_data(action: Action) -> dict[str, Any]:

@@ -4,6 +4,7 @@ naming the file and the line; ``--planner up:NAME`` resolves any installed UP en
 
 from __future__ import annotations
 
+import json
 import pickle
 import tempfile
 from pathlib import Path
@@ -15,9 +16,10 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 
 from domain import InputError, load_problem, validate_plan
 from domain.model import Problem
-from domain.plan import Plan
+from domain.plan import MAX_PLAN_STEPS, Plan, plan_from_data
 from domain.symbolic.operators import Step
 from domain.symbolic.plan_text import (
+    MAX_PDDL_PLAN_BYTES,
     format_pddl_plan,
     is_pddl_plan_file,
     parse_pddl_plan,
@@ -180,3 +182,100 @@ def test_plan_format_pddl_then_validate(planner: str, tmp_path: Path) -> None:
     )
     assert out.read_text().startswith("; plan of two-cables by")
     assert main(["-q", "validate", str(TWO), str(out)]) == 0
+
+
+def _fd_steps(fd_run: dict[str, Path]) -> str:
+    """The step lines of Fast Downward's plan (a valid plan of two_cables), one a line."""
+    lines = fd_run["sas_plan"].read_text().splitlines()
+    return "".join(f"{ln}\n" for ln in lines if ln.startswith("("))
+
+
+def test_a_byte_order_mark_is_skipped(fd_run: dict[str, Path], tmp_path: Path) -> None:
+    path = tmp_path / "sas_plan"  # no suffix: found a PDDL plan by its first character
+    path.write_bytes(b"\xef\xbb\xbf" + _fd_steps(fd_run).encode())
+    assert is_pddl_plan_file(path)
+    assert main(["-q", "validate", str(TWO), str(path)]) == 0
+
+
+def test_only_newline_return_and_both_end_a_line(two_cables: Problem) -> None:
+    text = "(grasp m1 c1 c1g1)\r(release m1 c1 c1g1)\r\n; c\n\n(grasp m1 c1 c1g1)"
+    _, lines = parse_pddl_plan(two_cables, text, "p.pddl")
+    assert lines == (1, 2, 5)
+    for other in ("\u2028", "\u2029", "\x85", "\x0c", "\x1e"):
+        with pytest.raises(InputError) as caught:
+            parse_pddl_plan(two_cables, f"; ok\n(grasp m1 c1 c1g1){other}(release m1)\n", "p")
+        assert caught.value.field == "line 2"
+
+
+def test_a_non_ascii_blank_does_not_separate_names(two_cables: Problem) -> None:
+    with pytest.raises(InputError, match="line 1"):
+        parse_pddl_plan(two_cables, "(grasp\u3000m1 c1 c1g1)\n", "p")
+
+
+@pytest.mark.parametrize("content", [b"", b" \n\r\n\t", b"\xef\xbb\xbf", b"\xef\xbb\xbf\n"])
+def test_an_empty_plan_file_is_bad_input(
+    content: bytes, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "empty.pddl"
+    path.write_bytes(content)
+    assert main(["validate", str(TWO), str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"dlotamp: error: {path}: file is empty"
+
+
+def test_a_plan_of_comments_only_has_no_steps_and_is_invalid(tmp_path: Path) -> None:
+    path = tmp_path / "nothing.pddl"
+    path.write_text("; cost = 0 (unit cost)\n")
+    assert main(["-q", "validate", str(TWO), str(path)]) == 1
+
+
+def test_a_plan_of_more_steps_than_the_limit_is_refused_at_the_line(
+    two_cables: Problem,
+) -> None:
+    step = "(grasp m1 c1 c1g1)\n"
+    steps, _ = parse_pddl_plan(two_cables, "; head\n" + step * MAX_PLAN_STEPS, "p")
+    assert len(steps) == MAX_PLAN_STEPS
+    with pytest.raises(InputError) as caught:
+        parse_pddl_plan(two_cables, "; head\n" + step * (MAX_PLAN_STEPS + 1), "p")
+    assert caught.value.field == f"line {MAX_PLAN_STEPS + 2}"
+    assert str(MAX_PLAN_STEPS) in caught.value.message
+
+
+def test_cli_exits_2_at_once_on_a_huge_pddl_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    many = tmp_path / "many.pddl"
+    many.write_text("(grasp m1 c1 c1g1)\n(release m1 c1 c1g1)\n" * 100_000)  # 4 MB, 200k steps
+    large = tmp_path / "large.pddl"
+    large.write_text("; padding\n" * (MAX_PDDL_PLAN_BYTES // 10 + 1))  # no step at all
+    for path, message in ((many, "MiB"), (large, "MiB")):
+        assert main(["validate", str(TWO), str(path)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith(f"dlotamp: error: {path}:") and "\n" not in err
+        assert message in err
+    few = tmp_path / "few.pddl"
+    few.write_text("(grasp m1 c1 c1g1)\n(release m1 c1 c1g1)\n" * (MAX_PLAN_STEPS // 2 + 1))
+    assert main(["validate", str(TWO), str(few)]) == 2
+    assert f"line {MAX_PLAN_STEPS + 1}" in capsys.readouterr().err
+
+
+def _plan_data(sets: list[list[dict[str, str]]]) -> dict[str, object]:
+    return {"format": "dlotamp-plan/1", "problem": "two-cables", "action_sets": sets}
+
+
+def test_a_json_plan_has_the_same_bound_in_sets_and_actions(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    release = {"action": "release", "manipulator": "m1"}
+    assert len(plan_from_data(_plan_data([[release]] * MAX_PLAN_STEPS)).action_sets) == (
+        MAX_PLAN_STEPS
+    )
+    for sets in ([[]] * (MAX_PLAN_STEPS + 1), [[release] * (MAX_PLAN_STEPS + 1)]):
+        with pytest.raises(InputError) as caught:
+            plan_from_data(_plan_data(sets), "p.json")
+        assert caught.value.field == "action_sets"
+        assert str(MAX_PLAN_STEPS) in caught.value.message
+    path = tmp_path / "many.plan.json"
+    path.write_text(json.dumps(_plan_data([[release]] * (MAX_PLAN_STEPS + 1))))
+    assert main(["validate", str(TWO), str(path)]) == 2
+    assert "action_sets" in capsys.readouterr().err
