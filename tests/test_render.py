@@ -165,8 +165,8 @@ def test_html_frames_replace_traces_one_for_one(problem: Problem) -> None:
     """The slider swaps each frame's traces in by position: same count and order always."""
     a = scene_traces(scene_of(problem, hand_state(problem)))
     b = scene_traces(scene_of(problem, hand_state(problem, 0.5, clamped={"c1r1": "k1"})))
-    assert [t.type for t in a] == [t.type for t in b]
-    names_a, names_b = [t.name for t in a], [t.name for t in b]
+    assert [t["type"] for t in a] == [t["type"] for t in b]
+    names_a, names_b = [t.get("name") for t in a], [t.get("name") for t in b]
     assert names_a.index("interlink l1 (slack)") == names_b.index("interlink l1 (taut)")
 
 

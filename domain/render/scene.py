@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from domain.model import Problem
+from domain.shapes import CableShape
 from domain.state import State, interlink_status
 
 SIZE = (1200, 600)
@@ -130,18 +131,26 @@ def cable_color(problem: Problem, cable_id: str) -> str:
     return CABLE_COLORS[i % len(CABLE_COLORS)]
 
 
-def scene_of(problem: Problem, state: State, spacing: float = 0.02) -> Scene:
-    """What a picture of ``state`` shows; cables sampled every ~``spacing`` m."""
+def scene_of(
+    problem: Problem,
+    state: State,
+    spacing: float = 0.02,
+    views: dict[int, CableView] | None = None,
+    tolerance: float = 0.0,
+) -> Scene:
+    """What a picture of ``state`` shows; cables sampled every ~``spacing`` m, then
+    simplified to within ``tolerance`` m (:func:`domain.render.decimate.simplify`; 0: every
+    sample kept). ``views`` memoises the cable views by the identity of their shapes, for a
+    caller drawing many states that share shapes (:func:`scenes_of`)."""
     cables = []
     for i, cable in enumerate(problem.cables):
         shape = state.shapes[cable.id]
-        pieces = []
-        for piece in shape.pieces:
-            n = max(int(np.ceil((piece.b - piece.a) / spacing)), 1) + 1
-            pieces.append(PieceView(piece.points(np.linspace(piece.a, piece.b, n)), piece.taut))
-        # ids of parallel cables at staggered arc lengths, so that they do not overlap
-        at = shape.point(cable.length * (0.2 + 0.6 * (i + 0.5) / len(problem.cables)))
-        cables.append(CableView(cable.id, cable_color(problem, cable.id), tuple(pieces), at))
+        view = None if views is None else views.get(id(shape))
+        if view is None:
+            view = _cable_view(problem, i, shape, spacing, tolerance)
+            if views is not None:
+                views[id(shape)] = view
+        cables.append(view)
     markers = []
     for cable in problem.cables:
         for bc in state.bcs[cable.id]:
@@ -166,6 +175,32 @@ def scene_of(problem: Problem, state: State, spacing: float = 0.02) -> Scene:
         pa, pb = state.shapes[a.cable].point(a.s), state.shapes[b.cable].point(b.s)
         links.append(LinkView(st.id, pa, pb, st.distance, st.limit))
     return Scene(tuple(cables), _merge_labels(markers), tuple(links))
+
+
+def _cable_view(
+    problem: Problem, i: int, shape: CableShape, spacing: float, tolerance: float
+) -> CableView:
+    """The view of cable ``i`` of ``problem`` in the shape ``shape``."""
+    from domain.render.decimate import simplify
+
+    cable = problem.cables[i]
+    pieces = []
+    for piece in shape.pieces:
+        n = max(int(np.ceil((piece.b - piece.a) / spacing)), 1) + 1
+        points = simplify(piece.points(np.linspace(piece.a, piece.b, n)), tolerance)
+        pieces.append(PieceView(points, piece.taut))
+    # ids of parallel cables at staggered arc lengths, so that they do not overlap
+    at = shape.point(cable.length * (0.2 + 0.6 * (i + 0.5) / len(problem.cables)))
+    return CableView(cable.id, cable_color(problem, cable.id), tuple(pieces), at)
+
+
+def scenes_of(
+    problem: Problem, states: Sequence[State], spacing: float = 0.02, tolerance: float = 0.0
+) -> list[Scene]:
+    """The scenes of ``states`` (:func:`scene_of`), each cable shape sampled once however
+    many states share it (a replayed plan changes a few cables per action set)."""
+    views: dict[int, CableView] = {}
+    return [scene_of(problem, s, spacing, views, tolerance) for s in states]
 
 
 def _merge_labels(markers: list[MarkerView]) -> tuple[MarkerView, ...]:
