@@ -31,6 +31,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from mpl_toolkits.mplot3d.art3d import Line3D
 
 from domain.atomic import write_bytes_atomic
 from domain.errors import InputError
@@ -43,11 +44,15 @@ from domain.render.scene import (
     SLACK_COLOR,
     TAUT_COLOR,
     Bounds,
+    Scene,
     cable_color,
     scene_bounds,
     scene_of,
 )
 from domain.state import State
+
+CROWDED = 24
+"""Interlinks beyond which a picture labels only the taut ones (and no clamp)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,21 +76,34 @@ def draw_state(
     *,
     bounds: Bounds | None = None,
     labels: bool = True,
+    scene: Scene | None = None,
 ) -> Drawn:
     """Draw ``state`` onto ``ax``: a 3D axes (``projection='3d'``) or a 2D one (x–z view).
 
     ``bounds`` fixes the axis limits (so that the frames of an animation do not jump); by
     default they fit this state. ``labels=False`` leaves out the ids of cables, clamps and
-    manipulators; interlinks keep theirs, with distance / usable length on a 2D axes.
+    manipulators; interlinks keep theirs, with distance / usable length on a 2D axes. In a
+    crowded scene (more than :data:`CROWDED` interlinks) only the taut interlinks are
+    labelled, and the clamps are not: hundreds of overlapping ids say nothing and cost most
+    of the drawing. ``scene`` is the state's :func:`scene_of`, when the caller has it.
     Returns the :class:`Drawn` artists.
     """
-    scene = scene_of(problem, state)
+    scene = scene if scene is not None else scene_of(problem, state)
+    crowded = len(scene.links) > CROWDED
     box = bounds if bounds is not None else scene_bounds([scene])
     is3d = ax.name == "3d"
 
     def coords(points: np.ndarray) -> tuple[np.ndarray, ...]:
         pts = np.asarray(points, float).reshape(-1, 3)
         return (pts[:, 0], pts[:, 1], pts[:, 2]) if is3d else (pts[:, 0], pts[:, 2])
+
+    def line(xyz: tuple[np.ndarray, ...], **kw: Any) -> Line2D:
+        # made and added directly: ``ax.plot`` parses its arguments and grows the data
+        # limits line by line, most of the time of a crowded picture, and the limits are set
+        # from ``box`` below anyway
+        made = Line3D(*xyz, **kw) if is3d else Line2D(*xyz, **kw)
+        ax.add_artist(made)
+        return made
 
     def text(at: np.ndarray, label: str, **kw: Any) -> None:
         xyz: Any = ax  # Axes3D.text takes a z before the string
@@ -94,16 +112,17 @@ def draw_state(
     cables: dict[str, tuple[Line2D, ...]] = {}
     for cv in scene.cables:
         cables[cv.id] = tuple(
-            ax.plot(*coords(p.points), "--" if p.taut else "-", color=cv.color, lw=2.0)[0]
+            line(coords(p.points), ls="--" if p.taut else "-", color=cv.color, lw=2.0)
             for p in cv.pieces
         )
         if labels:
             text(cv.label_at, cv.id, color=cv.color, fontweight="bold")
     interlinks: dict[str, Line2D] = {}
     for lv in scene.links:
-        interlinks[lv.id] = ax.plot(*coords(np.stack([lv.a, lv.b])), color=lv.color, lw=2.5)[0]
+        interlinks[lv.id] = line(coords(np.stack([lv.a, lv.b])), color=lv.color, lw=2.5)
         # the 3D view is crowded near clamps: distances only in the side view
-        text((lv.a + lv.b) / 2, lv.id if is3d else lv.label, color=lv.color, va="top")
+        if not crowded or not lv.slack:
+            text((lv.a + lv.b) / 2, lv.id if is3d else lv.label, color=lv.color, va="top")
     markers: dict[str, Any] = {}
     for kind, style in MARKER_STYLES.items():
         group = [m for m in scene.markers if m.kind == kind]
@@ -120,7 +139,7 @@ def draw_state(
         # manipulators often sit on a clamp: their ids below the point, the others above
         va = "top" if kind.startswith("manipulator") else "bottom"
         for m in group:
-            if labels and m.label:
+            if labels and m.label and not (crowded and kind.startswith("clamp")):
                 text(m.position, m.label, color="#222222", va=va)
     _set_limits(ax, box, is3d)
     if title:
@@ -153,18 +172,21 @@ def state_figure(
     size: tuple[int, int] = SIZE,
     bounds: Bounds | None = None,
     fig: Figure | None = None,
+    scene: Scene | None = None,
 ) -> tuple[Figure, Drawn, Drawn]:
     """A figure of ``state``: 3D view left, x–z side view right, legend below.
 
     ``size`` is in pixels at :data:`DPI`. Pass ``fig`` to draw into an existing figure (it is
-    cleared first). Returns the figure (on an Agg canvas) and the artists of both views.
+    cleared first), ``scene`` when the state's :func:`scene_of` is at hand. Returns the
+    figure (on an Agg canvas) and the artists of both views.
     """
     if fig is None:
         fig = Figure(figsize=(size[0] / DPI, size[1] / DPI), dpi=DPI)
         FigureCanvasAgg(fig)
     else:
         fig.clear()
-    box = bounds if bounds is not None else scene_bounds([scene_of(problem, state)])
+    scene = scene if scene is not None else scene_of(problem, state)
+    box = bounds if bounds is not None else scene_bounds([scene])
     top = 0.88 - 0.035 * title.count("\n")
     grid = fig.add_gridspec(
         1, 2, width_ratios=(1.2, 1.0), left=0.01, right=0.97, bottom=0.12, top=top, wspace=0.3
@@ -172,8 +194,10 @@ def state_figure(
     ax3: Any = fig.add_subplot(grid[0, 0], projection="3d")
     ax3.view_init(elev=22, azim=-60)
     side = fig.add_subplot(grid[0, 1])
-    drawn3 = draw_state(ax3, problem, state, bounds=box)
-    drawn2 = draw_state(side, problem, state, "side view (x–z)", bounds=box, labels=False)
+    drawn3 = draw_state(ax3, problem, state, bounds=box, scene=scene)
+    drawn2 = draw_state(
+        side, problem, state, "side view (x–z)", bounds=box, labels=False, scene=scene
+    )
     fig.suptitle(title or problem.name, fontsize=11)
     fig.legend(handles=_legend_handles(problem), loc="lower center", ncol=6, fontsize=8)
     return fig, drawn3, drawn2

@@ -12,6 +12,7 @@ import io
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -23,7 +24,7 @@ from domain.atomic import write_bytes_atomic
 from domain.checks import INITIAL, Violation
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
-from domain.render import state_figure
+from domain.render import draw_state, state_figure
 from domain.render.scene import (
     CABLE_COLORS,
     DPI,
@@ -31,7 +32,7 @@ from domain.render.scene import (
     SLACK_COLOR,
     TAUT_COLOR,
     scene_bounds,
-    scene_of,
+    scenes_of,
 )
 from domain.state import State
 
@@ -55,13 +56,41 @@ def gif_bytes(
     """
     if not states or len(states) != len(titles):
         raise ValueError(f"need one title per state, got {len(states)} states, {len(titles)}")
-    box = scene_bounds([scene_of(problem, s) for s in states])
+    scenes = scenes_of(problem, states)
+    box = scene_bounds(scenes)
     fig = Figure(figsize=(size[0] / DPI, size[1] / DPI), dpi=DPI)
     canvas = FigureCanvasAgg(fig)
+    # the layout leaves room for the longest title, so that it is the same in every frame
+    longest = max(titles, key=lambda t: t.count("\n"))
+    state_figure(problem, states[0], longest, bounds=box, fig=fig, scene=scenes[0])
+    views = list(fig.axes)  # the 3D view, the side view
+    sides: list[dict[str, Any]] = [{}, {"title": "side view (x–z)", "labels": False}]
+    # what does not change (axes, panes, ticks, legend) is drawn once, as the background
+    for ax in views:
+        _clear(ax)
+    suptitle = fig.suptitle("", fontsize=11)
+    canvas.draw()  # also fixes the 3D view's projection, which the frames reuse
+    background = canvas.copy_from_bbox(fig.bbox)
     rgb = []
-    for state, title in zip(states, titles, strict=True):
-        state_figure(problem, state, title, bounds=box, fig=fig)
-        canvas.draw()
+    for state, scene, title in zip(states, scenes, titles, strict=True):
+        canvas.restore_region(background)
+        for ax, kw in zip(views, sides, strict=True):
+            draw_state(
+                ax,
+                problem,
+                state,
+                kw.get("title"),
+                bounds=box,
+                scene=scene,
+                labels=kw.get("labels", True),
+            )
+            for artist in _dynamic(ax):
+                if hasattr(artist, "do_3d_projection"):
+                    artist.do_3d_projection()
+                ax.draw_artist(artist)
+            _clear(ax)
+        suptitle.set_text(title)
+        fig.draw_artist(suptitle)
         rgb.append(np.asarray(canvas.buffer_rgba())[..., :3].copy())
     palette = _palette(rgb)
     frames = [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in rgb]
@@ -78,6 +107,16 @@ def gif_bytes(
         optimize=False,
     )
     return buffer.getvalue()
+
+
+def _dynamic(ax: Any) -> list[Any]:
+    """The artists of a state on ``ax``: lines, point collections, texts."""
+    return [*ax.lines, *ax.collections, *ax.texts]
+
+
+def _clear(ax: Any) -> None:
+    for artist in _dynamic(ax):
+        artist.remove()
 
 
 def render_gif(
