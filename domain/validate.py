@@ -10,6 +10,7 @@ from typing import Any
 from domain.actions import apply_set
 from domain.checks import INITIAL, Violation, state_violations
 from domain.errors import InputError
+from domain.margins import Margins, state_margins
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan, ReleaseManipulator, RepositionManipulator
 from domain.shapes import Mechanics
@@ -26,14 +27,18 @@ class Report:
 
     ``valid`` is True iff there are no violations. ``states`` holds the initial state and the
     state after each action set (a set whose preconditions fail leaves the state unchanged).
+    ``margins`` holds the :class:`~domain.margins.Margins` of each of those states (the
+    smallest interlink slack, the largest chord / arc), in the same order, at the set ends.
     Two reports are equal when their verdict, violations and stats are (the states, whose
-    shapes compare by identity, are not compared). A report pickles.
+    shapes compare by identity, and the margins, floats of the solver, are not compared).
+    A report pickles.
     """
 
     valid: bool
     violations: tuple[Violation, ...]
     states: tuple[State, ...] = field(repr=False, compare=False)
     stats: dict[str, Any] = field(default_factory=dict)
+    margins: tuple[Margins, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def valid_at_set_ends(self) -> bool:
@@ -47,6 +52,7 @@ class Report:
             "valid": self.valid,
             "violations": [v.to_data() for v in self.violations],
             "stats": self.stats,
+            "margins": [m.to_data() for m in self.margins],
         }
 
 
@@ -146,6 +152,7 @@ def validate_plan(
     solves0 = mech.solves
     state = initial_state(problem, mech)
     states = [state]
+    margins = [state_margins(problem, state, INITIAL)]
     violations = state_violations(problem, state, INITIAL)
     substeps = 0
     for k, actions in enumerate(plan.action_sets):
@@ -158,6 +165,7 @@ def validate_plan(
             substeps += out.substeps
             violations += state_violations(problem, state, k)
         states.append(state)
+        margins.append(state_margins(problem, state, k))
     violations += end_violations(problem, state)
     stats = {
         "action_sets": len(plan.action_sets),
@@ -166,7 +174,7 @@ def validate_plan(
         "shape_solves": mech.solves - solves0,
         "time_s": round(time.perf_counter() - t0, 4),
     }
-    return Report(not violations, tuple(violations), tuple(states), stats)
+    return Report(not violations, tuple(violations), tuple(states), stats, tuple(margins))
 
 
 def end_violations(problem: Problem, state: State) -> list[Violation]:

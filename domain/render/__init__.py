@@ -2,7 +2,8 @@
 
 A state shows its cables (3D curves, a colour each; a piece without equilibrium dashed),
 supports ▲, clamps (■ in use, □ free), reference points ×, manipulators (◆ holding, ◇ free)
-and interlinks, **green when slack and red when taut** (paper eq. 7), with their ids: a 3D
+and interlinks, **red when taut** (paper eq. 7) and below the limit on a scale from orange
+(no slack left) to green (:func:`domain.render.scene.slack_color`), with their ids: a 3D
 view (z up, equal aspect) beside an x–z side view, where the sag reads best. matplotlib is
 used through its object API on an Agg canvas: no pyplot, no display, no global state.
 
@@ -39,6 +40,7 @@ from domain.plan import Plan
 from domain.render.scene import (
     DPI,
     MARKER_STYLES,
+    NEAR_COLOR,
     SIZE,
     SLACK_COLOR,
     TAUT_COLOR,
@@ -186,7 +188,8 @@ def _legend_handles(problem: Problem) -> list[Line2D]:
     ]
     handles += [
         Line2D([], [], color=SLACK_COLOR, lw=2.5, label="slack interlink"),
-        Line2D([], [], color=TAUT_COLOR, lw=2.5, label="taut interlink"),
+        Line2D([], [], color=NEAR_COLOR, lw=2.5, label="interlink near its limit"),
+        Line2D([], [], color=TAUT_COLOR, lw=2.5, label="taut interlink (at the limit)"),
         Line2D([], [], color="#888888", lw=2, ls="--", label="taut cable piece"),
     ]
     for st in MARKER_STYLES.values():

@@ -28,6 +28,7 @@ from domain.render.scene import (
     CABLE_COLORS,
     DPI,
     MARKER_STYLES,
+    NEAR_COLOR,
     SLACK_COLOR,
     TAUT_COLOR,
     scene_bounds,
@@ -101,7 +102,7 @@ def render_gif(
 def _palette(frames: Sequence[np.ndarray]) -> Image.Image:
     """One palette for every frame: the scene's colours exactly, then the adaptive best for
     the rest. A few red legend pixels would otherwise be quantised away."""
-    keys = [SLACK_COLOR, TAUT_COLOR, *CABLE_COLORS, "black", "white"]
+    keys = [SLACK_COLOR, NEAR_COLOR, TAUT_COLOR, *CABLE_COLORS, "black", "white"]
     keys += [st.color for st in MARKER_STYLES.values()]
     exact = [round(255 * c) for key in dict.fromkeys(keys) for c in to_rgb(key)]
     montage = Image.fromarray(np.concatenate([f[::2, ::2] for f in frames]))

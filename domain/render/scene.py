@@ -2,7 +2,8 @@
 
 :func:`scene_of` turns a state into cables (polylines per piece, dashed when a piece has no
 equilibrium), markers (supports, clamps in use / free, reference points, manipulators
-holding / free) and interlinks coloured green when slack and red when taut (paper eq. 7).
+holding / free) and interlinks coloured by slack: red when taut (paper eq. 7), below the limit
+orange (no slack left) to green (:func:`slack_color`).
 :mod:`domain.render` draws scenes with matplotlib, :mod:`domain.render.html` with plotly.
 """
 
@@ -22,7 +23,12 @@ DPI = 100
 SLACK_COLOR = "#2ca02c"
 """Colour of a slack interlink (paper Fig. 1: green)."""
 TAUT_COLOR = "#d62728"
-"""Colour of a taut interlink (paper Fig. 1: red)."""
+"""Colour of a taut interlink (paper Fig. 1: red): at or beyond its limit."""
+NEAR_COLOR = "#ff9900"
+"""Colour of a slack interlink at the limit's edge; the scale runs from it to
+:data:`SLACK_COLOR` as the slack grows to :data:`SLACK_FULL` of the usable length."""
+SLACK_FULL = 0.25
+"""Slack (limit − distance) / limit [dimensionless] from which an interlink is plain green."""
 CABLE_COLORS = ("#1f77b4", "#9467bd", "#8c564b", "#17becf", "#e377c2", "#7f7f7f", "#bcbd22")
 """Cable colours, cycled in problem order; never red or green, which mean interlink states."""
 
@@ -93,7 +99,11 @@ class LinkView:
 
     @property
     def color(self) -> str:
-        return SLACK_COLOR if self.slack else TAUT_COLOR
+        """Red at or beyond the limit; below it a scale from orange (no slack left) to
+        green (a slack of :data:`SLACK_FULL` of the usable length or more)."""
+        if not self.slack:
+            return TAUT_COLOR
+        return slack_color((self.limit - self.distance) / self.limit)
 
     @property
     def label(self) -> str:
@@ -122,6 +132,17 @@ class Bounds:
         centre, side = (self.lo + self.hi) / 2, self.hi - self.lo
         side = np.maximum(side, min_ratio * float(np.max(side)))
         return Bounds(centre - side / 2, centre + side / 2)
+
+
+def slack_color(fraction: float) -> str:
+    """The colour of an interlink with slack ``fraction`` of its usable length (> 0): from
+    :data:`NEAR_COLOR` at 0 to :data:`SLACK_COLOR` at :data:`SLACK_FULL` and above."""
+    t = min(max(fraction / SLACK_FULL, 0.0), 1.0)
+    near, full = (
+        (int(NEAR_COLOR[i : i + 2], 16) for i in (1, 3, 5)),
+        (int(SLACK_COLOR[i : i + 2], 16) for i in (1, 3, 5)),
+    )
+    return "#" + "".join(f"{round(a + t * (b - a)):02x}" for a, b in zip(near, full, strict=True))
 
 
 def cable_color(problem: Problem, cable_id: str) -> str:

@@ -9,6 +9,7 @@ from typing import Any
 
 from domain import InputError, load_plan, load_problem, validate_plan
 from domain.initial import check_initial_state
+from domain.margins import Margins
 from domain.model import Problem
 from domain.plan import Plan
 from domain.state import InterlinkStatus, interlink_status
@@ -134,7 +135,25 @@ def cmd_validate(args: argparse.Namespace) -> int:
         )
         for v in report.violations:
             print(f"  {v}")
+        print(f"  margins ({_MARGINS_NOTE}):")
+        for m in report.margins:
+            print(f"    {margin_line(m)}")
     return EXIT_OK if report.valid else EXIT_NEGATIVE
+
+
+_MARGINS_NOTE = "smallest interlink slack = length - distance, largest chord / arc"
+
+
+def margin_line(m: Margins) -> str:
+    """One state's margins as text: 'set 2: slack 0.041 m (L1), chord/arc 0.912 (c1 [0, 1.5])'."""
+    where = "initial" if m.step < 0 else f"set {m.step}"
+    slack = "no interlinks" if m.slack is None else f"slack {m.slack:.3f} m ({m.interlink})"
+    if m.chord_ratio is None or m.segment is None:
+        chord = "no piece held at both ends"
+    else:
+        a, b = m.segment
+        chord = f"chord/arc {m.chord_ratio:.3f} ({m.cable} [{a:g}, {b:g}])"
+    return f"{where}: {slack}, {chord}"
 
 
 def _read_plan(problem: Problem, path: str) -> Plan:
