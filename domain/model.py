@@ -225,11 +225,56 @@ class Metadata:
 
 
 @dataclass(frozen=True, slots=True)
+class CableUncertainty:
+    """Relative tolerances (±, a fraction of the nominal value, in [0, 1)) of a cable's
+    ``bending_stiffness``, ``torsional_stiffness`` and ``weight``: the true value lies in
+    nominal · (1 ± tolerance)."""
+
+    bending_stiffness: float = 0.0
+    torsional_stiffness: float = 0.0
+    weight: float = 0.0
+
+    @property
+    def nominal(self) -> bool:
+        """True when every tolerance is 0."""
+        return not (self.bending_stiffness or self.torsional_stiffness or self.weight)
+
+
+@dataclass(frozen=True, slots=True)
+class Uncertainty:
+    """What is not known exactly (the file's ``uncertainty`` block, docs/format.md).
+
+    ``cables``: the relative tolerances of every cable; ``per_cable``: (cable id, its own
+    tolerances) pairs, in file order, that replace them for that cable. Absolute
+    tolerances [m] (±): ``interlink_length`` on every interlink's length,
+    ``clamp_position`` on each coordinate of every clamp's position, ``grip_position`` on
+    the arc length at which a grip point is taken. Robust validation and planning read it;
+    the validator and the planners proper ignore it (a plan is checked at the nominal
+    values).
+    """
+
+    cables: CableUncertainty = field(default_factory=CableUncertainty)
+    per_cable: tuple[tuple[str, CableUncertainty], ...] = ()
+    interlink_length: float = 0.0
+    clamp_position: float = 0.0
+    grip_position: float = 0.0
+
+    def of(self, cable_id: str) -> CableUncertainty:
+        """The relative tolerances of cable ``cable_id``."""
+        for key, value in self.per_cable:
+            if key == cable_id:
+                return value
+        return self.cables
+
+
+@dataclass(frozen=True, slots=True)
 class Problem:
     """A complete installation problem (docs/format.md).
 
     ``source`` is the file the problem was read from ('' when built in code); it only serves
     error messages. ``metadata`` is the file's provenance record, None when it has none.
+    ``uncertainty`` is the file's :class:`Uncertainty` block, None when it has none
+    (nominal values only).
     """
 
     name: str
@@ -241,6 +286,7 @@ class Problem:
     goal: tuple[GoalItem, ...]
     metadata: Metadata | None = None
     source: str = field(default="", compare=False)
+    uncertainty: Uncertainty | None = None
 
     def cable(self, cable_id: str) -> Cable:
         """The cable ``cable_id``; KeyError if absent."""

@@ -17,6 +17,7 @@ from pydantic import ValidationError
 from domain.errors import InputError, from_validation_error
 from domain.model import (
     Cable,
+    CableUncertainty,
     Clamp,
     GoalItem,
     GripPoint,
@@ -29,9 +30,10 @@ from domain.model import (
     ReferencePoint,
     Support,
     Tolerances,
+    Uncertainty,
 )
 from domain.reading import check_plain_data, read_document
-from domain.schema import PoseIn, ProblemIn
+from domain.schema import PoseIn, ProblemIn, UncertaintyIn
 from geometry import Pose
 
 
@@ -118,12 +120,19 @@ class _Builder:
         interlinks = [self.interlink(i, link, by_id) for i, link in enumerate(p.interlinks)]
         goal = self.goal(p, by_id)
         margin = tol.interlink_margin
+        spread = 0.0 if p.uncertainty is None else p.uncertainty.interlink_length
         for i, link in enumerate(interlinks):
             if margin >= link.length:
                 raise self.fail(
                     "tolerances.interlink_margin",
                     f"{margin} leaves no usable length of interlinks[{i}] ({link.id}, "
                     f"{link.length} m)",
+                )
+            if margin + spread >= link.length:
+                raise self.fail(
+                    "uncertainty.interlink_length",
+                    f"{spread} m leaves no usable length of interlinks[{i}] ({link.id}, "
+                    f"{link.length} m, margin {margin} m) at its shortest",
                 )
         return Problem(
             name=p.name,
@@ -135,6 +144,28 @@ class _Builder:
             goal=goal,
             metadata=None if p.metadata is None else Metadata.from_data(p.metadata.model_dump()),
             source=self.source,
+            uncertainty=None if p.uncertainty is None else self.uncertainty(p.uncertainty, by_id),
+        )
+
+    def uncertainty(self, u: UncertaintyIn, cables: dict[str, Cable]) -> Uncertainty:
+        """The :class:`Uncertainty` of the block: per-cable entries for known cables, each
+        omitted tolerance the block's; the interlink tolerance below every usable length."""
+        base = CableUncertainty(u.bending_stiffness, u.torsional_stiffness, u.weight)
+        per_cable = []
+        for cable_id, own in u.cables.items():
+            if cable_id not in cables:
+                raise self.fail(f"uncertainty.cables.{cable_id}", f"unknown cable id {cable_id!r}")
+            values = {
+                name: getattr(base, name) if getattr(own, name) is None else getattr(own, name)
+                for name in ("bending_stiffness", "torsional_stiffness", "weight")
+            }
+            per_cable.append((cable_id, CableUncertainty(**values)))
+        return Uncertainty(
+            cables=base,
+            per_cable=tuple(per_cable),
+            interlink_length=u.interlink_length,
+            clamp_position=u.clamp_position,
+            grip_position=u.grip_position,
         )
 
     def cable(self, i: int, c: Any, clamp_ids: set[str], clamp_users: dict[str, str]) -> Cable:

@@ -27,6 +27,11 @@ Coordinate = Annotated[float, Field(ge=-BOUND, le=BOUND)]
 Vec3 = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
 Positive = Annotated[float, Field(gt=0, le=BOUND)]
 NonNegative = Annotated[float, Field(ge=0, le=BOUND)]
+MAX_POSITION_TOLERANCE = 0.5
+"""Largest absolute tolerance [m] of the ``uncertainty`` block: beyond it a clamp or grip is
+not uncertain but somewhere else."""
+Relative = Annotated[float, Field(ge=0, lt=1)]
+Absolute = Annotated[float, Field(ge=0, le=MAX_POSITION_TOLERANCE)]
 Id = Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z_][A-Za-z0-9_.\-]*$")]
 
 
@@ -194,6 +199,49 @@ class MetadataIn(_Strict):
     )
 
 
+_RELATIVE = "relative tolerance +- [fraction of the nominal value, in [0, 1)]"
+
+
+class CableUncertaintyIn(_Strict):
+    """Relative tolerances of one cable's parameters; an omitted one takes the block's."""
+
+    bending_stiffness: Relative | None = Field(default=None, description=f"EI: {_RELATIVE}")
+    torsional_stiffness: Relative | None = Field(default=None, description=f"GJ: {_RELATIVE}")
+    weight: Relative | None = Field(default=None, description=f"w: {_RELATIVE}")
+
+
+class UncertaintyIn(_Strict):
+    """What is not known exactly; read by ``--robust`` (robust validation and planning)."""
+
+    bending_stiffness: Relative = Field(
+        default=0.0, description=f"EI of every cable: {_RELATIVE}; default 0"
+    )
+    torsional_stiffness: Relative = Field(
+        default=0.0, description=f"GJ of every cable: {_RELATIVE}; default 0"
+    )
+    weight: Relative = Field(default=0.0, description=f"w of every cable: {_RELATIVE}; default 0")
+    cables: dict[str, CableUncertaintyIn] = Field(
+        default_factory=dict,
+        description="cable id -> its own relative tolerances (each omitted one: the "
+        "block's); default none",
+    )
+    interlink_length: Absolute = Field(
+        default=0.0,
+        description="absolute tolerance +- [m] on every interlink's length, in [0, 0.5] and "
+        "below every usable length (length - interlink_margin); default 0",
+    )
+    clamp_position: Absolute = Field(
+        default=0.0,
+        description="absolute tolerance +- [m] on each coordinate of every clamp's position, "
+        "in [0, 0.5]; default 0",
+    )
+    grip_position: Absolute = Field(
+        default=0.0,
+        description="absolute tolerance +- [m] on the arc length at which a grip point is "
+        "taken, in [0, 0.5]; default 0",
+    )
+
+
 class ProblemIn(_Strict):
     """A dlotamp problem file (docs/format.md)."""
 
@@ -225,6 +273,11 @@ class ProblemIn(_Strict):
         default=None,
         description="provenance (family, seed, parameters) and expected verdict; optional, "
         "ignored by planners and the validator",
+    )
+    uncertainty: UncertaintyIn | None = Field(
+        default=None,
+        description="tolerances on the cable parameters, interlink lengths, clamp and grip "
+        "positions, read by --robust; default (omitted or null): nominal values only",
     )
 
 
