@@ -124,8 +124,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
     problem = load_problem(args.problem)
     plan = _read_plan(problem, args.plan)
     report = validate_plan(problem, plan, motion_samples=args.motion_samples, source=args.plan)
+    robust = _robust_report(args, problem, plan) if args.robust else None
     if args.json:
-        print_json(report.to_data())
+        data = report.to_data()
+        if robust is not None:
+            data["robust"] = robust.to_data()
+        print_json(data)
     else:
         verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
         print(f"plan {args.plan} for {problem.name}: {verdict}")
@@ -138,7 +142,35 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(f"  margins ({_MARGINS_NOTE}):")
         for m in report.margins:
             print(f"    {margin_line(m)}")
-    return EXIT_OK if report.valid else EXIT_NEGATIVE
+        if robust is not None:
+            from tamp.cli.robust import robust_lines
+
+            print("\n".join(robust_lines(robust)))
+    ok = report.valid and (robust is None or robust.robust)
+    return EXIT_OK if ok else EXIT_NEGATIVE
+
+
+def _robust_report(args: argparse.Namespace, problem: Problem, plan: Plan) -> Any:
+    """``validate --robust``: the plan replayed on the problem's ensemble."""
+    from tamp.cli.robust import describe_uncertainty, uncertainty_of
+    from tamp.robust import robust_validate
+
+    u, default = uncertainty_of(problem)
+    info(
+        args,
+        f"robust validation: {describe_uncertainty(u)}"
+        + (" (no uncertainty block: the default)" if default else "")
+        + f", {args.members} samples, seed {args.seed}",
+    )
+    return robust_validate(
+        problem,
+        plan,
+        uncertainty=u,
+        members=args.members,
+        seed=args.seed,
+        jobs=args.robust_jobs,
+        motion_samples=args.motion_samples,
+    )
 
 
 _MARGINS_NOTE = "smallest interlink slack = length - distance, largest chord / arc"

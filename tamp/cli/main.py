@@ -27,6 +27,7 @@ from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.output import progress
+from tamp.cli.robust import robust_flags
 from tamp.cli.suite import cmd_bench, cmd_report, decompose_flag, setup_bench, setup_report
 from tamp.planner import PLANNER_PATTERNS, PLANNERS, get_planner
 
@@ -51,6 +52,17 @@ def _count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if not 0 <= value <= MAX_MOTION_SAMPLES:
         raise argparse.ArgumentTypeError(f"must be between 0 and {MAX_MOTION_SAMPLES}, got {value}")
+    return value
+
+
+def _nonnegative(text: str) -> int:
+    """argparse type of --members and --robust-jobs: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
 
 
@@ -136,6 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="also check N-1 states along each set's motion (default 0: end of set only)",
     )
+    robust_flags(p, _nonnegative)
     p = command("plan", cmd_plan, "plan a problem and write the plan file")
     p.add_argument("problem")
     p.add_argument(

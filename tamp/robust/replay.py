@@ -1,0 +1,83 @@
+"""Replaying one plan on the members of an ensemble, here or in worker processes.
+
+:func:`replay_member` is a pure function of picklable data (a member, a plan, the motion
+samples) that returns a :class:`MemberResult`, small and picklable too: the states stay in
+the worker. :func:`replay_all` runs it over many members, in this process (``jobs`` = 1)
+or in ``jobs`` spawned worker processes that share nothing mutable: each builds its own
+:class:`~domain.shapes.Mechanics` per member, and the pool ends with the call (workers
+die with the parent, as the suite's ``process`` executor's do).
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import signal
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+from domain.checks import Violation
+from domain.ensemble import Member
+from domain.margins import Margins
+from domain.plan import Plan
+from domain.validate import validate_plan
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class MemberResult:
+    """The replay of a plan on one member: its name, the verdict, the violations and the
+    margins of every state (as :class:`~domain.validate.Report` has them)."""
+
+    member: str
+    valid: bool
+    violations: tuple[Violation, ...]
+    margins: tuple[Margins, ...]
+    time_s: float
+
+    def failing_steps(self) -> tuple[int | None, ...]:
+        """The steps (sets, −1 initial, None end of plan) with a violation, in order."""
+        return tuple(dict.fromkeys(v.step for v in self.violations))
+
+
+def replay_member(job: tuple[Member, Plan, int]) -> MemberResult:
+    """Replay ``plan`` on ``member.problem`` with ``motion_samples`` (the job's three
+    items). Never raises for geometry: failures are violations."""
+    member, plan, motion_samples = job
+    report = validate_plan(member.problem, plan, motion_samples=motion_samples)
+    return MemberResult(
+        member.name,
+        report.valid,
+        report.violations,
+        report.margins,
+        float(report.stats.get("time_s", 0.0)),
+    )
+
+
+def _init_worker() -> None:
+    """A worker ignores SIGINT (the parent handles it) and dies with its parent."""
+    from tamp.suite.pool import _die_with_parent
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    logging.basicConfig(level=logging.ERROR)
+
+
+def replay_all(
+    members: Sequence[Member], plan: Plan, *, jobs: int = 1, motion_samples: int = 0
+) -> list[MemberResult]:
+    """:func:`replay_member` of every member, in the members' order. ``jobs`` > 1 (and
+    more than one member) replays in that many spawned worker processes; ValueError for
+    ``jobs`` < 1."""
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
+    work = [(m, plan, motion_samples) for m in members]
+    if jobs == 1 or len(work) < 2:
+        return [replay_member(job) for job in work]
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        max_workers=min(jobs, len(work)), mp_context=ctx, initializer=_init_worker
+    ) as pool:
+        return list(pool.map(replay_member, work))
