@@ -161,3 +161,55 @@ def test_members_replay_alike_in_worker_processes(two: Problem) -> None:
     assert [(r.member, r.valid, r.failing_steps()) for r in here] == [
         (r.member, r.valid, r.failing_steps()) for r in there
     ]
+
+
+def test_a_margin_plan_has_at_least_that_slack_everywhere(two: Problem) -> None:
+    from tamp.planner import PlannerConfig
+    from tamp.robust.plan import plan_robust, with_margin
+
+    margin = 0.08
+    out = plan_robust(two, "heuristic", PlannerConfig(), uncertainty=None, margin=margin)
+    assert out.result.plan is not None, out.result.reason
+    report = validate_plan(two, out.result.plan, motion_samples=5)
+    assert report.valid
+    assert all(m.slack is not None and m.slack >= margin for m in report.margins)
+    # along the motion too: the validator at the raised margin accepts every sample
+    assert validate_plan(with_margin(two, margin), out.result.plan, motion_samples=5).valid
+
+
+def test_a_margin_beyond_the_initial_slack_finds_no_plan(two: Problem) -> None:
+    from tamp.planner import PlannerConfig
+    from tamp.robust.plan import plan_robust
+
+    out = plan_robust(two, "heuristic", PlannerConfig(), uncertainty=None, margin=0.15)
+    assert out.result.plan is None and not out.result.success
+
+
+@pytest.mark.parametrize("planner", ["tamp", "heuristic"])
+def test_a_robust_plan_holds_at_every_corner(two: Problem, planner: str) -> None:
+    from tamp.planner import PlannerConfig
+    from tamp.robust.plan import plan_robust
+
+    out = plan_robust(two, planner, PlannerConfig(), uncertainty=ALL, members=0)
+    plan = out.result.plan
+    assert plan is not None, out.result.reason
+    assert out.report is not None and out.report.robust
+    if planner == "tamp":  # judged inside the search: every accepted set at every corner
+        assert out.result.stats["corner_replays"] >= 4 * len(plan.action_sets)
+    else:  # generate and test: the first attempt that holds is the last
+        assert out.attempts[-1].endswith("holds at every corner")
+    for member in corners(two, ALL):  # checked by the validator, not by the search
+        assert validate_plan(member.problem, plan).valid, member.name
+
+
+def test_no_robust_plan_names_the_corner(two: Problem) -> None:
+    from tamp.planner import PlannerConfig, PlanStatus
+    from tamp.robust.plan import plan_robust
+
+    # l1 0.15 m shorter at its shortest: the initial 0.3 m tears it (0.25 m usable)
+    short = Uncertainty(interlink_length=0.15)
+    for planner in ("tamp", "heuristic"):
+        out = plan_robust(two, planner, PlannerConfig(), uncertainty=short, members=0)
+        assert out.result.status is PlanStatus.NO_PLAN
+        assert "corner interlinks -0.15 m" in out.result.reason
+        assert "interlink l1" in out.result.reason

@@ -241,7 +241,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
         decompose=args.decompose,
     )
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
-    result = plan(problem, planner=args.planner, config=config)
+    robust = None
+    if args.robust or args.margin:
+        from tamp.cli.robust import plan_robustly
+
+        result, robust = plan_robustly(args, problem, config)
+    else:
+        result = plan(problem, planner=args.planner, config=config)
     report = None if result.plan is None else validate_plan(problem, result.plan)
     if result.plan is not None and args.format == "pddl":
         write_bytes(out, _pddl_plan_text(problem, result, args.planner).encode())
@@ -260,6 +266,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 "actions": 0 if result.plan is None else result.plan.n_actions,
                 "stats": result.stats,
                 "validator": None if report is None else report.to_data(),
+                "robust": None if robust is None else robust.to_data(),
                 "trace": list(result.trace),
             }
         )
@@ -280,7 +287,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"  {stats}")
         for v in report.violations if report is not None else ():
             print(f"  {v}")
-    return EXIT_OK if report is not None and report.valid else EXIT_NEGATIVE
+        if report is not None and args.margin:
+            worst = min((m.slack for m in report.margins if m.slack is not None), default=None)
+            if worst is not None:
+                print(f"  smallest slack {worst:.3f} m (asked for >= {args.margin:g} m)")
+        if robust is not None:
+            from tamp.cli.robust import robust_lines
+
+            print("\n".join(robust_lines(robust)))
+    ok = report is not None and report.valid and (robust is None or robust.robust)
+    return EXIT_OK if ok else EXIT_NEGATIVE
 
 
 def cmd_render(args: argparse.Namespace) -> int:

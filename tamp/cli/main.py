@@ -27,7 +27,7 @@ from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.output import progress
-from tamp.cli.robust import robust_flags
+from tamp.cli.robust import margin_metres, robust_flags
 from tamp.cli.suite import cmd_bench, cmd_report, decompose_flag, setup_bench, setup_report
 from tamp.planner import PLANNER_PATTERNS, PLANNERS, get_planner
 
@@ -188,6 +188,15 @@ def build_parser() -> argparse.ArgumentParser:
         "(fewest action sets, then fewest actions)",
     )
     decompose_flag(p)
+    robust_flags(p, _nonnegative, seed=False)
+    p.add_argument(
+        "--margin",
+        type=margin_metres,
+        default=0.0,
+        metavar="M",
+        help="ask for an interlink slack >= M m everywhere at the nominal parameters "
+        "(plans with interlink_margin raised to M); default 0",
+    )
     json_flag(p, "the result (status, plan file, counts, stats, validator report)")
     p = command("render", cmd_render, "draw a state or a plan (png, gif, html)")
     p.add_argument("problem")

@@ -8,6 +8,7 @@ from collections.abc import Callable
 
 from domain.ensemble import default_uncertainty
 from domain.model import Problem, Uncertainty
+from tamp.planner import PlannerConfig, PlanResult
 from tamp.robust.validate import RobustReport
 
 
@@ -91,3 +92,52 @@ def robust_lines(report: RobustReport) -> list[str]:
         where = {None: "end of plan", -1: "initial state"}.get(f.step, f"set {f.step}")
         lines.append(f"  {where} fails on {f.member} because of {f.cause}: {f.violation.message}")
     return lines
+
+
+def plan_robustly(
+    args: argparse.Namespace, problem: Problem, config: PlannerConfig
+) -> tuple[PlanResult, RobustReport | None]:
+    """``plan --robust`` / ``--margin M``: :func:`tamp.robust.plan.plan_robust`; the
+    attempts of generate and test go to the trace."""
+    from tamp.cli.output import info
+    from tamp.robust.plan import plan_robust
+
+    u: Uncertainty | None = None
+    if args.robust:
+        u, default = uncertainty_of(problem)
+        info(
+            args,
+            f"robust planning: {describe_uncertainty(u)}"
+            + (" (no uncertainty block: the default)" if default else ""),
+        )
+    out = plan_robust(
+        problem,
+        args.planner,
+        config,
+        uncertainty=u,
+        margin=args.margin,
+        members=args.members,
+        seed=args.seed,
+        jobs=args.robust_jobs,
+    )
+    result = out.result
+    if out.attempts and config.trace:
+        result = PlanResult(
+            result.plan,
+            result.status,
+            result.reason,
+            result.stats,
+            (*result.trace, *(f"robust attempt {a}" for a in out.attempts)),
+        )
+    return result, out.report
+
+
+def margin_metres(text: str) -> float:
+    """argparse type of --margin: metres, finite and >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number of metres >= 0, got {text}")
+    return value

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from domain.model import Uncertainty
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,6 +35,8 @@ class SearchOptions:
     ``prove_no_plan``: check the cheap necessary conditions of :mod:`tamp.search.necessary`
     before the best-first search, and report NO_PLAN at once when one fails (the
     exhaustive search never uses them: it is their ground truth).
+    ``robust``: accept a set only if it also holds at the corners of this uncertainty
+    (:mod:`tamp.robust.corners`); None (default) judges at the nominal parameters only.
     """
 
     weight: float = 2.0
@@ -48,6 +54,7 @@ class SearchOptions:
     enumerate_limit: int = 1024
     beam_width: int = 24
     prove_no_plan: bool = True
+    robust: Uncertainty | None = None
 
     def __post_init__(self) -> None:
         if not self.weight >= 1.0:

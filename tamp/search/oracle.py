@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from domain.actions import apply_set
 from domain.checks import Violation, state_violations
@@ -16,6 +17,10 @@ from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
 from domain.shapes import Mechanics
 from domain.state import State
 from tamp.search.conflicts import ConflictMemo, boundary_motion
+
+if TYPE_CHECKING:
+    from domain.model import Uncertainty
+    from tamp.robust.corners import CornerJudge
 
 
 @dataclass(frozen=True, slots=True)
@@ -68,6 +73,8 @@ class Oracle:
     ``blocking``: rejections by (kind, id) — the interlinks, cables and manipulators that
     broke, which the no-plan reason reports. ``conflicts``: the failures seen, by cause
     (:mod:`tamp.search.conflicts`); a set that repeats one is rejected without solving.
+    ``robust``: an uncertainty whose corners every set must hold at too
+    (:class:`tamp.robust.corners.CornerJudge`, in ``corners``); None judges nominally.
     """
 
     problem: Problem
@@ -78,10 +85,16 @@ class Oracle:
     pruned: Counter[str] = field(default_factory=Counter)
     blocking: Counter[tuple[str, str]] = field(default_factory=Counter)
     conflicts: ConflictMemo = field(init=False)
+    robust: Uncertainty | None = None
+    corners: CornerJudge | None = field(init=False, default=None)
     _memo: dict[tuple[int, tuple[object, ...]], Judgement] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.conflicts = ConflictMemo(self.problem)
+        if self.robust is not None:
+            from tamp.robust.corners import CornerJudge
+
+            self.corners = CornerJudge(self.problem, self.robust, self.motion_samples)
 
     def judge(self, node_id: int, state: State, actions: ActionSet, step: int) -> Judgement:
         """The verdict on ``actions`` applied to ``state`` (the state of node ``node_id``)
@@ -106,6 +119,10 @@ class Oracle:
             broken = list(out.violations) + state_violations(self.problem, out.state, step)
             verdict = Judgement(None if broken else out.state, tuple(broken), out.state)
             self.conflicts.learn(state, motion, tuple(broken))
+            if verdict.ok and self.corners is not None:
+                at_corners = self.corners.judge(state, out.state, actions, step)
+                if at_corners:
+                    verdict = Judgement(None, tuple(at_corners), out.state)
         if not verdict.ok:
             self._count(verdict.violations)
         self._memo[key] = verdict

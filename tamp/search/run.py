@@ -83,7 +83,7 @@ def run_search(
     t0 = time.perf_counter()
     options = options if options is not None else SearchOptions()
     mech = Mechanics(problem)
-    oracle = Oracle(problem, mech, options.motion_samples)
+    oracle = Oracle(problem, mech, options.motion_samples, robust=options.robust)
     search = Search(problem, config, options, oracle, config.deadline(), started=t0)
     state = initial_state(problem, mech)
     broken = state_violations(problem, state)
@@ -156,6 +156,7 @@ def _result(
         "oracle_memo_hits": oracle.memo_hits,
         "conflict_hits": oracle.conflicts.hits,
         **oracle.mech.stats(),
+        **(oracle.corners.stats() if oracle.corners is not None else {}),
         "cache_hits": oracle.mech.memo_hits,
         **{
             k: v for k, v in sorted(search.counters.items()) if k not in ("expansions", "generated")
