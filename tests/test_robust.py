@@ -213,3 +213,43 @@ def test_no_robust_plan_names_the_corner(two: Problem) -> None:
         assert out.result.status is PlanStatus.NO_PLAN
         assert "corner interlinks -0.15 m" in out.result.reason
         assert "interlink l1" in out.result.reason
+
+
+def test_rows_carry_the_robust_share_and_read_without_it() -> None:
+    from tamp.suite.rows import Row, RowStatus, format_table, row_from_data
+
+    row = Row("f.yaml", "p", "tamp", 0, RowStatus.SOLVED, True, True, True, 1.0)
+    robust = Row(
+        "f.yaml",
+        "p",
+        "tamp",
+        0,
+        RowStatus.SOLVED,
+        True,
+        True,
+        True,
+        1.0,
+        robust_share=0.75,
+        worst_slack=-0.002,
+    )
+    assert row_from_data(robust.to_data(), "here") == robust
+    old = {k: v for k, v in row.to_data().items() if k not in ("robust_share", "worst_slack")}
+    assert row_from_data(old, "here") == row and row.robust_share is None
+    assert "75%" in format_table([robust]) and "-0.002" in format_table([robust])
+    assert "robust" not in format_table([row])
+    assert pickle.loads(pickle.dumps(robust)) == robust
+    with pytest.raises(ValueError, match="worst_slack"):
+        row_from_data({**robust.to_data(), "worst_slack": "low"}, "here")
+
+
+def test_bench_robust_rows_and_report_figure(tmp_path: Path) -> None:
+    out = tmp_path / "rows.jsonl"
+    ran = cli("bench", TWO, "--planners", "heuristic", "--robust", "--members", "1", "-o", out)
+    assert ran.returncode == 0, ran.stderr
+    (line,) = [json.loads(x) for x in out.read_text().splitlines()[1:]]
+    assert line["robust_share"] == 1.0
+    assert line["worst_slack"] is not None and 0 < line["worst_slack"] <= 0.4
+    report = cli("report", out, "-o", tmp_path / "report")
+    assert report.returncode == 0, report.stderr
+    assert (tmp_path / "report" / "worst_slack.png").stat().st_size > 1000
+    assert "worst_slack.png" in (tmp_path / "report" / "report.md").read_text()

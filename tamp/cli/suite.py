@@ -66,6 +66,15 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         "rows to a results file of their own (rows are keyed by problem, planner and seed)",
     )
     decompose_flag(p)
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="also validate each valid plan on the problem's ensemble (its uncertainty block, "
+        "default EI +-20%%, w +-5%%: 4 corners + --members samples): robust share, worst slack",
+    )
+    p.add_argument(
+        "--members", type=_jobs, default=16, metavar="K", help="samples of --robust (default 16)"
+    )
     p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
 
 
@@ -140,6 +149,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
         decompose=args.decompose,
     )
     tasks = make_tasks(files, problems, planners, config)
+    if args.robust:
+        from dataclasses import replace
+
+        from tamp.suite.task import RobustCheck
+
+        check = RobustCheck(members=args.members, seed=args.seed)
+        tasks = [replace(t, robust=check) for t in tasks]
     try:
         options = ExecutorOptions(
             jobs=args.jobs, scheduler=args.scheduler, memory_mb=args.memory_limit

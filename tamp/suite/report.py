@@ -127,6 +127,13 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
         ("img", "plan_quality.png", "action sets and actions against the heuristic planner"),
         ("h2", "Shape solves and oracle calls"),
         ("img", "effort.png", "shape solves and oracle calls per task"),
+    ]
+    if any(r.robust_share is not None for r in rows):
+        blocks += [
+            ("h2", "Robustness (bench --robust)"),
+            ("img", "worst_slack.png", "worst interlink slack over each plan's ensemble"),
+        ]
+    blocks += [
         ("h2", "Per problem"),
     ]
     per_header = ["problem", "family", "expected", "cables", "interlinks"]
@@ -257,6 +264,10 @@ def write_report(results: Results, out: Path, source: str = "") -> list[Path]:
     }
     if any(r.family for r in rows):
         pictures["coverage_by_family.png"] = figures.coverage_by_family(rows, planners)
+    from tamp.suite.robust_figure import has_robust, worst_slack_figure
+
+    if has_robust(rows):
+        pictures["worst_slack.png"] = worst_slack_figure(rows, planners)
     written = []
     for name, data in pictures.items():
         write_bytes_atomic(out / name, data)

@@ -60,7 +60,11 @@ class Row:
     (``feasible`` / ``infeasible`` / '') come from the problem's metadata. ``reason`` says
     why a run did not solve ('' on success). ``counters`` holds every integer counter of
     the planner's stats (nested ones as ``outer.inner``: ``cache_hits``,
-    ``resolutions.single_step``, ``expansions``...).
+    ``resolutions.single_step``, ``expansions``...). ``robust_share`` and ``worst_slack``
+    (``bench --robust``) are the share of ensemble members on which the plan is valid and
+    the smallest interlink slack [m] over every set and member
+    (:func:`tamp.robust.robust_validate`); None without ``--robust`` or without a valid plan
+    (``worst_slack`` also without interlinks).
     """
 
     file: str
@@ -85,6 +89,8 @@ class Row:
     expected: str = ""
     reason: str = ""
     counters: dict[str, int] = field(default_factory=dict)
+    robust_share: float | None = None
+    worst_slack: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.status, RowStatus):
@@ -128,6 +134,8 @@ class Row:
 
 ROW_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Row))
 """The fields of :class:`Row`, in order (the keys of its JSON form)."""
+OPTIONAL_FIELDS = frozenset({"robust_share", "worst_slack"})
+"""Row fields a results file may omit (None then)."""
 
 
 def row_from_data(data: Any, where: str) -> Row:
@@ -143,9 +151,16 @@ def row_from_data(data: Any, where: str) -> Row:
         raise ValueError(f"{where}: unknown row field {unknown[0]!r}")
     values: dict[str, Any] = {}
     for f in fields(Row):
+        if f.name not in data and f.name in OPTIONAL_FIELDS:
+            continue  # a row of a run without --robust, or from before it existed
         if f.name not in data:
             raise ValueError(f"{where}: missing row field {f.name!r}")
         value = data[f.name]
+        if f.name in OPTIONAL_FIELDS:
+            if value is not None and not _has_type(value, "float"):
+                raise ValueError(f"{where}: {f.name}: expected a number or null, got {value!r}")
+            values[f.name] = None if value is None else float(value)
+            continue
         if f.name == "counters":
             if not isinstance(value, dict) or not all(
                 isinstance(k, str) and _has_type(v, "int") for k, v in value.items()
@@ -190,12 +205,24 @@ def format_table(rows: Sequence[Row]) -> str:
         f"{'problem':<{wp}}{'planner':<{wn}}{'status':<14}{'valid':>5}{'motion':>7}{'time s':>8}"
         f"{'sets':>6}{'actions':>8}{'solves':>8}{'oracle':>8}  reason"
     ]
+    robust = any(r.robust_share is not None for r in rows)
+    if robust:
+        lines[0] = lines[0].replace("  reason", f"{'robust':>8}{'slack m':>9}  reason")
     for r in rows:
         valid = "-" if not r.success else "yes" if r.valid else "NO"
         motion = "-" if not r.valid else "yes" if r.motion_valid else "NO"
         lines.append(
             f"{r.problem:<{wp}}{r.planner:<{wn}}{r.status.value:<14}{valid:>5}{motion:>7}"
             f"{r.time_s:>8.2f}"
-            f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}  {r.reason}"
+            f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}"
+            + (_robust_cells(r) if robust else "")
+            + f"  {r.reason}"
         )
     return "\n".join(lines)
+
+
+def _robust_cells(r: Row) -> str:
+    """``bench --robust`` columns: the robust share [%] and the worst slack [m], or -."""
+    share = "-" if r.robust_share is None else f"{100 * r.robust_share:.0f}%"
+    slack = "-" if r.worst_slack is None else f"{r.worst_slack:.3f}"
+    return f"{share:>8}{slack:>9}"

@@ -16,7 +16,7 @@ from typing import Any
 
 from domain import InputError, validate_plan
 from domain.initial import check_initial_state
-from domain.model import Problem
+from domain.model import Problem, Uncertainty
 from tamp.planner import PLANNERS, PlannerConfig, PlanResult, PlanStatus, get_planner
 from tamp.suite.rows import MOTION_SAMPLES, Row, RowStatus
 
@@ -39,11 +39,23 @@ class Task:
     planner: str
     entry: tuple[str, str] | None
     config: PlannerConfig
+    robust: RobustCheck | None = None
 
     @property
     def key(self) -> tuple[str, str, int]:
         """(problem file, planner, seed), as :attr:`Row.key`."""
         return (self.file, self.planner, self.config.seed)
+
+
+@dataclass(frozen=True, slots=True)
+class RobustCheck:
+    """``bench --robust``: validate a task's plan on an ensemble of ``members`` samples
+    (seed ``seed``) beside the corners of ``uncertainty`` (None: the problem's block, else
+    the default one), in the worker."""
+
+    uncertainty: Uncertainty | None = None
+    members: int = 16
+    seed: int = 0
 
 
 def make_task(file: str, problem: Problem, planner: str, config: PlannerConfig) -> Task:
@@ -105,6 +117,19 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         reason = result.reason or "the validator rejects the plan"
     else:
         status, reason = RowStatus(result.status.value), result.reason
+    robust: dict[str, Any] = {}
+    if task.robust is not None and plan is not None and report is not None and report.valid:
+        from tamp.robust import robust_validate
+
+        check = task.robust
+        ensemble = robust_validate(
+            task.problem,
+            plan,
+            uncertainty=check.uncertainty,
+            members=check.members,
+            seed=check.seed,
+        )
+        robust = {"robust_share": ensemble.share, "worst_slack": ensemble.worst_slack}
     peak = _peak_rss_mb()
     return _row(
         task,
@@ -121,6 +146,7 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         rss_growth_mb=round(max(peak - peak_before, 0.0), 1),
         reason=reason,
         counters=integer_counters(result.stats),
+        **robust,
     )
 
 
