@@ -1,0 +1,475 @@
+"""Robustness evidence: are nominal plans robust, does ``--robust`` find robust ones, and
+what does robustness cost. Writes ``docs/robustness.md``.
+
+Run: ``.venv/bin/python bench/robust.py timing`` (robust validation of paper_3x2 with its 4
+corners + 16 samples against the nominal replay; ``plan --robust`` with tamp on paper_3x2
+and on the 20-cable bay of ``bench/limits.py`` against the nominal plan; medians of
+``--repeats``), ``.venv/bin/python bench/robust.py sweep`` (every shipped problem and the
+smoke, needs-two and families suites, planned with heuristic, tamp and tamp --optimize;
+each valid plan validated on the ensemble of EI ± 10 % / ± 20 % with w ± 5 %; where it is
+not robust, ``--robust`` with the same planner), then ``.venv/bin/python bench/robust.py
+write``. Rows stream to ``out/robust/*.jsonl`` and a restarted sweep skips the rows it has.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import logging
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "out" / "robust"
+SUITES = ("smoke", "needs-two", "families")
+PLANNERS = ("heuristic", "tamp", "tamp --optimize")
+LEVELS = {"EI ±10 %, w ±5 %": (0.10, 0.05), "EI ±20 %, w ±5 %": (0.20, 0.05)}
+
+
+def _uncertainty(ei: float, w: float) -> Any:
+    from domain.model import CableUncertainty, Uncertainty
+
+    return Uncertainty(cables=CableUncertainty(bending_stiffness=ei, weight=w))
+
+
+def problem_files() -> list[tuple[str, Path]]:
+    """(suite, file) of every shipped problem and suite problem, each distinct file once."""
+    seen: set[str] = set()
+    out = []
+    groups = [("shipped", sorted(ROOT.glob("problems/*.yaml")))]
+    groups += [(s, sorted((ROOT / "problems/suites" / s).glob("*.yaml"))) for s in SUITES]
+    for suite, files in groups:
+        for f in files:
+            if f.name == "index.yaml":
+                continue
+            digest = hashlib.sha256(f.read_bytes()).hexdigest()
+            if digest not in seen:
+                seen.add(digest)
+                out.append((suite, f))
+    return out
+
+
+def sweep_job(job: tuple[str, str, str, float, float, int]) -> dict[str, Any]:
+    """Plan one problem with one planner, validate the plan on both ensembles, and plan
+    robustly where it is not robust. Never raises: errors are in the row."""
+    suite, file, planner, limit, robust_limit, members = job
+    logging.basicConfig(level=logging.ERROR)
+    from domain import InputError, load_problem, validate_plan
+    from tamp.planner import PlannerConfig, plan
+    from tamp.robust import robust_validate
+    from tamp.robust.plan import plan_robust
+
+    row: dict[str, Any] = {"suite": suite, "file": file, "planner": planner}
+    try:
+        problem = load_problem(ROOT / file)
+    except InputError as exc:
+        row.update(status="bad-input", reason=str(exc)[:200])
+        return row
+    name = planner.split()[0]
+    optimize = planner.endswith("--optimize")
+    t0 = time.perf_counter()
+    result = plan(problem, name, PlannerConfig(time_limit_s=limit, optimize=optimize))
+    row.update(
+        problem=problem.name,
+        status=result.status.value,
+        plan_s=round(time.perf_counter() - t0, 3),
+        sets=len(result.plan.action_sets) if result.plan else 0,
+    )
+    if result.plan is None or not validate_plan(problem, result.plan).valid:
+        row["valid"] = False
+        return row
+    row["valid"] = True
+    for level, (ei, w) in LEVELS.items():
+        u = _uncertainty(ei, w)
+        t1 = time.perf_counter()
+        rep = robust_validate(problem, result.plan, uncertainty=u, members=members, jobs=1)
+        entry: dict[str, Any] = {
+            "robust": rep.robust,
+            "share": rep.share,
+            "worst_slack": rep.worst_slack,
+            "validate_s": round(time.perf_counter() - t1, 3),
+            "failing": sorted({f.member for f in rep.failures})[:4],
+        }
+        if not rep.robust and not optimize:
+            t2 = time.perf_counter()
+            out = plan_robust(
+                problem,
+                name,
+                PlannerConfig(time_limit_s=robust_limit),
+                uncertainty=u,
+                members=members,
+            )
+            r = out.result
+            entry["robust_plan"] = {
+                "status": r.status.value,
+                "robust": out.report is not None and out.report.robust,
+                "share": None if out.report is None else out.report.share,
+                "sets": len(r.plan.action_sets) if r.plan else 0,
+                "time_s": round(time.perf_counter() - t2, 3),
+                "reason": r.reason[:160],
+            }
+        row[level] = entry
+    return row
+
+
+def _done(path: Path) -> set[tuple[str, str]]:
+    if not path.exists():
+        return set()
+    return {(r["file"], r["planner"]) for r in map(json.loads, path.read_text().splitlines())}
+
+
+def sweep(args: argparse.Namespace) -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    path = OUT / "sweep.jsonl"
+    done = _done(path)
+    jobs = [
+        (suite, str(f.relative_to(ROOT)), p, args.time_limit, args.robust_limit, args.members)
+        for suite, f in problem_files()
+        for p in PLANNERS
+        if (str(f.relative_to(ROOT)), p) not in done
+    ]
+    print(f"{len(jobs)} jobs ({len(done)} done) on {args.jobs} processes", file=sys.stderr)
+    with ProcessPoolExecutor(args.jobs) as pool, path.open("a") as sink:
+        futures = [pool.submit(sweep_job, j) for j in jobs]
+        for k, fut in enumerate(as_completed(futures), 1):
+            row = fut.result()
+            sink.write(json.dumps(row) + "\n")
+            sink.flush()
+            print(
+                f"[{k}/{len(jobs)}] {row['file']} {row['planner']}: {row.get('status')}",
+                file=sys.stderr,
+            )
+
+
+def _median_time(fun: Any, repeats: int) -> tuple[float, Any]:
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fun()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def timing(args: argparse.Namespace) -> None:
+    sys.path.insert(0, str(ROOT / "bench"))
+    from limits import twenty_cables
+
+    from domain import load_plan, load_problem, validate_plan
+    from domain.problem_io import problem_from_data
+    from tamp.planner import PlannerConfig, plan
+    from tamp.robust import robust_validate
+    from tamp.robust.plan import plan_robust
+
+    OUT.mkdir(parents=True, exist_ok=True)
+    u = _uncertainty(0.2, 0.05)
+    paper = load_problem(ROOT / "problems/paper_3x2.yaml")
+    paper_plan = load_plan(ROOT / "problems/paper_3x2.plan.json")
+    rows: dict[str, Any] = {"repeats": args.repeats}
+    nominal_s, _ = _median_time(lambda: validate_plan(paper, paper_plan), args.repeats)
+    rows["nominal_replay_s"] = nominal_s
+    for jobs in (1, 2):
+        t, rep = _median_time(
+            lambda jobs=jobs: robust_validate(
+                paper, paper_plan, uncertainty=u, members=16, jobs=jobs
+            ),
+            args.repeats,
+        )
+        rows[f"robust_validate_jobs{jobs}_s"] = t
+        rows[f"robust_validate_jobs{jobs}_used"] = rep.stats["jobs"]
+        rows["robust_validate_members"] = len(rep.members)
+        rows["paper_plan_share"] = rep.share
+    bay = problem_from_data(twenty_cables(), "20-cables")
+    for label, problem in (("paper_3x2", paper), ("bay20", bay)):
+        config = PlannerConfig(time_limit_s=args.time_limit)
+        t, res = _median_time(lambda p=problem, c=config: plan(p, "tamp", c), args.repeats)
+        rows[f"{label}_plan_s"] = t
+        rows[f"{label}_plan_sets"] = len(res.plan.action_sets) if res.plan else None
+        t, out = _median_time(
+            lambda p=problem, c=config: plan_robust(
+                p, "tamp", c, uncertainty=u, members=16, jobs=2
+            ),
+            args.repeats,
+        )
+        rows[f"{label}_robust_plan_s"] = t
+        rows[f"{label}_robust_search_s"] = out.result.stats.get("time_s")
+        rows[f"{label}_robust_status"] = out.result.status.value
+        rows[f"{label}_robust_sets"] = len(out.result.plan.action_sets) if out.result.plan else None
+        rows[f"{label}_robust_share"] = None if out.report is None else out.report.share
+        print(json.dumps(rows), file=sys.stderr)
+    (OUT / "timing.json").write_text(json.dumps(rows, indent=1) + "\n")
+    print(json.dumps(rows, indent=1))
+
+
+def _md_table(header: list[str], rows: list[list[Any]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out
+
+
+def _median(values: list[float]) -> str:
+    return f"{statistics.median(values):.2f}" if values else "-"
+
+
+def write(args: argparse.Namespace) -> None:
+    path = OUT / "sweep.jsonl"
+    rows = [json.loads(x) for x in path.read_text().splitlines()] if path.exists() else []
+    timing_rows = (
+        json.loads((OUT / "timing.json").read_text()) if (OUT / "timing.json").exists() else {}
+    )
+    lines = [DOC_HEAD.strip(), ""]
+    if timing_rows:
+        t = timing_rows
+        # the robust run replays the nominal problem too: members + 1 replays
+        per_member = t["nominal_replay_s"] * (t["robust_validate_members"] + 1)
+        lines += ["## What robustness costs", "", TIMING_TEXT.format(**t).strip(), ""]
+        lines += _md_table(
+            ["run", "nominal [s]", "robust [s]", "ratio"],
+            [
+                [
+                    f"validate paper_3x2, {t['robust_validate_members']} members, 1 process",
+                    f"{t['nominal_replay_s']:.2f} per member",
+                    f"{t['robust_validate_jobs1_s']:.2f}",
+                    f"{t['robust_validate_jobs1_s'] / per_member:.2f} per member",
+                ],
+                [
+                    f"validate paper_3x2, {t['robust_validate_members']} members, 2 processes",
+                    f"{t['nominal_replay_s']:.2f} per member",
+                    f"{t['robust_validate_jobs2_s']:.2f}",
+                    f"{t['robust_validate_jobs2_s'] / per_member:.2f} per member",
+                ],
+                *[
+                    [
+                        f"plan --robust tamp {label} ({t[f'{label}_robust_status']}, "
+                        f"{t[f'{label}_robust_sets']} sets vs {t[f'{label}_plan_sets']})",
+                        f"{t[f'{label}_plan_s']:.2f}",
+                        f"{t[f'{label}_robust_plan_s']:.2f} "
+                        f"(search {t[f'{label}_robust_search_s']})",
+                        f"{t[f'{label}_robust_plan_s'] / t[f'{label}_plan_s']:.2f}",
+                    ]
+                    for label in ("paper_3x2", "bay20")
+                    if f"{label}_robust_plan_s" in t
+                ],
+            ],
+        )
+        lines.append("")
+    if rows:
+        lines += ["## Are nominal plans robust?", "", SWEEP_TEXT.strip(), ""]
+        for level in LEVELS:
+            lines += [f"### {level}", ""]
+            table = []
+            for suite in ("shipped", *SUITES):
+                for planner in PLANNERS:
+                    mine = [r for r in rows if r["suite"] == suite and r["planner"] == planner]
+                    if not mine:
+                        continue
+                    valid = [r for r in mine if r.get("valid") and level in r]
+                    robust = [r for r in valid if r[level]["robust"]]
+                    slack = [
+                        r[level]["worst_slack"]
+                        for r in valid
+                        if r[level]["worst_slack"] is not None
+                    ]
+                    fixed = [r for r in valid if r[level].get("robust_plan", {}).get("robust")]
+                    tried = [r for r in valid if "robust_plan" in r[level]]
+                    extra = [r[level]["robust_plan"]["sets"] - r["sets"] for r in fixed]
+                    ratio = [
+                        r[level]["robust_plan"]["time_s"] / max(r["plan_s"], 1e-3) for r in fixed
+                    ]
+                    table.append(
+                        [
+                            suite,
+                            planner,
+                            f"{len(valid)}/{len(mine)}",
+                            f"{len(robust)}/{len(valid)}" if valid else "-",
+                            _median(slack) if slack else "-",
+                            f"{len(fixed)}/{len(tried)}" if tried else "-",
+                            _median([float(x) for x in extra]) if extra else "-",
+                            _median(ratio) if ratio else "-",
+                        ]
+                    )
+            lines += _md_table(
+                [
+                    "suite",
+                    "planner",
+                    "valid plans",
+                    "robust of valid",
+                    "median worst slack [m]",
+                    "--robust finds one",
+                    "median extra sets",
+                    "median time ratio",
+                ],
+                table,
+            )
+            lines.append("")
+        lines += ["### Nominal plans that are not robust", ""]
+        detail = []
+        for r in rows:
+            for level in LEVELS:
+                e = r.get(level)
+                if e and not e["robust"]:
+                    rp = e.get("robust_plan")
+                    found = (
+                        "-"
+                        if rp is None
+                        else (
+                            f"{rp['status']}, {rp['sets']} sets, {rp['time_s']:.1f} s"
+                            + (", robust" if rp["robust"] else f", share {rp['share']}")
+                        )
+                    )
+                    detail.append(
+                        [
+                            r["problem"],
+                            r["planner"],
+                            level,
+                            f"{e['share']:.2f}",
+                            "-" if e["worst_slack"] is None else f"{e['worst_slack']:.3f}",
+                            ", ".join(e["failing"]) or "-",
+                            found,
+                        ]
+                    )
+        lines += (
+            _md_table(
+                [
+                    "problem",
+                    "planner",
+                    "uncertainty",
+                    "share",
+                    "worst slack [m]",
+                    "failing members",
+                    "--robust",
+                ],
+                detail,
+            )
+            if detail
+            else ["none"]
+        )
+        lines.append("")
+    lines += [DOC_TAIL.strip(), ""]
+    (ROOT / "docs" / "robustness.md").write_text("\n".join(lines))
+    print("wrote docs/robustness.md")
+
+
+DOC_HEAD = """
+# Robustness: plans that survive what is not known exactly
+
+A real harness is not its data sheet: a bundle's bending stiffness is known to ±20–30 %,
+its weight to a few per cent, an interlink's length to a centimetre. The optional
+`uncertainty` block of a problem file ([format](format.md#uncertainty)) says how far each
+parameter may be off; without it a problem is nominal only, as before.
+
+## What dlotamp does with it
+
+- **Slack, always.** `dlotamp validate` prints, and `--json` reports under `margins`, for
+  the initial state and after every set the smallest interlink slack (length − distance
+  [m], with the interlink) and the largest chord / arc of a piece held at both ends (with
+  the cable and the piece) — `domain/margins.py`. `dlotamp render` colours interlinks on a
+  scale from orange (no slack left) to green (a quarter of the usable length or more),
+  red at or beyond the limit.
+- **Ensembles** (`domain/ensemble.py`): the corners of the global scalings (every cable's
+  EI low or high × every cable's w low or high, each cable by its own tolerance, every
+  interlink at its shortest; GJ, clamps and grips nominal at the corners), then K samples
+  drawn with a seeded generator (each cable's EI, GJ and w, each interlink length, each
+  clamp coordinate and each grip's arc length independently and uniformly within their
+  tolerances). Same problem, uncertainty, K and seed: same ensemble. A member keeps what it
+  changed (`Draw`), so `Member.only(parameter)` is the member with every other parameter
+  nominal.
+- **Robust validation**: `dlotamp validate PROBLEM PLAN --robust [--members K] [--seed S]
+  [--robust-jobs N]` (`tamp/robust/validate.py`) replays the plan on the nominal problem
+  and on every member and reports the share of members the plan is valid on, the worst
+  slack of every set over the ensemble (with the member), and for every failing set the
+  first member that fails it (corners first) and the parameter that fails it: the one
+  whose perturbation alone still breaks that set (one more replay per parameter the
+  member changes, for at most 8 members), or "the combination" when none alone does.
+  Members replay in `N` spawned worker processes that share nothing mutable (each member
+  pickles; `tamp/robust/replay.py`), or in the calling process when the nominal replay
+  says the work would not pay for starting workers (`POOL_WORTH_S`, 4 s per worker). The
+  pool is `concurrent.futures` with the suite's worker set-up (`tamp/suite/pool.py`:
+  workers ignore SIGINT and die with their parent): the suite's executors run planner
+  tasks into rows, not replays. Exit 0 only when the plan is valid and robust.
+- **Robust planning**: `dlotamp plan PROBLEM --robust [--members K] [--margin M]`
+  (`tamp/robust/plan.py`). With `--planner tamp` every candidate action set is judged at
+  the nominal parameters and then at each corner, from that corner's own state after the
+  same earlier sets (`tamp/robust/corners.py`, hooked into the search's oracle by
+  `SearchOptions.robust`); a set that breaks a corner is rejected (and may be repaired)
+  like one that breaks the nominal problem. The heuristic and the symbolic planners have no
+  step at which a set could be judged elsewhere, so they generate and test: plan the
+  nominal problem, then each corner problem as if it were nominal, then the nominal problem
+  with the interlink margin raised to 25 % and 50 % of the shortest usable length; the
+  first plan valid at the nominal parameters and at every corner is taken. Either way the
+  plan is then validated on the whole ensemble (a plan that holds at the corners may still
+  fail on a sample; the answer then gives the share). When no plan holds, the answer says
+  so with the corner — hence the parameters — that rejected the most sets (tamp), that
+  every tried plan broke (the others), or whose initial state already breaks a rule.
+  `--margin M` asks for a slack of at least M m on every interlink at the nominal
+  parameters: the problem is planned with `interlink_margin` raised to M, so every state the
+  planner's own validator accepts has distance < length − M; the plan is then validated at
+  the problem's own margin and the smallest slack printed. With `--robust` too, the corners
+  keep the margin.
+- **In suites**: `dlotamp bench --robust [--members K]` replays each valid plan on the
+  problem's ensemble in its worker; rows gain `robust_share` and `worst_slack`, the table
+  two columns, and `dlotamp report` a figure of the worst slack per problem and planner
+  ([suites](suites.md)).
+
+Generated by `bench/robust.py` (`timing`, `sweep`, then `write`). **The machine was
+shared by about six agents on 2 cores while these numbers were taken: times are
+indicative only**, and the sweep's planning time limits (below) make timeouts more likely
+than on an idle machine.
+"""
+
+TIMING_TEXT = """
+Medians of {repeats} runs, EI ±20 %, w ±5 %. The robust validation replays the nominal
+plan `problems/paper_3x2.plan.json` on the nominal problem and on the 4 corners + 16
+samples; its ratio is the time per member against the nominal replay of one. `plan --robust`
+is the whole robust run (corner-checked search, then the 20-member validation with 2
+processes) against the nominal `plan --planner tamp`; the search alone in brackets.
+"""
+
+SWEEP_TEXT = """
+Every shipped problem (`problems/*.yaml`) and the `smoke`, `needs-two` and `families`
+suites (each distinct file once), planned by the heuristic, tamp and tamp --optimize;
+each valid plan validated on an ensemble of 4 corners + 4 seeded samples per uncertainty.
+"robust of valid": the plans valid on every member. "--robust finds one": for the nominal
+plans that are not robust (heuristic and tamp only; tamp --optimize is not re-planned),
+how many `plan --robust` with the same planner turns into a plan valid on the whole
+ensemble; "median extra sets" and "median time ratio" compare those robust plans with the
+nominal ones (robust run time, final ensemble validation included, over nominal planning
+time).
+"""
+
+DOC_TAIL = """
+## Limits
+
+- The corners scale every cable together; a plan can fail where one cable is soft and its
+  neighbour stiff, which only the samples see. The robust search guarantees the corners,
+  not the samples.
+- Margins and the ensemble are checked at the set ends and, with `--motion-samples`, at
+  the samples of each motion; the margins reported are those of the set ends.
+- Attribution replays one parameter at a time; a failure that needs two parameters at
+  once is reported as "the combination of its parameters".
+"""
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="what", required=True)
+    p = sub.add_parser("sweep")
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--time-limit", type=float, default=30.0)
+    p.add_argument("--robust-limit", type=float, default=60.0)
+    p.add_argument("--members", type=int, default=4)
+    p = sub.add_parser("timing")
+    p.add_argument("--repeats", type=int, default=1)
+    p.add_argument("--time-limit", type=float, default=120.0)
+    sub.add_parser("write")
+    args = parser.parse_args(argv)
+    {"sweep": sweep, "timing": timing, "write": write}[args.what](args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
