@@ -19,7 +19,7 @@ from domain.shapes import Mechanics
 from domain.state import initial_state
 from geometry import Pose
 from tamp.robust import robust_validate
-from tamp.robust.replay import replay_all, replay_member
+from tamp.robust.replay import member_pool, replay_all, replay_member
 
 ROOT = Path(__file__).parents[1]
 TWO = ROOT / "problems" / "two_cables.yaml"
@@ -156,8 +156,9 @@ def test_validate_robust_json_names_the_corner(two: Problem, tmp_path: Path) -> 
 def test_members_replay_alike_in_worker_processes(two: Problem) -> None:
     plan = ei_corner_plan(two)
     crowd = ensemble(two, EI, 2, seed=0)
-    here = replay_all(crowd, plan, jobs=1)
-    there = replay_all(crowd, plan, jobs=2)
+    here = replay_all(crowd, plan)
+    with member_pool(2) as pool:
+        there = replay_all(crowd, plan, pool=pool)
     assert [(r.member, r.valid, r.failing_steps()) for r in here] == [
         (r.member, r.valid, r.failing_steps()) for r in there
     ]

@@ -2,10 +2,10 @@
 
 :func:`replay_member` is a pure function of picklable data (a member, a plan, the motion
 samples) that returns a :class:`MemberResult`, small and picklable too: the states stay in
-the worker. :func:`replay_all` runs it over many members, in this process (``jobs`` = 1)
-or in ``jobs`` spawned worker processes that share nothing mutable: each builds its own
-:class:`~domain.shapes.Mechanics` per member, and the pool ends with the call (workers
-die with the parent, as the suite's ``process`` executor's do).
+the worker. :func:`replay_all` runs it over many members, in this process or in a
+:func:`member_pool` of spawned worker processes that share nothing mutable: each builds its
+own :class:`~domain.shapes.Mechanics` per member; the workers end with the pool and die
+with the parent, as the suite's ``process`` executor's do.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import logging
 import multiprocessing
 import signal
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 
 from domain.checks import Violation
@@ -65,19 +65,25 @@ def _init_worker() -> None:
     logging.basicConfig(level=logging.ERROR)
 
 
-def replay_all(
-    members: Sequence[Member], plan: Plan, *, jobs: int = 1, motion_samples: int = 0
-) -> list[MemberResult]:
-    """:func:`replay_member` of every member, in the members' order. ``jobs`` > 1 (and
-    more than one member) replays in that many spawned worker processes; ValueError for
-    ``jobs`` < 1."""
+def member_pool(jobs: int) -> ProcessPoolExecutor:
+    """A pool of ``jobs`` spawned worker processes for :func:`replay_all` (a context
+    manager: leaving it ends the workers). ValueError for ``jobs`` < 1."""
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    work = [(m, plan, motion_samples) for m in members]
-    if jobs == 1 or len(work) < 2:
-        return [replay_member(job) for job in work]
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        max_workers=min(jobs, len(work)), mp_context=ctx, initializer=_init_worker
-    ) as pool:
-        return list(pool.map(replay_member, work))
+    return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker)
+
+
+def replay_all(
+    members: Sequence[Member],
+    plan: Plan,
+    *,
+    pool: Executor | None = None,
+    motion_samples: int = 0,
+) -> list[MemberResult]:
+    """:func:`replay_member` of every member, in the members' order: in ``pool`` (e.g.
+    :func:`member_pool`) when one is given and there are several members, else here."""
+    work = [(m, plan, motion_samples) for m in members]
+    if pool is None or len(work) < 2:
+        return [replay_member(job) for job in work]
+    return list(pool.map(replay_member, work))

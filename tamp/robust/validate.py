@@ -11,8 +11,10 @@ once per parameter it changes), or the combination when none alone does.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,7 +22,7 @@ from domain.checks import Violation
 from domain.ensemble import SHORT, Draw, Member, MemberKind, ensemble
 from domain.model import Problem, Uncertainty
 from domain.plan import Plan
-from tamp.robust.replay import MemberResult, replay_all, replay_member
+from tamp.robust.replay import MemberResult, member_pool, replay_all, replay_member
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,11 +148,15 @@ def robust_validate(
     nominal = Member("nominal", MemberKind.NOMINAL, Draw(), problem)
     nominal_result = replay_member((nominal, plan, motion_samples))
     # worker processes pay off only when the replays outweigh starting them
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
     if nominal_result.time_s * len(crowd) < POOL_WORTH_S * min(jobs, len(crowd)):
         jobs = 1
-    member_results = replay_all(crowd, plan, jobs=jobs, motion_samples=motion_samples)
-    t_replay = time.perf_counter() - t0
-    failures = _failures(problem, plan, crowd, member_results, jobs, motion_samples)
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(member_pool(min(jobs, len(crowd)))) if jobs > 1 else None
+        member_results = replay_all(crowd, plan, pool=pool, motion_samples=motion_samples)
+        t_replay = time.perf_counter() - t0
+        failures = _failures(problem, plan, crowd, member_results, pool, motion_samples)
     stats = {
         "members": len(crowd),
         "jobs": jobs,
@@ -189,7 +195,7 @@ def _failures(
     plan: Plan,
     crowd: Sequence[Member],
     results: Sequence[MemberResult],
-    jobs: int,
+    pool: Executor | None,
     motion_samples: int,
 ) -> tuple[Failure, ...]:
     """One :class:`Failure` per failing step: its first failing member, traced."""
@@ -205,7 +211,7 @@ def _failures(
         for p in by_name[name].draw.changed()
     ]
     probe_results = replay_all(
-        [m for _, _, m in probes], plan, jobs=jobs, motion_samples=motion_samples
+        [m for _, _, m in probes], plan, pool=pool, motion_samples=motion_samples
     )
     breaks: dict[tuple[str, str], tuple[int | None, ...]] = {
         (name, p): r.failing_steps() for (name, p, _), r in zip(probes, probe_results, strict=True)
