@@ -127,10 +127,12 @@ def sweep(args: argparse.Namespace) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     path = OUT / "sweep.jsonl"
     done = _done(path)
+    # heuristic and tamp over every suite first, tamp --optimize (the slowest) last
     jobs = [
         (suite, str(f.relative_to(ROOT)), p, args.time_limit, args.robust_limit, args.members)
+        for group in (PLANNERS[:2], PLANNERS[2:])
         for suite, f in problem_files()
-        for p in PLANNERS
+        for p in group
         if (str(f.relative_to(ROOT)), p) not in done
     ]
     print(f"{len(jobs)} jobs ({len(done)} done) on {args.jobs} processes", file=sys.stderr)
@@ -166,42 +168,54 @@ def timing(args: argparse.Namespace) -> None:
     from tamp.robust.plan import plan_robust
 
     OUT.mkdir(parents=True, exist_ok=True)
+    path = OUT / "timing.json"
+    rows: dict[str, Any] = json.loads(path.read_text()) if path.exists() else {}
+    cases = args.cases.split(",")
     u = _uncertainty(0.2, 0.05)
     paper = load_problem(ROOT / "problems/paper_3x2.yaml")
     paper_plan = load_plan(ROOT / "problems/paper_3x2.plan.json")
-    rows: dict[str, Any] = {"repeats": args.repeats}
-    nominal_s, _ = _median_time(lambda: validate_plan(paper, paper_plan), args.repeats)
-    rows["nominal_replay_s"] = nominal_s
-    for jobs in (1, 2):
-        t, rep = _median_time(
-            lambda jobs=jobs: robust_validate(
-                paper, paper_plan, uncertainty=u, members=16, jobs=jobs
-            ),
-            args.repeats,
-        )
-        rows[f"robust_validate_jobs{jobs}_s"] = t
-        rows[f"robust_validate_jobs{jobs}_used"] = rep.stats["jobs"]
-        rows["robust_validate_members"] = len(rep.members)
-        rows["paper_plan_share"] = rep.share
-    bay = problem_from_data(twenty_cables(), "20-cables")
-    for label, problem in (("paper_3x2", paper), ("bay20", bay)):
+    validate_plan(paper, paper_plan)  # warm-up: compiled code loaded, first solves done
+    rows["repeats"] = args.repeats
+    if "validate" in cases:
+        nominal_s, _ = _median_time(lambda: validate_plan(paper, paper_plan), args.repeats)
+        rows["nominal_replay_s"] = nominal_s
+        for jobs in (1, 2):
+            t, rep = _median_time(
+                lambda jobs=jobs: robust_validate(
+                    paper, paper_plan, uncertainty=u, members=16, jobs=jobs
+                ),
+                args.repeats,
+            )
+            rows[f"robust_validate_jobs{jobs}_s"] = t
+            rows[f"robust_validate_jobs{jobs}_used"] = rep.stats["jobs"]
+            rows["robust_validate_members"] = len(rep.members)
+            rows["paper_plan_share"] = rep.share
+        print(json.dumps(rows), file=sys.stderr)
+    problems = {
+        "paper_3x2": paper,
+        "bay20": problem_from_data(twenty_cables(), "20-cables"),
+    }
+    for label in (c for c in cases if c in problems):
+        problem = problems[label]
         config = PlannerConfig(time_limit_s=args.time_limit)
         t, res = _median_time(lambda p=problem, c=config: plan(p, "tamp", c), args.repeats)
         rows[f"{label}_plan_s"] = t
         rows[f"{label}_plan_sets"] = len(res.plan.action_sets) if res.plan else None
         t, out = _median_time(
             lambda p=problem, c=config: plan_robust(
-                p, "tamp", c, uncertainty=u, members=16, jobs=2
+                p, "tamp", c, uncertainty=u, members=16, jobs=1
             ),
             args.repeats,
         )
+        r = out.result
         rows[f"{label}_robust_plan_s"] = t
-        rows[f"{label}_robust_search_s"] = out.result.stats.get("time_s")
-        rows[f"{label}_robust_status"] = out.result.status.value
-        rows[f"{label}_robust_sets"] = len(out.result.plan.action_sets) if out.result.plan else None
+        rows[f"{label}_robust_search_s"] = r.stats.get("time_s")
+        rows[f"{label}_robust_status"] = r.status.value
+        rows[f"{label}_robust_sets"] = len(r.plan.action_sets) if r.plan else None
         rows[f"{label}_robust_share"] = None if out.report is None else out.report.share
+        rows[f"{label}_time_limit_s"] = args.time_limit
         print(json.dumps(rows), file=sys.stderr)
-    (OUT / "timing.json").write_text(json.dumps(rows, indent=1) + "\n")
+    path.write_text(json.dumps(rows, indent=1) + "\n")
     print(json.dumps(rows, indent=1))
 
 
@@ -249,13 +263,27 @@ def write(args: argparse.Namespace) -> None:
                         f"{t[f'{label}_plan_s']:.2f}",
                         f"{t[f'{label}_robust_plan_s']:.2f} "
                         f"(search {t[f'{label}_robust_search_s']})",
-                        f"{t[f'{label}_robust_plan_s'] / t[f'{label}_plan_s']:.2f}",
+                        f"{t[f'{label}_robust_plan_s'] / t[f'{label}_plan_s']:.2f} (search "
+                        f"{(t[f'{label}_robust_search_s'] or 0) / t[f'{label}_plan_s']:.2f})",
                     ]
                     for label in ("paper_3x2", "bay20")
                     if f"{label}_robust_plan_s" in t
                 ],
             ],
         )
+        first = OUT / "timing-first.json"
+        if first.exists():
+            f = json.loads(first.read_text())
+            lines += [
+                "",
+                f"An earlier run of the same cases (`{first.relative_to(ROOT)}`, beside the sweep "
+                f"and without the warm-up replay) measured {f['nominal_replay_s']:.2f} s for the "
+                f"first nominal replay, {f['robust_validate_jobs1_s']:.1f} s for the robust "
+                f"validation in 1 process and {f['robust_validate_jobs2_s']:.1f} s in 2: on a "
+                "2-core machine shared with others, starting the workers (about 12 s each "
+                "measured alone) and competing for the cores can cost more than the second "
+                "process gains. The numbers are indicative only.",
+            ]
         lines.append("")
     if rows:
         lines += ["## Are nominal plans robust?", "", SWEEP_TEXT.strip(), ""]
@@ -425,8 +453,9 @@ TIMING_TEXT = """
 Medians of {repeats} runs, EI ±20 %, w ±5 %. The robust validation replays the nominal
 plan `problems/paper_3x2.plan.json` on the nominal problem and on the 4 corners + 16
 samples; its ratio is the time per member against the nominal replay of one. `plan --robust`
-is the whole robust run (corner-checked search, then the 20-member validation with 2
-processes) against the nominal `plan --planner tamp`; the search alone in brackets.
+is the whole robust run (corner-checked search, then the validation on 4 corners + 16
+samples in this process) against the nominal `plan --planner tamp`; the search alone in
+brackets. Time limit {paper_3x2_time_limit_s:g} s.
 """
 
 SWEEP_TEXT = """
@@ -465,6 +494,7 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("timing")
     p.add_argument("--repeats", type=int, default=1)
     p.add_argument("--time-limit", type=float, default=120.0)
+    p.add_argument("--cases", default="validate,paper_3x2,bay20")
     sub.add_parser("write")
     args = parser.parse_args(argv)
     {"sweep": sweep, "timing": timing, "write": write}[args.what](args)
