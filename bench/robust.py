@@ -288,6 +288,21 @@ def write(args: argparse.Namespace) -> None:
     if rows:
         lines += ["## Are nominal plans robust?", "", SWEEP_TEXT.strip(), ""]
         for level in LEVELS:
+            valid = [r for r in rows if r.get("valid") and level in r]
+            robust = sum(r[level]["robust"] for r in valid)
+            tried = [r[level]["robust_plan"] for r in valid if "robust_plan" in r[level]]
+            whole = sum(t["robust"] for t in tried)
+            corners_only = sum(t["status"] == "solved" and not t["robust"] for t in tried)
+            timeouts = sum(t["status"] == "timeout" for t in tried)
+            lines.append(
+                f"- {level}: {robust} of {len(valid)} valid nominal plans are robust; "
+                f"`--robust` was tried on {len(tried)} of the others: {whole} robust on the "
+                f"whole ensemble, {corners_only} holding at every corner but failing a "
+                f"sample, {timeouts} timed out, {len(tried) - whole - corners_only - timeouts} "
+                "without a plan."
+            )
+        lines.append("")
+        for level in LEVELS:
             lines += [f"### {level}", ""]
             table = []
             for suite in ("shipped", *SUITES):
@@ -467,7 +482,10 @@ plans that are not robust (heuristic and tamp only; tamp --optimize is not re-pl
 how many `plan --robust` with the same planner turns into a plan valid on the whole
 ensemble; "median extra sets" and "median time ratio" compare those robust plans with the
 nominal ones (robust run time, final ensemble validation included, over nominal planning
-time).
+time). Time limits: 30 s per planning run (tamp --optimize improves until then), 60 s per
+`--robust` run, on the loaded machine: some tamp runs time out here that solve on an idle
+one (families: tamp 9 valid plans, tamp --optimize 12 — the same search under the same
+limit, run later: the load varied).
 """
 
 DOC_TAIL = """
