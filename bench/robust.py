@@ -24,6 +24,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from robust_doc import DOC_HEAD, DOC_TAIL, SWEEP_TEXT, TIMING_TEXT
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "out" / "robust"
 SUITES = ("smoke", "needs-two", "families")
@@ -395,110 +397,6 @@ def write(args: argparse.Namespace) -> None:
     lines += [DOC_TAIL.strip(), ""]
     (ROOT / "docs" / "robustness.md").write_text("\n".join(lines))
     print("wrote docs/robustness.md")
-
-
-DOC_HEAD = """
-# Robustness: plans that survive what is not known exactly
-
-A real harness is not its data sheet: a bundle's bending stiffness is known to ±20–30 %,
-its weight to a few per cent, an interlink's length to a centimetre. The optional
-`uncertainty` block of a problem file ([format](format.md#uncertainty)) says how far each
-parameter may be off; without it a problem is nominal only, as before.
-
-## What dlotamp does with it
-
-- **Slack, always.** `dlotamp validate` prints, and `--json` reports under `margins`, for
-  the initial state and after every set the smallest interlink slack (length − distance
-  [m], with the interlink) and the largest chord / arc of a piece held at both ends (with
-  the cable and the piece) — `domain/margins.py`. `dlotamp render` colours interlinks on a
-  scale from orange (no slack left) to green (a quarter of the usable length or more),
-  red at or beyond the limit.
-- **Ensembles** (`domain/ensemble.py`): the corners of the global scalings (every cable's
-  EI low or high × every cable's w low or high, each cable by its own tolerance, every
-  interlink at its shortest; GJ, clamps and grips nominal at the corners), then K samples
-  drawn with a seeded generator (each cable's EI, GJ and w, each interlink length, each
-  clamp coordinate and each grip's arc length independently and uniformly within their
-  tolerances). Same problem, uncertainty, K and seed: same ensemble. A member keeps what it
-  changed (`Draw`), so `Member.only(parameter)` is the member with every other parameter
-  nominal.
-- **Robust validation**: `dlotamp validate PROBLEM PLAN --robust [--members K] [--seed S]
-  [--robust-jobs N]` (`tamp/robust/validate.py`) replays the plan on the nominal problem
-  and on every member and reports the share of members the plan is valid on, the worst
-  slack of every set over the ensemble (with the member), and for every failing set the
-  first member that fails it (corners first) and the parameter that fails it: the one
-  whose perturbation alone still breaks that set (one more replay per parameter the
-  member changes, for at most 8 members), or "the combination" when none alone does.
-  Members replay in `N` spawned worker processes that share nothing mutable (each member
-  pickles; `tamp/robust/replay.py`), or in the calling process when the nominal replay
-  says the work would not pay for starting workers (`POOL_WORTH_S`, 4 s per worker). The
-  pool is `concurrent.futures` with the suite's worker set-up (`tamp/suite/pool.py`:
-  workers ignore SIGINT and die with their parent): the suite's executors run planner
-  tasks into rows, not replays. Exit 0 only when the plan is valid and robust.
-- **Robust planning**: `dlotamp plan PROBLEM --robust [--members K] [--margin M]`
-  (`tamp/robust/plan.py`). With `--planner tamp` every candidate action set is judged at
-  the nominal parameters and then at each corner, from that corner's own state after the
-  same earlier sets (`tamp/robust/corners.py`, hooked into the search's oracle by
-  `SearchOptions.robust`); a set that breaks a corner is rejected (and may be repaired)
-  like one that breaks the nominal problem. The heuristic and the symbolic planners have no
-  step at which a set could be judged elsewhere, so they generate and test: plan the
-  nominal problem, then each corner problem as if it were nominal, then the nominal problem
-  with the interlink margin raised to 25 % and 50 % of the shortest usable length; the
-  first plan valid at the nominal parameters and at every corner is taken. Either way the
-  plan is then validated on the whole ensemble (a plan that holds at the corners may still
-  fail on a sample; the answer then gives the share). When no plan holds, the answer says
-  so with the corner — hence the parameters — that rejected the most sets (tamp), that
-  every tried plan broke (the others), or whose initial state already breaks a rule.
-  `--margin M` asks for a slack of at least M m on every interlink at the nominal
-  parameters: the problem is planned with `interlink_margin` raised to M, so every state the
-  planner's own validator accepts has distance < length − M; the plan is then validated at
-  the problem's own margin and the smallest slack printed. With `--robust` too, the corners
-  keep the margin.
-- **In suites**: `dlotamp bench --robust [--members K]` replays each valid plan on the
-  problem's ensemble in its worker; rows gain `robust_share` and `worst_slack`, the table
-  two columns, and `dlotamp report` a figure of the worst slack per problem and planner
-  ([suites](suites.md)).
-
-Generated by `bench/robust.py` (`timing`, `sweep`, then `write`). **The machine was
-shared by about six agents on 2 cores while these numbers were taken: times are
-indicative only**, and the sweep's planning time limits (below) make timeouts more likely
-than on an idle machine.
-"""
-
-TIMING_TEXT = """
-Medians of {repeats} runs, EI ±20 %, w ±5 %. The robust validation replays the nominal
-plan `problems/paper_3x2.plan.json` on the nominal problem and on the 4 corners + 16
-samples; its ratio is the time per member against the nominal replay of one. `plan --robust`
-is the whole robust run (corner-checked search, then the validation on 4 corners + 16
-samples in this process) against the nominal `plan --planner tamp`; the search alone in
-brackets. Time limit {paper_3x2_time_limit_s:g} s.
-"""
-
-SWEEP_TEXT = """
-Every shipped problem (`problems/*.yaml`) and the `smoke`, `needs-two` and `families`
-suites (each distinct file once), planned by the heuristic, tamp and tamp --optimize;
-each valid plan validated on an ensemble of 4 corners + 4 seeded samples per uncertainty.
-"robust of valid": the plans valid on every member. "--robust finds one": for the nominal
-plans that are not robust (heuristic and tamp only; tamp --optimize is not re-planned),
-how many `plan --robust` with the same planner turns into a plan valid on the whole
-ensemble; "median extra sets" and "median time ratio" compare those robust plans with the
-nominal ones (robust run time, final ensemble validation included, over nominal planning
-time). Time limits: 30 s per planning run (tamp --optimize improves until then), 60 s per
-`--robust` run, on the loaded machine: some tamp runs time out here that solve on an idle
-one (families: tamp 9 valid plans, tamp --optimize 12 — the same search under the same
-limit, run later: the load varied).
-"""
-
-DOC_TAIL = """
-## Limits
-
-- The corners scale every cable together; a plan can fail where one cable is soft and its
-  neighbour stiff, which only the samples see. The robust search guarantees the corners,
-  not the samples.
-- Margins and the ensemble are checked at the set ends and, with `--motion-samples`, at
-  the samples of each motion; the margins reported are those of the set ends.
-- Attribution replays one parameter at a time; a failure that needs two parameters at
-  once is reported as "the combination of its parameters".
-"""
 
 
 def main(argv: list[str] | None = None) -> int:
