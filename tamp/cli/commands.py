@@ -9,6 +9,7 @@ from typing import Any
 
 from domain import InputError, load_plan, load_problem, validate_plan
 from domain.initial import check_initial_state
+from domain.margins import Margins
 from domain.model import Problem
 from domain.plan import Plan
 from domain.state import InterlinkStatus, interlink_status
@@ -123,8 +124,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
     problem = load_problem(args.problem)
     plan = _read_plan(problem, args.plan)
     report = validate_plan(problem, plan, motion_samples=args.motion_samples, source=args.plan)
+    robust = _robust_report(args, problem, plan) if args.robust else None
     if args.json:
-        print_json(report.to_data())
+        data = report.to_data()
+        if robust is not None:
+            data["robust"] = robust.to_data()
+        print_json(data)
     else:
         verdict = "valid" if report.valid else f"INVALID ({len(report.violations)} violations)"
         print(f"plan {args.plan} for {problem.name}: {verdict}")
@@ -134,7 +139,53 @@ def cmd_validate(args: argparse.Namespace) -> int:
         )
         for v in report.violations:
             print(f"  {v}")
-    return EXIT_OK if report.valid else EXIT_NEGATIVE
+        print(f"  margins ({_MARGINS_NOTE}):")
+        for m in report.margins:
+            print(f"    {margin_line(m)}")
+        if robust is not None:
+            from tamp.cli.robust import robust_lines
+
+            print("\n".join(robust_lines(robust)))
+    ok = report.valid and (robust is None or robust.robust)
+    return EXIT_OK if ok else EXIT_NEGATIVE
+
+
+def _robust_report(args: argparse.Namespace, problem: Problem, plan: Plan) -> Any:
+    """``validate --robust``: the plan replayed on the problem's ensemble."""
+    from tamp.cli.robust import describe_uncertainty, uncertainty_of
+    from tamp.robust import robust_validate
+
+    u, default = uncertainty_of(problem)
+    info(
+        args,
+        f"robust validation: {describe_uncertainty(u)}"
+        + (" (no uncertainty block: the default)" if default else "")
+        + f", {args.members} samples, seed {args.seed}",
+    )
+    return robust_validate(
+        problem,
+        plan,
+        uncertainty=u,
+        members=args.members,
+        seed=args.seed,
+        jobs=args.robust_jobs,
+        motion_samples=args.motion_samples,
+    )
+
+
+_MARGINS_NOTE = "smallest interlink slack = length - distance, largest chord / arc"
+
+
+def margin_line(m: Margins) -> str:
+    """One state's margins as text: 'set 2: slack 0.041 m (L1), chord/arc 0.912 (c1 [0, 1.5])'."""
+    where = "initial" if m.step < 0 else f"set {m.step}"
+    slack = "no interlinks" if m.slack is None else f"slack {m.slack:.3f} m ({m.interlink})"
+    if m.chord_ratio is None or m.segment is None:
+        chord = "no piece held at both ends"
+    else:
+        a, b = m.segment
+        chord = f"chord/arc {m.chord_ratio:.3f} ({m.cable} [{a:g}, {b:g}])"
+    return f"{where}: {slack}, {chord}"
 
 
 def _read_plan(problem: Problem, path: str) -> Plan:
@@ -190,7 +241,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
         decompose=args.decompose,
     )
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
-    result = plan(problem, planner=args.planner, config=config)
+    robust = None
+    if args.robust or args.margin:
+        from tamp.cli.robust import plan_robustly
+
+        result, robust = plan_robustly(args, problem, config)
+    else:
+        result = plan(problem, planner=args.planner, config=config)
     report = None if result.plan is None else validate_plan(problem, result.plan)
     if result.plan is not None and args.format == "pddl":
         write_bytes(out, _pddl_plan_text(problem, result, args.planner).encode())
@@ -213,6 +270,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 "actions": 0 if result.plan is None else result.plan.n_actions,
                 "stats": result.stats,
                 "validator": None if report is None else report.to_data(),
+                "robust": None if robust is None else robust.to_data(),
                 "trace": list(result.trace),
             }
         )
@@ -242,7 +300,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"  {stats}")
         for v in report.violations if report is not None else ():
             print(f"  {v}")
-    return EXIT_OK if report is not None and report.valid else EXIT_NEGATIVE
+        if report is not None and args.margin:
+            worst = min((m.slack for m in report.margins if m.slack is not None), default=None)
+            if worst is not None:
+                print(f"  smallest slack {worst:.3f} m (asked for >= {args.margin:g} m)")
+        if robust is not None:
+            from tamp.cli.robust import robust_lines
+
+            print("\n".join(robust_lines(robust)))
+    ok = report is not None and report.valid and (robust is None or robust.robust)
+    return EXIT_OK if ok else EXIT_NEGATIVE
 
 
 def cmd_render(args: argparse.Namespace) -> int:

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from domain.model import Uncertainty
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,6 +41,9 @@ class SearchOptions:
     sets (or as many and fewer actions), and without ``optimize`` for at most ``patience``
     times what the incumbent took plus ``patience_floor_s`` seconds, then returns the
     better of the two. So tamp never does worse than the heuristic (tamp ⊇ heuristic).
+    Not with ``robust``: the heuristic's plan is nominal.
+    ``robust``: accept a set only if it also holds at the corners of this uncertainty
+    (:mod:`tamp.robust.corners`); None (default) judges at the nominal parameters only.
     """
 
     weight: float = 2.0
@@ -58,6 +65,7 @@ class SearchOptions:
     portfolio_share: float = 0.25
     patience: float = 2.0
     patience_floor_s: float = 1.0
+    robust: Uncertainty | None = None
 
     def __post_init__(self) -> None:
         if not self.weight >= 1.0:

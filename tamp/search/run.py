@@ -51,7 +51,8 @@ def plan_tamp(
     optimize = opts.optimize if opts.optimize is not None else config.optimize
     t0 = time.perf_counter()
     deadline = config.deadline()
-    incumbent = heuristic_incumbent(problem, config, opts, deadline) if opts.portfolio else None
+    use_incumbent = opts.portfolio and opts.robust is None  # the heuristic plans nominally
+    incumbent = heuristic_incumbent(problem, config, opts, deadline) if use_incumbent else None
     first_bound = None
     search_deadline = deadline
     if incumbent is not None:
@@ -168,7 +169,7 @@ def run_search(
     t0 = time.perf_counter() if t0 is None else t0
     options = options if options is not None else SearchOptions()
     mech = Mechanics(problem)
-    oracle = Oracle(problem, mech, options.motion_samples)
+    oracle = Oracle(problem, mech, options.motion_samples, robust=options.robust)
     deadline = config.deadline() if deadline is None else deadline
     search = Search(problem, config, options, oracle, deadline, started=t0)
     state = initial_state(problem, mech)
@@ -245,6 +246,7 @@ def _result(
         "oracle_memo_hits": oracle.memo_hits,
         "conflict_hits": oracle.conflicts.hits,
         **oracle.mech.stats(),
+        **(oracle.corners.stats() if oracle.corners is not None else {}),
         "cache_hits": oracle.mech.memo_hits,
         **{
             k: v for k, v in sorted(search.counters.items()) if k not in ("expansions", "generated")
