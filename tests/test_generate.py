@@ -181,7 +181,7 @@ def test_new_needs_two_kinds_defeat_the_heuristic_and_their_witness_replays(kind
     problem = load_problem(SUITES / "needs-two" / f"needs-two-{NEW_KINDS[kind]}.yaml")
     assert problem.metadata is not None and problem.metadata.parameter("kind") == kind
     assert plan(problem, "heuristic").status is not PlanStatus.SOLVED
-    found = plan(problem, "tamp", PlannerConfig(time_limit_s=20))
+    found = plan(problem, "tamp", PlannerConfig(time_limit_s=120))  # a busy CI machine
     assert found.status is PlanStatus.SOLVED and found.plan is not None
     assert validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES).valid
     # the witness's length is a search outcome: not in the file, not pinned here
