@@ -358,7 +358,9 @@ def _ipopt(
     fns: RodFunctions, evaluate: Any, x0: Array, lam0: Array, par: Array, newton_iter: int
 ) -> NewtonResult:
     solver = fns.ipopt()
-    sol = solver(x0=x0, p=par, lam_g0=lam0)
+    # the end position is three equality constraints c(x) = 0: without lbg/ubg CasADi
+    # takes them as unbounded (−∞ ≤ c ≤ ∞) and IPOPT minimises without them (issue 21)
+    sol = solver(x0=x0, p=par, lam_g0=lam0, lbg=0.0, ubg=0.0)
     stats = solver.stats()
     x = np.asarray(sol["x"]).ravel()
     lam = np.asarray(sol["lam_g"]).ravel()

@@ -17,15 +17,18 @@ from geometry.rotations import Array, frames_from_quats, roll_of_frames, tangent
 class ShapeReason(enum.StrEnum):
     """Why a solve has no usable equilibrium (``Shape.reason``); ``NONE`` on success.
 
-    ``TAUT`` is a physical verdict (the chord is too long for the arc); ``NO_EQUILIBRIUM``
-    and ``DID_NOT_CONVERGE`` are numerical failures (parameters beyond the solver's range, or
-    Newton and IPOPT gave up). Branch on these members, never on ``Shape.message``.
+    ``TAUT`` is a physical verdict (the chord is too long for the arc); ``NO_EQUILIBRIUM``,
+    ``DID_NOT_CONVERGE`` and ``BCS_NOT_MET`` are numerical failures (parameters beyond the
+    solver's range; Newton and IPOPT gave up; a solver reported convergence to a shape that
+    misses its boundary conditions by more than ``geometry.bcs.BC_TOLERANCE``). Branch on
+    these members, never on ``Shape.message``.
     """
 
     NONE = ""
     TAUT = "taut"
     NO_EQUILIBRIUM = "no equilibrium"
     DID_NOT_CONVERGE = "did not converge"
+    BCS_NOT_MET = "boundary conditions not met"
 
 
 NodeSource = Callable[[], tuple[Array, Array]]

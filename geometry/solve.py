@@ -18,6 +18,7 @@ from functools import lru_cache
 import numpy as np
 
 from geometry.arguments import optional, require
+from geometry.bcs import meets_bcs
 from geometry.canonical import Canonical, CanonicalSolution, canonicalize, total_twist
 from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
@@ -27,7 +28,7 @@ from geometry.planar import solve_planar_hanging, solve_planar_segment
 from geometry.pose import Pose, RodParams
 from geometry.rod3d import solve_rod_segment
 from geometry.rotations import Array, tangents_from_quats
-from geometry.shape import Shape
+from geometry.shape import Shape, ShapeReason
 from geometry.similarity import ShapeCache
 from geometry.transfer import (
     PlanarAngles,
@@ -155,15 +156,16 @@ def _segment(
         key = cache.key("segment", can, angles is not None, opts)
         hit = cache.lookup(key, guess, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
         if hit is not None:
-            return hit.replaced(solve_time_s=time.perf_counter() - t_start)
+            return _checked(hit, can).replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
             guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
     with _quiet():
         sol = _solve_canonical_segment(can, guess, angles, opts)
+    sol, missed = _meeting_bcs(sol, can)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
     elapsed = time.perf_counter() - t_start
-    return to_shape(sol, can, start, end, rod, elapsed, guess is not None)
+    return _with_reason(to_shape(sol, can, start, end, rod, elapsed, guess is not None), missed)
 
 
 def solve_hanging(
@@ -207,15 +209,42 @@ def _hanging(
         key = cache.key("hanging", can, True, opts)
         hit = cache.lookup(key, guess, lambda sol: to_shape(sol, can, start, None, rod, 0.0))
         if hit is not None:
-            return hit.replaced(solve_time_s=time.perf_counter() - t_start)
+            return _checked(hit, can).replaced(solve_time_s=time.perf_counter() - t_start)
         if guess is None:
             guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, None, rod, 0.0))
     with _quiet():
         sol = _solve_canonical_hanging(can, guess, opts)
+    sol, missed = _meeting_bcs(sol, can)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)
     elapsed = time.perf_counter() - t_start
-    return to_shape(sol, can, start, None, rod, elapsed, guess is not None)
+    return _with_reason(to_shape(sol, can, start, None, rod, elapsed, guess is not None), missed)
+
+
+def _meeting_bcs(sol: CanonicalSolution, can: Canonical) -> tuple[CanonicalSolution, bool]:
+    """``sol``, made a failure when it is a success that misses its BCs (and whether)."""
+    if not sol.converged:
+        return sol, False
+    why = meets_bcs(sol, can)
+    if not why:
+        return sol, False
+    log.warning("a converged shape misses its boundary conditions: %s", why)
+    return replace(sol, converged=False, stable=None, message=why), True
+
+
+def _with_reason(shape: Shape, missed: bool) -> Shape:
+    return shape.replaced(reason=ShapeReason.BCS_NOT_MET) if missed else shape
+
+
+def _checked(shape: Shape, can: Canonical) -> Shape:
+    """A cache hit, or its failure when its solution misses the request's BCs."""
+    found = shape._canonical
+    assert isinstance(found, tuple)
+    sol, missed = _meeting_bcs(found[0], can)
+    if not missed:
+        return shape
+    failed = to_shape(sol, can, shape.start, None if shape.hanging else shape.end, shape.rod, 0.0)
+    return _with_reason(failed, True)
 
 
 def _planar_quats(theta: Array, q0: Array) -> Array:
