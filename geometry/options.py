@@ -24,9 +24,10 @@ class SolverOptions:
     error after it is ~its square), in (0, 1); ``max_iter`` in ``[2, MAX_ITERATIONS]``;
     ``planar``: allow the planar fast path; ``ipopt_fallback``: try IPOPT when Newton fails
     on a 3D segment; ``retry_unstable``: when a solve lands on an unstable equilibrium,
-    perturb and solve once more (the last three bools). A wrong type raises
-    :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``, also a ``ValueError``),
-    a value out of range ``ValueError``; each names the field.
+    perturb and solve once more; ``cold_branches``: a cold 3D solve tries the twist
+    branches ±2π too and keeps the lowest-energy stable equilibrium (the last four bools).
+    A wrong type raises :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``,
+    also a ``ValueError``), a value out of range ``ValueError``; each names the field.
     """
 
     segments: int = 48
@@ -37,6 +38,7 @@ class SolverOptions:
     planar: bool = True
     ipopt_fallback: bool = True
     retry_unstable: bool = True
+    cold_branches: bool = True
 
     def __post_init__(self) -> None:
         for name in ("segments", "planar_segments"):
@@ -46,7 +48,7 @@ class SolverOptions:
             raise ValueError(f"tolerance must be in (0, 1), got {self.tolerance}")
         if self.grading is not None and not 0.0 <= real_number(self.grading, "grading") < 1.0:
             raise ValueError(f"grading must be in [0, 1), got {self.grading}")
-        for name in ("planar", "ipopt_fallback", "retry_unstable"):
+        for name in ("planar", "ipopt_fallback", "retry_unstable", "cold_branches"):
             require(getattr(self, name), bool, name, "True or False")
 
     def newton(self) -> NewtonOptions:

@@ -10,33 +10,22 @@ quaternion rod, and maps the solution back to a :class:`~geometry.shape.Shape`.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import replace
-from functools import lru_cache
 
 import numpy as np
 
 from geometry.arguments import optional, require
 from geometry.bcs import meets_bcs
-from geometry.canonical import Canonical, CanonicalSolution, canonicalize, total_twist
-from geometry.guess import guess_angles, guess_frames
-from geometry.mesh import Mesh, make_mesh
-from geometry.newton import NewtonOptions, NewtonResult
+from geometry.canonical import Canonical, CanonicalSolution, canonicalize
+from geometry.canonical_solve import solve_canonical_hanging as _solve_canonical_hanging
+from geometry.canonical_solve import solve_canonical_segment as _solve_canonical_segment
 from geometry.options import SolverOptions
-from geometry.planar import solve_planar_hanging, solve_planar_segment
 from geometry.pose import Pose, RodParams
-from geometry.rod3d import solve_rod_segment
-from geometry.rotations import Array, tangents_from_quats
 from geometry.shape import Shape, ShapeReason
 from geometry.similarity import ShapeCache
 from geometry.transfer import (
-    PlanarAngles,
     failed_shape,
-    guess_lam,
-    guess_quats,
-    guess_theta,
-    planar_angles,
     planar_data,
     taut_shape,
     to_shape,
@@ -245,175 +234,3 @@ def _checked(shape: Shape, can: Canonical) -> Shape:
         return shape
     failed = to_shape(sol, can, shape.start, None if shape.hanging else shape.end, shape.rod, 0.0)
     return _with_reason(failed, True)
-
-
-def _planar_quats(theta: Array, q0: Array) -> Array:
-    """Frames ``(N+1, 4)``: ``q0`` turned about y by ``θ_i − θ_0`` (closed-form product)."""
-    half = -0.5 * (theta - theta[0])
-    w, x, y, z = q0
-    return np.outer(np.cos(half), [w, x, y, z]) + np.outer(np.sin(half), [-y, z, w, -x])
-
-
-@lru_cache(maxsize=32)
-def _newton_options(opts: SolverOptions, planar: bool) -> NewtonOptions:
-    newton = opts.newton()
-    return replace(newton, max_iter=min(newton.max_iter, 30)) if planar else newton
-
-
-def _tangent(q: Array) -> Array:
-    """The tangent ``(3,)`` of a unit quaternion (as ``tangents_from_quats``, in scalars)."""
-    w, x, y, z = q.tolist()
-    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
-
-
-def _nearest(angle: float, target: float) -> float:
-    """The angle equal to ``target`` modulo 2π that is nearest to ``angle``."""
-    return angle + math.remainder(target - angle, 2 * math.pi)
-
-
-def _solve_canonical_segment(
-    can: Canonical,
-    guess: Shape | None,
-    angles: PlanarAngles | None,
-    opts: SolverOptions,
-) -> CanonicalSolution:
-    assert can.chord is not None and can.q1 is not None
-    grading = opts.grading_for(can.pi_g)
-    newton = _newton_options(opts, False)
-    if angles is not None:
-        mesh = make_mesh(opts.planar_segments, grading)
-        sol = _planar_segment(can, guess, mesh, angles, _newton_options(opts, True))
-        if sol.converged:
-            return sol
-        log.debug("planar segment failed (%s); trying the 3D rod", sol.message)
-        guess = None
-    mesh = make_mesh(opts.segments, grading)
-    if guess is not None:
-        quats = guess_quats(guess, can, mesh)
-        quats[0], quats[-1] = can.q0, can.q1
-    else:
-        quats = guess_frames(can.q0, can.q1, can.chord, mesh)
-    lam = guess_lam(guess, can)
-    res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
-    if not res.result.converged and guess is not None:
-        quats = guess_frames(can.q0, can.q1, can.chord, mesh)
-        res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, None, newton, False)
-    if not res.result.converged and opts.ipopt_fallback:
-        res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, None, newton, True)
-    if res.result.converged and res.result.stable is False and opts.retry_unstable:
-        rng = np.random.default_rng(0)
-        bumped = (
-            res.quats
-            + 0.05 * rng.standard_normal(res.quats.shape) * np.sin(np.pi * mesh.s)[:, None]
-        )
-        bumped[0], bumped[-1] = can.q0, can.q1
-        again = solve_rod_segment(bumped, can.chord, can.pi_g, can.gamma, grading, None, newton)
-        if again.result.converged and again.result.stable:
-            res = replace(
-                again,
-                result=replace(
-                    again.result,
-                    iterations=again.result.iterations + res.result.iterations,
-                ),
-            )
-    quats = res.quats
-    nodes = (quats, mesh.cumulative @ tangents_from_quats(quats))
-    r = res.result
-    return CanonicalSolution(
-        mesh.s,
-        res.energy,
-        res.lam,
-        r.converged,
-        r.stable,
-        r.iterations,
-        r.message,
-        False,
-        total_twist(quats),
-        lambda: nodes,
-    )
-
-
-def _planar_segment(
-    can: Canonical,
-    guess: Shape | None,
-    mesh: Mesh,
-    angles: PlanarAngles,
-    newton: NewtonOptions,
-) -> CanonicalSolution:
-    assert can.chord is not None and can.q1 is not None
-    a0, a1 = angles
-    if guess is not None:
-        theta = guess_theta(guess, can, mesh)
-    else:
-        # tangents are all a planar guess needs (no frames to transport)
-        theta = guess_angles(_tangent(can.q0), _tangent(can.q1), can.chord, mesh)
-    theta = theta - theta[0] + a0[0]
-    theta[0] = a0[0]
-    theta[-1] = _nearest(theta[-1], a1[0])
-    chord2 = np.array([can.chord[0], can.chord[2]])
-    lam3 = guess_lam(guess, can)
-    lam = None if lam3 is None else lam3[[0, 2]]
-    sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
-    if not sol.result.converged and guess is None:
-        # the other winding of the end angle (the guess curve's may be the hard one)
-        wind = 2 * np.pi if theta[-1] < theta[-2] else -2 * np.pi
-        other = theta + wind * mesh.s
-        alt = solve_planar_segment(other, chord2, can.pi_g, mesh, None, newton)
-        if alt.result.converged:
-            sol = alt
-    if sol.result.converged and sol.result.stable is False:
-        bumped = sol.theta + 0.05 * np.sin(np.pi * mesh.s) * np.cos(3 * np.pi * mesh.s)
-        again = solve_planar_segment(bumped, chord2, can.pi_g, mesh, None, newton)
-        if again.result.converged and again.result.stable:
-            sol = again
-    return _planar_solution(sol.theta, sol.lam, sol.energy, sol.result, can.q0, mesh)
-
-
-def _planar_solution(
-    theta: Array, lam: Array, energy: float, result: NewtonResult, q0: Array, mesh: Mesh
-) -> CanonicalSolution:
-    theta.setflags(write=False)
-
-    def nodes() -> tuple[Array, Array]:
-        t2 = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=1)
-        return _planar_quats(theta, q0), mesh.cumulative @ t2
-
-    r = result
-    return CanonicalSolution(
-        mesh.s,
-        energy,
-        lam,
-        r.converged,
-        r.stable,
-        r.iterations,
-        r.message,
-        True,
-        0.0,
-        nodes,
-        theta,
-    )
-
-
-def _solve_canonical_hanging(
-    can: Canonical, guess: Shape | None, opts: SolverOptions
-) -> CanonicalSolution:
-    grading = opts.grading_for(can.pi_g)
-    mesh = make_mesh(opts.planar_segments, grading, clamped_end=False)
-    a0 = planar_angles(can.q0)
-    assert a0 is not None
-    theta0 = a0[0]
-    if guess is not None:
-        theta = guess_theta(guess, can, mesh)
-        theta = theta - theta[0] + theta0
-    else:
-        rate = 3.0 * can.pi_g / (1.0 + can.pi_g) * max(1.0, can.pi_g ** (1 / 3))
-        theta = theta0 + (-0.5 * np.pi - theta0) * (1.0 - np.exp(-rate * mesh.s))
-        if abs(theta0 - 0.5 * np.pi) < 1e-6:
-            theta = theta - 0.05 * np.sin(0.5 * np.pi * mesh.s)
-    newton = _newton_options(opts, False)
-    sol = solve_planar_hanging(theta, can.pi_g, mesh, newton)
-    if sol.result.converged and sol.result.stable is False and opts.retry_unstable:
-        again = solve_planar_hanging(sol.theta - 0.1 * mesh.s, can.pi_g, mesh, newton)
-        if again.result.converged and again.result.stable:
-            sol = again
-    return _planar_solution(sol.theta, sol.lam, sol.energy, sol.result, can.q0, mesh)

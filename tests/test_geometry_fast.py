@@ -8,6 +8,7 @@ import pytest
 
 from geometry import Pose, RodParams, Shape, SolverOptions, solve_segment
 from geometry.canonical import canonicalize, quats_rotate_z
+from geometry.canonical_solve import planar_quats as _planar_quats
 from geometry.mesh import make_mesh
 from geometry.rod3d import _unit_chain, mesh_parameters, rod_functions
 from geometry.rotations import (
@@ -17,7 +18,6 @@ from geometry.rotations import (
     quat_multiply,
     quats_from_frames,
 )
-from geometry.solve import _planar_quats
 from geometry.transfer import guess_theta, planar_angles, unwrapped_theta
 
 ROD = RodParams(2.0, 0.3, 0.2, 1.5)

@@ -1,0 +1,304 @@
+"""The canonical solves: planar segment, 3D segment and hanging rod (docs/shape-model.md).
+
+:mod:`geometry.solve` checks arguments, canonicalises, asks the cache and checks the BCs;
+this module turns one canonical problem into a :class:`CanonicalSolution`: the planar path
+when it applies (its equilibrium also checked out of the plane,
+:mod:`geometry.outofplane`), else the 3D rod from a warm or cold start, with the retries of
+docs/shape-model.md.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import replace
+from functools import lru_cache
+
+import numpy as np
+
+from geometry.canonical import Canonical, CanonicalSolution, total_twist
+from geometry.guess import guess_angles, guess_frames
+from geometry.mesh import Mesh, make_mesh
+from geometry.newton import NewtonOptions, NewtonResult
+from geometry.options import SolverOptions
+from geometry.outofplane import out_of_plane_mode, out_of_plane_stable
+from geometry.planar import solve_planar_hanging, solve_planar_segment
+from geometry.rod3d import RodSolution, solve_rod_segment
+from geometry.rotations import Array, quat_multiply, tangents_from_quats
+from geometry.shape import Shape
+from geometry.transfer import (
+    PlanarAngles,
+    guess_lam,
+    guess_quats,
+    guess_theta,
+    planar_angles,
+)
+
+log = logging.getLogger(__name__)
+
+
+def planar_quats(theta: Array, q0: Array) -> Array:
+    """Frames ``(N+1, 4)``: ``q0`` turned about y by ``θ_i − θ_0`` (closed-form product)."""
+    half = -0.5 * (theta - theta[0])
+    w, x, y, z = q0
+    return np.outer(np.cos(half), [w, x, y, z]) + np.outer(np.sin(half), [-y, z, w, -x])
+
+
+@lru_cache(maxsize=32)
+def _newton_options(opts: SolverOptions, planar: bool) -> NewtonOptions:
+    newton = opts.newton()
+    return replace(newton, max_iter=min(newton.max_iter, 30)) if planar else newton
+
+
+def _tangent(q: Array) -> Array:
+    """The tangent ``(3,)`` of a unit quaternion (as ``tangents_from_quats``, in scalars)."""
+    w, x, y, z = q.tolist()
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def _nearest(angle: float, target: float) -> float:
+    """The angle equal to ``target`` modulo 2π that is nearest to ``angle``."""
+    return angle + math.remainder(target - angle, 2 * math.pi)
+
+
+def solve_canonical_segment(
+    can: Canonical,
+    guess: Shape | None,
+    angles: PlanarAngles | None,
+    opts: SolverOptions,
+) -> CanonicalSolution:
+    assert can.chord is not None and can.q1 is not None
+    grading = opts.grading_for(can.pi_g)
+    if angles is not None:
+        mesh = make_mesh(opts.planar_segments, grading)
+        sol = _planar_segment(can, guess, mesh, angles, _newton_options(opts, True))
+        if sol.converged and sol.stable is not True:
+            return sol
+        if sol.converged:
+            assert sol.theta is not None
+            stable = out_of_plane_stable(sol.theta, sol.lam, can.pi_g, can.gamma, mesh)
+            if stable is not False:
+                return sol if stable else replace(sol, stable=None)
+            escaped = _out_of_plane(can, sol, mesh, opts)
+            return escaped if escaped is not None else replace(sol, stable=False)
+        log.debug("planar segment failed (%s); trying the 3D rod", sol.message)
+        guess = None
+    mesh = make_mesh(opts.segments, grading)
+    if guess is not None:
+        quats = guess_quats(guess, can, mesh)
+        quats[0], quats[-1] = can.q0, can.q1
+        res = _rod_attempt(can, quats, guess_lam(guess, can), mesh, opts, ipopt=False)
+        if not res.result.converged:
+            res = _rod_attempt(can, guess_frames(can.q0, can.q1, can.chord, mesh), None, mesh, opts)
+        return _rod_solution(res, mesh, res.result.iterations)
+    return _coldest(can, mesh, opts)
+
+
+TWIST_BRANCHES = (0.0, 2 * math.pi, -2 * math.pi)
+"""Extra uniform twist [rad] added to the cold guess (whose twist spreads the roll mismatch
+in (−π, π]): a cold 3D solve tries each and keeps the lowest-energy stable equilibrium."""
+
+
+def _coldest(can: Canonical, mesh: Mesh, opts: SolverOptions) -> CanonicalSolution:
+    """A cold 3D solve (no history): the lowest-energy stable equilibrium over the twist
+    branches of :data:`TWIST_BRANCHES` (only the first with ``opts.cold_branches`` False);
+    a stable one beats an unstable one, a converged one a failure."""
+    assert can.chord is not None and can.q1 is not None
+    base = guess_frames(can.q0, can.q1, can.chord, mesh)
+    best: RodSolution | None = None
+    iterations = 0
+    for extra in TWIST_BRANCHES if opts.cold_branches else TWIST_BRANCHES[:1]:
+        quats = base if extra == 0.0 else _twisted(base, extra * mesh.s)
+        res = _rod_attempt(can, quats, None, mesh, opts, ipopt=extra == 0.0)
+        iterations += res.result.iterations
+        if best is None or _rank(res) < _rank(best):
+            best = res
+    assert best is not None
+    return _rod_solution(best, mesh, iterations)
+
+
+def _rank(res: RodSolution) -> tuple[int, float]:
+    r = res.result
+    return (0 if r.stable else 1 if r.converged else 2), res.energy if r.converged else 0.0
+
+
+def _twisted(quats: Array, angle: Array) -> Array:
+    """Frames ``(N+1, 4)`` turned about their own tangents by ``angle`` ``(N+1,)``."""
+    half = 0.5 * angle
+    zero = np.zeros_like(half)
+    return quat_multiply(quats, np.stack([np.cos(half), zero, zero, np.sin(half)], axis=1))
+
+
+def _rod_attempt(
+    can: Canonical,
+    quats: Array,
+    lam: Array | None,
+    mesh: Mesh,
+    opts: SolverOptions,
+    ipopt: bool = True,
+) -> RodSolution:
+    """Newton from ``quats``; IPOPT when it fails (``ipopt`` and the option); when it lands
+    on an unstable equilibrium, one retry from a perturbed start."""
+    assert can.chord is not None and can.q1 is not None
+    grading = opts.grading_for(can.pi_g)
+    newton = _newton_options(opts, False)
+    res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
+    if not res.result.converged and ipopt and opts.ipopt_fallback:
+        res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, None, newton, True)
+    if res.result.converged and res.result.stable is False and opts.retry_unstable:
+        rng = np.random.default_rng(0)
+        bumped = (
+            res.quats
+            + 0.05 * rng.standard_normal(res.quats.shape) * np.sin(np.pi * mesh.s)[:, None]
+        )
+        bumped[0], bumped[-1] = can.q0, can.q1
+        again = solve_rod_segment(bumped, can.chord, can.pi_g, can.gamma, grading, None, newton)
+        if again.result.converged and again.result.stable:
+            iterations = again.result.iterations + res.result.iterations
+            res = replace(again, result=replace(again.result, iterations=iterations))
+    return res
+
+
+def _rod_solution(res: RodSolution, mesh: Mesh, iterations: int) -> CanonicalSolution:
+    quats = res.quats
+    nodes = (quats, mesh.cumulative @ tangents_from_quats(quats))
+    r = res.result
+    return CanonicalSolution(
+        mesh.s,
+        res.energy,
+        res.lam,
+        r.converged,
+        r.stable,
+        iterations,
+        r.message,
+        False,
+        total_twist(quats),
+        lambda: nodes,
+    )
+
+
+OUT_OF_PLANE_KICK = 0.2
+"""Size [rad] of the out-of-plane rotation (the planar equilibrium's most unstable mode)
+from which the 3D rod is solved when a planar equilibrium is unstable out of its plane."""
+
+
+def _out_of_plane(
+    can: Canonical, planar: CanonicalSolution, pmesh: Mesh, opts: SolverOptions
+) -> CanonicalSolution | None:
+    """The 3D equilibrium reached from the out-of-plane-unstable planar one ``planar``,
+    kicked along its most unstable mode; None when that solve does not give a stable
+    equilibrium."""
+    assert can.chord is not None and can.q1 is not None and planar.theta is not None
+    a, c = out_of_plane_mode(planar.theta, planar.lam, can.pi_g, can.gamma, pmesh)
+    grading = opts.grading_for(can.pi_g)
+    mesh = make_mesh(opts.segments, grading)
+    theta = np.interp(mesh.s, pmesh.s, planar.theta)
+    quats = planar_quats(theta, can.q0)
+    kick = OUT_OF_PLANE_KICK
+    a, c = kick * np.interp(mesh.s, pmesh.s, a), kick * np.interp(mesh.s, pmesh.s, c)
+    cos, sin = np.cos(theta), np.sin(theta)
+    omega = np.stack([a * cos - c * sin, np.zeros_like(a), a * sin + c * cos], axis=1)
+    turn = np.concatenate([np.ones((omega.shape[0], 1)), 0.5 * omega], axis=1)
+    quats = quat_multiply(turn, quats)
+    quats[0], quats[-1] = can.q0, can.q1
+    lam = np.array([planar.lam[0], 0.0, planar.lam[1]])
+    # the way out of the plane can be long: three times the iterations of a solve
+    newton = _newton_options(opts, False)
+    newton = replace(newton, max_iter=3 * newton.max_iter)
+    res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
+    r = res.result
+    log.debug("planar equilibrium unstable out of plane: 3D %s, stable %s", r.message, r.stable)
+    if not (r.converged and r.stable):
+        cold = guess_frames(can.q0, can.q1, can.chord, mesh)
+        res = solve_rod_segment(cold, can.chord, can.pi_g, can.gamma, grading, None, newton, False)
+        r = res.result
+        log.debug("… from the cold 3D guess: %s, stable %s", r.message, r.stable)
+    if not (r.converged and r.stable):
+        return None
+    return _rod_solution(res, mesh, r.iterations + planar.iterations)
+
+
+def _planar_segment(
+    can: Canonical,
+    guess: Shape | None,
+    mesh: Mesh,
+    angles: PlanarAngles,
+    newton: NewtonOptions,
+) -> CanonicalSolution:
+    assert can.chord is not None and can.q1 is not None
+    a0, a1 = angles
+    if guess is not None:
+        theta = guess_theta(guess, can, mesh)
+    else:
+        # tangents are all a planar guess needs (no frames to transport)
+        theta = guess_angles(_tangent(can.q0), _tangent(can.q1), can.chord, mesh)
+    theta = theta - theta[0] + a0[0]
+    theta[0] = a0[0]
+    theta[-1] = _nearest(theta[-1], a1[0])
+    chord2 = np.array([can.chord[0], can.chord[2]])
+    lam3 = guess_lam(guess, can)
+    lam = None if lam3 is None else lam3[[0, 2]]
+    sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
+    if not sol.result.converged and guess is None:
+        # the other winding of the end angle (the guess curve's may be the hard one)
+        wind = 2 * np.pi if theta[-1] < theta[-2] else -2 * np.pi
+        other = theta + wind * mesh.s
+        alt = solve_planar_segment(other, chord2, can.pi_g, mesh, None, newton)
+        if alt.result.converged:
+            sol = alt
+    if sol.result.converged and sol.result.stable is False:
+        bumped = sol.theta + 0.05 * np.sin(np.pi * mesh.s) * np.cos(3 * np.pi * mesh.s)
+        again = solve_planar_segment(bumped, chord2, can.pi_g, mesh, None, newton)
+        if again.result.converged and again.result.stable:
+            sol = again
+    return _planar_solution(sol.theta, sol.lam, sol.energy, sol.result, can.q0, mesh)
+
+
+def _planar_solution(
+    theta: Array, lam: Array, energy: float, result: NewtonResult, q0: Array, mesh: Mesh
+) -> CanonicalSolution:
+    theta.setflags(write=False)
+
+    def nodes() -> tuple[Array, Array]:
+        t2 = np.stack([np.cos(theta), np.zeros_like(theta), np.sin(theta)], axis=1)
+        return planar_quats(theta, q0), mesh.cumulative @ t2
+
+    r = result
+    return CanonicalSolution(
+        mesh.s,
+        energy,
+        lam,
+        r.converged,
+        r.stable,
+        r.iterations,
+        r.message,
+        True,
+        0.0,
+        nodes,
+        theta,
+    )
+
+
+def solve_canonical_hanging(
+    can: Canonical, guess: Shape | None, opts: SolverOptions
+) -> CanonicalSolution:
+    grading = opts.grading_for(can.pi_g)
+    mesh = make_mesh(opts.planar_segments, grading, clamped_end=False)
+    a0 = planar_angles(can.q0)
+    assert a0 is not None
+    theta0 = a0[0]
+    if guess is not None:
+        theta = guess_theta(guess, can, mesh)
+        theta = theta - theta[0] + theta0
+    else:
+        rate = 3.0 * can.pi_g / (1.0 + can.pi_g) * max(1.0, can.pi_g ** (1 / 3))
+        theta = theta0 + (-0.5 * np.pi - theta0) * (1.0 - np.exp(-rate * mesh.s))
+        if abs(theta0 - 0.5 * np.pi) < 1e-6:
+            theta = theta - 0.05 * np.sin(0.5 * np.pi * mesh.s)
+    newton = _newton_options(opts, False)
+    sol = solve_planar_hanging(theta, can.pi_g, mesh, newton)
+    if sol.result.converged and sol.result.stable is False and opts.retry_unstable:
+        again = solve_planar_hanging(sol.theta - 0.1 * mesh.s, can.pi_g, mesh, newton)
+        if again.result.converged and again.result.stable:
+            sol = again
+    return _planar_solution(sol.theta, sol.lam, sol.energy, sol.result, can.q0, mesh)

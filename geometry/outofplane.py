@@ -1,0 +1,145 @@
+"""Out-of-plane stability of a planar equilibrium (issue 21, item 2).
+
+The planar path (:mod:`geometry.planar`) finds an equilibrium and its in-plane stability.
+The 3D problem with planar boundary conditions is symmetric under the reflection
+``y → −y`` of the canonical plane, so at a planar state the Hessian of the 3D Lagrangian is
+block diagonal: in-plane (symmetric) perturbations, and out-of-plane (antisymmetric) ones,
+which rotate the node frames about the two axes in the plane, the tangent ``t_i`` (twist,
+``a_i``) and the in-plane normal ``b_i = ŷ × t_i`` (tilt out of the plane, ``c_i``). The
+end-position constraint splits the same way (its y-row is the only one that sees ``c``;
+its multiplier is 0 by symmetry). So the planar equilibrium is a strict minimum in 3D iff
+it is one in-plane (the planar Newton's inertia) and the out-of-plane reduced Hessian
+
+    Zᵀ H_⊥ Z,  H_⊥ = ∂²/∂(a, c)² [E₃ + λ_x c_x + λ_z c_z],  Z = null(∂c_y/∂(a, c))
+
+is positive definite. ``E₃`` is the 3D discrete energy of :mod:`geometry.rod3d` (quaternion
+bending and twist elements, trapezoidal gravity) on the planar mesh, with the perturbed
+frames ``[1, ω_i/2] ⊗ q_i`` (``ω_i = a_i t_i + c_i b_i``); its element Hessians are generated
+with CasADi (once), the band is assembled in numpy and its inertia computed by LAPACK
+(:func:`geometry.banded_lapack.reduced_negative_count`): about as much work as one planar
+Newton step. A hanging rod is the same without the constraint and with the free end node.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from geometry.banded_lapack import reduced_negative_count
+from geometry.mesh import Mesh
+from geometry.rotations import Array
+
+
+def _qmul(p: list[ca.SX], q: list[ca.SX]) -> list[ca.SX]:
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return [
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    ]
+
+
+def _perturbed(theta: ca.SX, a: ca.SX, c: ca.SX) -> list[ca.SX]:
+    """``[1, ω/2] ⊗ q(θ)``: the planar frame of tangent angle θ (``R_y(π/2 − θ)``, tangent
+    ``(cos θ, 0, sin θ)``) turned by ``ω = a t + c b``."""
+    half = 0.5 * (0.5 * np.pi - theta)
+    q = [ca.cos(half), 0, ca.sin(half), 0]
+    cos, sin = ca.cos(theta), ca.sin(theta)
+    w = [a * cos - c * sin, 0, a * sin + c * cos]  # a t + c b, b = (−sin θ, 0, cos θ)
+    return _qmul([1, 0.5 * w[0], 0.5 * w[1], 0.5 * w[2]], q)
+
+
+@lru_cache(maxsize=1)
+def _element() -> ca.Function:
+    """``(θ_k, θ_{k+1}, 1/h, γ) ->`` Hessian ``(4, 4)`` at 0 of one bending element in
+    ``(a_k, c_k, a_{k+1}, c_{k+1})``."""
+    z = ca.SX.sym("z", 4)
+    th0, th1, inv_h, gamma = ca.SX.sym("th0"), ca.SX.sym("th1"), ca.SX.sym("ih"), ca.SX.sym("g")
+    p0, p1 = _perturbed(th0, z[0], z[1]), _perturbed(th1, z[2], z[3])
+    r = _qmul([p0[0], -p0[1], -p0[2], -p0[3]], p1)
+    n0 = sum(v * v for v in p0)
+    n1 = sum(v * v for v in p1)
+    energy = 2.0 * inv_h * (r[1] * r[1] + r[2] * r[2] + gamma * r[3] * r[3]) / (n0 * n1)
+    hess = ca.substitute(ca.hessian(energy, z)[0], z, ca.DM.zeros(4))
+    return ca.Function("oop_element", [th0, th1, inv_h, gamma], [ca.cse(hess)])
+
+
+@lru_cache(maxsize=8)
+def _mapped_element(n_segments: int) -> ca.Function:
+    return _element().map(n_segments)
+
+
+def out_of_plane_band(
+    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool = False
+) -> tuple[Array, Array]:
+    """The lower band ``(4, n)`` of ``H_⊥`` and the Jacobian ``(1, n)`` of ``c_y`` (``(0, n)``
+    when ``free_end``) in the unknowns ``(a_1, c_1, a_2, c_2, …)`` of the free nodes."""
+    n_seg = mesh.n_segments
+    hel = np.asarray(
+        _mapped_element(n_seg)(theta[:-1], theta[1:], 1.0 / mesh.h, np.full(n_seg, gamma))
+    )
+    hel = hel.reshape(4, n_seg, 4).transpose(1, 0, 2)  # (element, row, col)
+    size = 2 * (n_seg + 1)
+    full = np.zeros((size, size))
+    for k in range(n_seg):
+        full[2 * k : 2 * k + 4, 2 * k : 2 * k + 4] += hel[k]
+    # node terms u·t(ω): ∂²/∂a∂c = ½ u·b, ∂²/∂c² = −u·t, u = (λx b_j, 0, Π g_j + λz b_j)
+    ux = lam[0] * mesh.b if lam.size else np.zeros(n_seg + 1)
+    uz = pi_g * mesh.gravity + (lam[1] * mesh.b if lam.size else 0.0)
+    cos, sin = np.cos(theta), np.sin(theta)
+    u_t = ux * cos + uz * sin
+    u_b = -ux * sin + uz * cos
+    idx = np.arange(n_seg + 1)
+    full[2 * idx, 2 * idx + 1] += 0.5 * u_b
+    full[2 * idx + 1, 2 * idx] += 0.5 * u_b
+    full[2 * idx + 1, 2 * idx + 1] -= u_t
+    stop = size if free_end else size - 2
+    sub = full[2:stop, 2:stop]
+    n = sub.shape[0]
+    band = np.zeros((4, n))
+    for r in range(4):
+        band[r, : n - r] = np.diagonal(sub, -r)
+    if free_end:
+        return band, np.zeros((0, n))
+    jac = np.zeros((1, n))
+    jac[0, 1::2] = mesh.b[1:-1]  # δt_y = c (b × t = ŷ)
+    return band, jac
+
+
+def out_of_plane_stable(
+    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool = False
+) -> bool | None:
+    """Whether the planar equilibrium ``theta`` (with multipliers ``lam``) is a strict
+    minimum against out-of-plane perturbations; None when ``H_⊥`` is singular."""
+    band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
+    try:
+        return reduced_negative_count(band, jac) == 0
+    except np.linalg.LinAlgError:
+        return None
+
+
+def out_of_plane_mode(
+    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh
+) -> tuple[Array, Array]:
+    """The most unstable out-of-plane mode ``(a, c)`` ``(N+1,)`` each (zero at the clamps)
+    of a segment, unit max-norm: the lowest eigenvector of ``Zᵀ H_⊥ Z`` (dense; used only
+    when the planar equilibrium is unstable)."""
+    band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
+    n = band.shape[1]
+    dense = np.zeros((n, n))
+    for r in range(4):
+        idx = np.arange(n - r)
+        dense[idx + r, idx] = band[r, : n - r]
+        dense[idx, idx + r] = band[r, : n - r]
+    q, _ = np.linalg.qr(np.concatenate([jac.T, np.eye(n)], axis=1))
+    z = q[:, 1:n]  # orthonormal basis of null(J)
+    vals, vecs = np.linalg.eigh(z.T @ dense @ z)
+    mode = z @ vecs[:, 0]
+    mode /= np.max(np.abs(mode))
+    a = np.concatenate([[0.0], mode[0::2], [0.0]])
+    c = np.concatenate([[0.0], mode[1::2], [0.0]])
+    return a, c
