@@ -23,6 +23,7 @@ Newton step. A hanging rod is the same without the constraint and with the free 
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -32,7 +33,7 @@ from geometry.mesh import Mesh
 from geometry.rotations import Array
 
 
-def _qmul(p: list[ca.SX], q: list[ca.SX]) -> list[ca.SX]:
+def _qmul(p: list[Any], q: list[Any]) -> list[Any]:
     pw, px, py, pz = p
     qw, qx, qy, qz = q
     return [
@@ -43,7 +44,7 @@ def _qmul(p: list[ca.SX], q: list[ca.SX]) -> list[ca.SX]:
     ]
 
 
-def _perturbed(theta: ca.SX, a: ca.SX, c: ca.SX) -> list[ca.SX]:
+def _perturbed(theta: Any, a: Any, c: Any) -> list[Any]:
     """``[1, ω/2] ⊗ q(θ)``: the planar frame of tangent angle θ (``R_y(π/2 − θ)``, tangent
     ``(cos θ, 0, sin θ)``) turned by ``ω = a t + c b``."""
     half = 0.5 * (0.5 * np.pi - theta)
