@@ -161,6 +161,48 @@ def fig2_accuracy() -> tuple[float, float, float]:
     return float(err_p), float(err_3), float(r[:, 1].min())
 
 
+def heavy_cases(n: int, seed: int) -> list[Case]:
+    """``n`` planar cases of heavy cables, w·L³/EI log-uniform in [100, 1000] (issue 21)."""
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(n):
+        length, ei = rng.uniform(2.0, 6.0), 10 ** rng.uniform(math.log10(0.05), math.log10(0.5))
+        pi_g = 10 ** rng.uniform(2.0, 3.0)
+        rod = RodParams(length, ei, 0.75 * ei, pi_g * ei / length**3)
+        heading, phi = rng.uniform(-math.pi, math.pi), rng.uniform(-0.6, 0.6)
+        e = np.array([math.cos(heading), math.sin(heading), 0.0])
+        chord = (
+            rng.uniform(0.3, 0.8) * length * (math.cos(phi) * e + np.array([0, 0, math.sin(phi)]))
+        )
+        th0, th1 = rng.uniform(-0.8, 0.8, 2)
+        p0 = rng.uniform(-2.0, 2.0, 3)
+        start, end = _planar_pose(p0, th0, heading), _planar_pose(p0 + chord, th1, heading)
+        cases.append(Case(start, end, rod, True, heading))
+    return cases
+
+
+def heavy_row(n: int, seed: int) -> str:
+    """Cold planar solves of heavy cables against solve_bvp on the same BCs: medians, the
+    speed-up (issue 21 target >= 40x) and the largest deviation where both converged."""
+    ours: list[float] = []
+    bvp: list[float] = []
+    devs: list[float] = []
+    ok = 0
+    for case in heavy_cases(n, seed):
+        shape, t = timed(lambda c=case: solve_segment(c.start, c.end, c.rod))
+        ours.append(t)
+        ok += shape.success and shape.planar
+        good, t_bvp, dev = bvp_cold(case)
+        bvp.append(t_bvp)
+        if good:
+            devs.append(dev / case.rod.length)
+    ratio = float(np.median(bvp)) / float(np.median(ours))
+    worst = f"{100 * max(devs):.3f}% L" if devs else "-"
+    return (f"{'heavy':<8}{'cold, wL3/EI 100-1000':<24}{f'{ok}/{n}':>10} {_stats(ours)}  "
+            f"solve_bvp {_stats(bvp)}; speed-up {ratio:.1f}x (target >= 40x); "
+            f"max deviation {worst} ({len(devs)}/{n} bvp converged)")  # fmt: skip
+
+
 def compiled_status() -> str:
     """Which CasADi functions run compiled (``name(discretisation)=True``)."""
     return ", ".join(f"{k}={v}" for k, v in sorted(wait_for_compiles(0.0).items()))
@@ -284,6 +326,7 @@ def main() -> None:
         f"success: cold {cold_ok}/{n_all}, warm {warm_ok}/{n_all}; solve_bvp "
         f"{counts['planar'][5]}/{counts['planar'][0]} (converged and within 1% L of ours)"
     )
+    print(heavy_row(max(6, args.cases // 5), args.seed + 2))
     print(f"native (compiled) functions: {compiled_status()}")
     dev = np.array(warm_dev)
     print(f"warm re-solve vs cold solve of the moved BC: median max difference {np.median(dev):.1e}"

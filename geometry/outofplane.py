@@ -29,6 +29,7 @@ import casadi as ca
 import numpy as np
 
 from geometry.banded_lapack import reduced_negative_count
+from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.rotations import Array
 
@@ -70,8 +71,12 @@ def _element() -> ca.Function:
 
 
 @lru_cache(maxsize=8)
-def _mapped_element(n_segments: int) -> ca.Function:
-    return _element().map(n_segments)
+def _mapped_element(n_segments: int) -> CompiledFunction:
+    """The element Hessians of all ``n_segments`` elements in one (compiled) call."""
+    return CompiledFunction("oop_element", (n_segments,), lambda: _element().map(n_segments))
+
+
+_PAIRS = [(i, j) for i in range(4) for j in range(i + 1)]
 
 
 def out_of_plane_band(
@@ -80,35 +85,28 @@ def out_of_plane_band(
     """The lower band ``(4, n)`` of ``H_⊥`` and the Jacobian ``(1, n)`` of ``c_y`` (``(0, n)``
     when ``free_end``) in the unknowns ``(a_1, c_1, a_2, c_2, …)`` of the free nodes."""
     n_seg = mesh.n_segments
-    hel = np.asarray(
-        _mapped_element(n_seg)(theta[:-1], theta[1:], 1.0 / mesh.h, np.full(n_seg, gamma))
-    )
-    hel = hel.reshape(4, n_seg, 4).transpose(1, 0, 2)  # (element, row, col)
+    (hel,) = _mapped_element(n_seg)(theta[:-1], theta[1:], 1.0 / mesh.h, np.full(n_seg, gamma))
+    hel = np.asarray(hel).reshape(4, n_seg, 4)  # (row, element, col)
     size = 2 * (n_seg + 1)
-    full = np.zeros((size, size))
-    for k in range(n_seg):
-        full[2 * k : 2 * k + 4, 2 * k : 2 * k + 4] += hel[k]
+    band = np.zeros((4, size))  # band[r, j] = H[j + r, j] over all nodes
+    for i, j in _PAIRS:
+        band[i - j, j : j + 2 * n_seg : 2] += hel[i, :, j]
     # node terms u·t(ω): ∂²/∂a∂c = ½ u·b, ∂²/∂c² = −u·t, u = (λx b_j, 0, Π g_j + λz b_j)
     ux = lam[0] * mesh.b if lam.size else np.zeros(n_seg + 1)
     uz = pi_g * mesh.gravity + (lam[1] * mesh.b if lam.size else 0.0)
     cos, sin = np.cos(theta), np.sin(theta)
-    u_t = ux * cos + uz * sin
-    u_b = -ux * sin + uz * cos
-    idx = np.arange(n_seg + 1)
-    full[2 * idx, 2 * idx + 1] += 0.5 * u_b
-    full[2 * idx + 1, 2 * idx] += 0.5 * u_b
-    full[2 * idx + 1, 2 * idx + 1] -= u_t
+    band[1, 0::2] += 0.5 * (uz * cos - ux * sin)
+    band[0, 1::2] -= ux * cos + uz * sin
     stop = size if free_end else size - 2
-    sub = full[2:stop, 2:stop]
-    n = sub.shape[0]
-    band = np.zeros((4, n))
-    for r in range(4):
-        band[r, : n - r] = np.diagonal(sub, -r)
+    n = stop - 2
+    sub = band[:, 2:stop].copy()
+    for r in range(1, 4):
+        sub[r, n - r :] = 0.0
     if free_end:
-        return band, np.zeros((0, n))
+        return sub, np.zeros((0, n))
     jac = np.zeros((1, n))
     jac[0, 1::2] = mesh.b[1:-1]  # δt_y = c (b × t = ŷ)
-    return band, jac
+    return sub, jac
 
 
 def out_of_plane_stable(
