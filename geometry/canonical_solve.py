@@ -21,7 +21,7 @@ from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
 from geometry.options import SolverOptions
-from geometry.outofplane import out_of_plane_mode, out_of_plane_stable
+from geometry.outofplane import out_of_plane_stable
 from geometry.planar import solve_planar_hanging, solve_planar_segment
 from geometry.rod3d import RodSolution, solve_rod_segment
 from geometry.rotations import Array, quat_multiply, tangents_from_quats
@@ -178,24 +178,26 @@ def _rod_solution(res: RodSolution, mesh: Mesh, iterations: int) -> CanonicalSol
 
 
 OUT_OF_PLANE_KICK = 0.2
-"""Size [rad] of the out-of-plane rotation (the planar equilibrium's most unstable mode)
-from which the 3D rod is solved when a planar equilibrium is unstable out of its plane."""
+"""Size [rad] of the out-of-plane rotation of the frames from which the 3D rod is solved
+when a planar equilibrium is unstable out of its plane."""
 
 
 def _out_of_plane(
     can: Canonical, planar: CanonicalSolution, pmesh: Mesh, opts: SolverOptions
 ) -> CanonicalSolution | None:
     """The 3D equilibrium reached from the out-of-plane-unstable planar one ``planar``,
-    kicked along its most unstable mode; None when that solve does not give a stable
-    equilibrium."""
+    kicked out of its plane (else from the cold 3D guess); None when neither gives a
+    stable equilibrium."""
     assert can.chord is not None and can.q1 is not None and planar.theta is not None
-    a, c = out_of_plane_mode(planar.theta, planar.lam, can.pi_g, can.gamma, pmesh)
     grading = opts.grading_for(can.pi_g)
     mesh = make_mesh(opts.segments, grading)
     theta = np.interp(mesh.s, pmesh.s, planar.theta)
     quats = planar_quats(theta, can.q0)
-    kick = OUT_OF_PLANE_KICK
-    a, c = kick * np.interp(mesh.s, pmesh.s, a), kick * np.interp(mesh.s, pmesh.s, c)
+    # a generic smooth kick (tilt c and twist a, zero at the clamps): Newton's descent
+    # with inertia control grows its component along the unstable modes
+    x = np.pi * mesh.s
+    c = OUT_OF_PLANE_KICK * (np.sin(x) + 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
+    a = OUT_OF_PLANE_KICK * (np.sin(x) - 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
     cos, sin = np.cos(theta), np.sin(theta)
     omega = np.stack([a * cos - c * sin, np.zeros_like(a), a * sin + c * cos], axis=1)
     turn = np.concatenate([np.ones((omega.shape[0], 1)), 0.5 * omega], axis=1)
@@ -207,7 +209,12 @@ def _out_of_plane(
     newton = replace(newton, max_iter=3 * newton.max_iter)
     res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
     r = res.result
-    log.debug("planar equilibrium unstable out of plane: 3D %s, stable %s", r.message, r.stable)
+    log.debug(
+        "planar equilibrium unstable out of plane: 3D %s in %d, stable %s",
+        r.message,
+        r.iterations,
+        r.stable,
+    )
     if not (r.converged and r.stable):
         cold = guess_frames(can.q0, can.q1, can.chord, mesh)
         res = solve_rod_segment(cold, can.chord, can.pi_g, can.gamma, grading, None, newton, False)

@@ -119,26 +119,3 @@ def out_of_plane_stable(
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
-
-
-def out_of_plane_mode(
-    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh
-) -> tuple[Array, Array]:
-    """The most unstable out-of-plane mode ``(a, c)`` ``(N+1,)`` each (zero at the clamps)
-    of a segment, unit max-norm: the lowest eigenvector of ``Zᵀ H_⊥ Z`` (dense; used only
-    when the planar equilibrium is unstable)."""
-    band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
-    n = band.shape[1]
-    dense = np.zeros((n, n))
-    for r in range(4):
-        idx = np.arange(n - r)
-        dense[idx + r, idx] = band[r, : n - r]
-        dense[idx, idx + r] = band[r, : n - r]
-    q, _ = np.linalg.qr(np.concatenate([jac.T, np.eye(n)], axis=1))
-    z = q[:, 1:n]  # orthonormal basis of null(J)
-    vals, vecs = np.linalg.eigh(z.T @ dense @ z)
-    mode = z @ vecs[:, 0]
-    mode /= np.max(np.abs(mode))
-    a = np.concatenate([[0.0], mode[0::2], [0.0]])
-    c = np.concatenate([[0.0], mode[1::2], [0.0]])
-    return a, c
