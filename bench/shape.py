@@ -1,12 +1,14 @@
 """Shape-solver benchmark (issue 3): cold, warm and cached solves, and solve_bvp.
 
-Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S]``. Prints one table over a
-fixed seeded set of random feasible, non-taut boundary conditions (half planar, half 3D)
-for rods of the project's typical ranges, the speed-ups over scipy's ``solve_bvp`` on the
-planar cases (issue 12 targets), the success counts and the accuracy on the paper's Fig. 2
-case, and the shape memo's and similarity cache's hit rates when the shipped plans are
-replayed (``memo``: pieces reused / pieces needed). Times are the CPU time of the solving
-thread (the machine may be shared).
+Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S] [--resolution]``. Prints one
+table over a fixed seeded set of random feasible, non-taut boundary conditions (half
+planar, half 3D) for rods of the project's typical ranges, the speed-ups over scipy's
+``solve_bvp`` on the planar cases (issue 12 targets), the success counts and the accuracy
+on the paper's Fig. 2 case, and the shape memo's and similarity cache's hit rates when the
+shipped plans are replayed (``memo``: pieces reused / pieces needed); a row of heavy cables
+(w L³/EI 100–1000, cold planar against solve_bvp, issue 21), and with ``--resolution`` the
+3D path's error and cost against N. Times are the CPU time of the solving thread (the
+machine may be shared).
 """
 
 from __future__ import annotations
@@ -203,6 +205,33 @@ def heavy_row(n: int, seed: int) -> str:
             f"max deviation {worst} ({len(devs)}/{n} bvp converged)")  # fmt: skip
 
 
+def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96)) -> list[str]:
+    """Max position error of the 3D path against N on the Fig. 2 geometry at three weights
+    (w L³/EI 25, 625, 2500) against eq. (12) at 1e-9, and the CPU time of a solve (issue 21
+    item 4: the target is 0.05% of L)."""
+    a, b = Pose([0.2, 0, 0.3], [1, 0, 0]), Pose([2.7, 0, 1.3], [1, 0, 0])
+    s = np.linspace(0, 1, 2001)
+    rows = []
+    for w in (0.04, 1.0, 4.0):
+        rod = RodParams(5.0, 0.2, 0.15, w)
+        planar = solve_segment(a, b, rod)
+        grid = np.linspace(0, 1, 401)
+        pts, tan = planar.points(5 * grid), planar.tangents(5 * grid)
+        guess = np.vstack([pts[:, 0], pts[:, 2], np.unwrap(np.arctan2(tan[:, 2], tan[:, 0]))])
+        ref = solve_eq12(np.array([0.2, 0.3]), 0, np.array([2.7, 1.3]), 0, 5, 0.5, w, guess, 401,
+                         1e-9)  # fmt: skip
+        r = ref.points(s)
+        for n in segments:
+            opts = SolverOptions(planar=False, segments=n)
+            solve_segment(a, b, rod, options=opts)
+            wait_for_compiles()
+            shape, t = timed(lambda o=opts, rd=rod: solve_segment(a, b, rd, options=o))
+            err = float(np.max(np.linalg.norm(shape.points(5 * s)[:, [0, 2]] - r, axis=1)))
+            rows.append(f"{w * 125 / 0.2:>10.0f}{n:>6}{1e3 * err:>10.3f}{100 * err / 5:>10.4f}"
+                        f"{1e3 * t:>10.2f}")  # fmt: skip
+    return rows
+
+
 def compiled_status() -> str:
     """Which CasADi functions run compiled (``name(discretisation)=True``)."""
     return ", ".join(f"{k}={v}" for k, v in sorted(wait_for_compiles(0.0).items()))
@@ -244,6 +273,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=60)
     parser.add_argument("--seed", type=int, default=2016)
+    parser.add_argument("--resolution", action="store_true", help="3D error and cost against N")
     args = parser.parse_args()
     cases = make_cases(args.cases, args.seed)
     rng = np.random.default_rng(args.seed + 1)
@@ -339,6 +369,10 @@ def main() -> None:
           f"{'similarity hit/miss':>20}")  # fmt: skip
     for row in scenario_caches():
         print(row)
+    if args.resolution:
+        print(f"{'wL3/EI':>10}{'N':>6}{'err mm':>10}{'err %L':>10}{'cpu ms':>10}  (3D path)")
+        for row in resolution_rows():
+            print(row)
     err_p, err_3, zmin = fig2_accuracy()
     print(f"paper Fig. 2 case (L = 5 m) vs eq. (12) at 1e-9: planar path {1e3 * err_p:.2f} mm, "
           f"3D path {1e3 * err_3:.2f} mm; lowest point z = {zmin:.4f} m")  # fmt: skip
