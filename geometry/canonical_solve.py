@@ -193,33 +193,32 @@ def _out_of_plane(
     mesh = make_mesh(opts.segments, grading)
     theta = np.interp(mesh.s, pmesh.s, planar.theta)
     quats = planar_quats(theta, can.q0)
-    # a generic smooth kick (tilt c and twist a, zero at the clamps): Newton's descent
-    # with inertia control grows its component along the unstable modes
+    # generic smooth kicks (tilt c and twist a, zero at the clamps): Newton's descent with
+    # inertia control grows their components along the unstable modes
     x = np.pi * mesh.s
-    c = OUT_OF_PLANE_KICK * (np.sin(x) + 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
-    a = OUT_OF_PLANE_KICK * (np.sin(x) - 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
-    cos, sin = np.cos(theta), np.sin(theta)
-    omega = np.stack([a * cos - c * sin, np.zeros_like(a), a * sin + c * cos], axis=1)
-    turn = np.concatenate([np.ones((omega.shape[0], 1)), 0.5 * omega], axis=1)
-    quats = quat_multiply(turn, quats)
-    quats[0], quats[-1] = can.q0, can.q1
     lam = np.array([planar.lam[0], 0.0, planar.lam[1]])
     # the way out of the plane can be long: three times the iterations of a solve
     newton = _newton_options(opts, False)
     newton = replace(newton, max_iter=3 * newton.max_iter)
-    res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
-    r = res.result
-    log.debug(
-        "planar equilibrium unstable out of plane: 3D %s in %d, stable %s",
-        r.message,
-        r.iterations,
-        r.stable,
-    )
-    if not (r.converged and r.stable):
-        cold = guess_frames(can.q0, can.q1, can.chord, mesh)
-        res = solve_rod_segment(cold, can.chord, can.pi_g, can.gamma, grading, None, newton, False)
+    cos, sin = np.cos(theta), np.sin(theta)
+    starts = []
+    for sign in (1.0, -1.0):
+        c = sign * OUT_OF_PLANE_KICK * (np.sin(x) + 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
+        a = OUT_OF_PLANE_KICK * (np.sin(x) - 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
+        omega = np.stack([a * cos - c * sin, np.zeros_like(a), a * sin + c * cos], axis=1)
+        turn = np.concatenate([np.ones((omega.shape[0], 1)), 0.5 * omega], axis=1)
+        kicked = quat_multiply(turn, quats)
+        kicked[0], kicked[-1] = can.q0, can.q1
+        starts.append((kicked, lam))
+    starts.append((guess_frames(can.q0, can.q1, can.chord, mesh), None))
+    for start, lam0 in starts:
+        res = solve_rod_segment(start, can.chord, can.pi_g, can.gamma, grading, lam0, newton, False)
         r = res.result
-        log.debug("… from the cold 3D guess: %s, stable %s", r.message, r.stable)
+        log.debug(
+            "unstable out of plane: 3D %s in %d, stable %s", r.message, r.iterations, r.stable
+        )
+        if r.converged and r.stable:
+            break
     if not (r.converged and r.stable):
         return None
     return _rod_solution(res, mesh, r.iterations + planar.iterations)
