@@ -201,7 +201,7 @@ def _out_of_plane(
     newton = _newton_options(opts, False)
     newton = replace(newton, max_iter=3 * newton.max_iter)
     cos, sin = np.cos(theta), np.sin(theta)
-    starts = []
+    starts: list[tuple[Array, Array | None]] = []
     for sign in (1.0, -1.0):
         c = sign * OUT_OF_PLANE_KICK * (np.sin(x) + 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
         a = OUT_OF_PLANE_KICK * (np.sin(x) - 0.5 * np.sin(2 * x) + 0.25 * np.sin(3 * x))
