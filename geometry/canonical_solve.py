@@ -74,6 +74,8 @@ def solve_canonical_segment(
         sol = _planar_segment(can, guess, mesh, angles, _newton_options(opts, True))
         if sol.converged and sol.stable is not True:
             return sol
+        if sol.converged and not opts.out_of_plane:
+            return sol
         if sol.converged:
             assert sol.theta is not None
             stable = out_of_plane_stable(sol.theta, sol.lam, can.pi_g, can.gamma, mesh)

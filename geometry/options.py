@@ -25,7 +25,11 @@ class SolverOptions:
     ``planar``: allow the planar fast path; ``ipopt_fallback``: try IPOPT when Newton fails
     on a 3D segment; ``retry_unstable``: when a solve lands on an unstable equilibrium,
     perturb and solve once more; ``cold_branches``: a cold 3D solve tries the twist
-    branches ±2π too and keeps the lowest-energy stable equilibrium (the last four bools).
+    branches ±2π too and keeps the lowest-energy stable equilibrium; ``out_of_plane``: a
+    planar equilibrium stable in its plane is tested for stability out of it too, and left
+    for a 3D one when it is not (:mod:`geometry.outofplane`). Off by default for now: on,
+    it turns the heuristic planner's 28-set plan of the smoke suite's bay-1-k2 into
+    NO_PLAN (17x its CPU time), which is not yet understood (the last five bools).
     A wrong type raises :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``,
     also a ``ValueError``), a value out of range ``ValueError``; each names the field.
     """
@@ -39,6 +43,7 @@ class SolverOptions:
     ipopt_fallback: bool = True
     retry_unstable: bool = True
     cold_branches: bool = True
+    out_of_plane: bool = False
 
     def __post_init__(self) -> None:
         for name in ("segments", "planar_segments"):
@@ -48,7 +53,7 @@ class SolverOptions:
             raise ValueError(f"tolerance must be in (0, 1), got {self.tolerance}")
         if self.grading is not None and not 0.0 <= real_number(self.grading, "grading") < 1.0:
             raise ValueError(f"grading must be in [0, 1), got {self.grading}")
-        for name in ("planar", "ipopt_fallback", "retry_unstable", "cold_branches"):
+        for name in ("planar", "ipopt_fallback", "retry_unstable", "cold_branches", "out_of_plane"):
             require(getattr(self, name), bool, name, "True or False")
 
     def newton(self) -> NewtonOptions:

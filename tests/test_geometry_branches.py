@@ -38,7 +38,7 @@ def test_out_of_plane_check_agrees_with_the_3d_hessian() -> None:
     # assembled Hessian) at the planar state has no negative eigenvalue iff the planar
     # out-of-plane check says stable (its in-plane block is positive definite here)
     n = 24
-    opts = SolverOptions(planar_segments=n)
+    opts = SolverOptions(planar_segments=n, out_of_plane=True)
     rng = np.random.default_rng(3)
     checked = {True: 0, False: 0}
     for _ in range(14):
@@ -86,7 +86,7 @@ def test_a_planar_shape_unstable_out_of_plane_leaves_the_plane(
     rod: RodParams, bcs: tuple[Pose, Pose]
 ) -> None:
     start, end = bcs
-    opts = SolverOptions()
+    opts = SolverOptions(out_of_plane=True)
     can, mesh, planar = planar_solution(start, end, rod, opts)
     assert planar.converged and planar.stable  # stable in its plane ...
     assert out_of_plane_stable(planar.theta, planar.lam, can.pi_g, can.gamma, mesh) is False
@@ -99,7 +99,7 @@ def test_a_planar_shape_unstable_out_of_plane_leaves_the_plane(
     grading = opts.grading_for(can.pi_g)
     down = solve_rod_segment(kicked, can.chord, can.pi_g, can.gamma, grading)
     assert down.result.converged and down.energy < 0.95 * planar.energy
-    shape = solve_segment(start, end, rod)
+    shape = solve_segment(start, end, rod, options=opts)
     assert shape.success and shape.stable and not shape.planar
     energy = shape.energy / (rod.bending_stiffness / rod.length)  # canonical, z0 = 0
     assert energy <= 0.95 * planar.energy
