@@ -27,6 +27,7 @@ from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
 from tamp.cli.output import progress
+from tamp.cli.simulate import cmd_simulate, setup_simulate
 from tamp.cli.suite import cmd_bench, cmd_report, decompose_flag, setup_bench, setup_report
 from tamp.planner import PLANNER_PATTERNS, PLANNERS, get_planner
 
@@ -193,6 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="draw the plan's schedule instead: manipulators against action sets, bars "
         "coloured by interlink component (a .png; needs a plan)",
     )
+    p = command("simulate", cmd_simulate, "execute a plan in MuJoCo (needs dlotamp[sim])")
+    setup_simulate(p)
     p = command("pddl", cmd_pddl, "write domain.pddl and problem.pddl")
     p.add_argument("problem")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
