@@ -63,6 +63,11 @@ def setup_simulate(p: argparse.ArgumentParser) -> None:
         metavar="V",
         help=f"peak speed of every motion [m/s] (default {DEFAULT_SPEED:g})",
     )
+    p.add_argument(
+        "--stop-at-first",
+        action="store_true",
+        help="end the run at the first violation the sim finds (fail fast)",
+    )
     p.add_argument("--json", action="store_true", help="print the report as one JSON document")
 
 
@@ -89,7 +94,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     report = validate_plan(problem, plan, source=args.plan)
     frames = FrameWriter(out, problem, report) if out is not None else None
-    opts = SimOptions(elements=args.elements, speed=args.speed)
+    opts = SimOptions(elements=args.elements, speed=args.speed, stop_at_first=args.stop_at_first)
     try:
         sim = simulate_plan(problem, plan, opts, report=report, on_set_end=frames)
     finally:

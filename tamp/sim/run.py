@@ -76,13 +76,15 @@ class SimOptions:
     settle_min: float = 0.2
     settle_max: float = 20.0
     """[s] of simulated time"""
+    stop_at_first: bool = False
+    """end the run at the first event (the rest of that set and the later sets not run)"""
     snap_fraction: float = 0.002
     """a midpoint jump of more than this × L in one step is a snap-through"""
     ke_spike: float = 10.0
     """a kinetic energy above ke_spike × its minimum since settling began (and above
     :data:`KE_FLOOR` × M·g·L) is a snap-through"""
 
-    def to_data(self) -> dict[str, float]:
+    def to_data(self) -> dict[str, float | bool]:
         return {
             "elements": self.elements,
             "speed": self.speed,
@@ -91,6 +93,7 @@ class SimOptions:
             "settle_max": self.settle_max,
             "snap_fraction": self.snap_fraction,
             "ke_spike": self.ke_spike,
+            "stop_at_first": self.stop_at_first,
         }
 
 
@@ -120,13 +123,15 @@ def simulate_plan(
         on_set_end(INITIAL, sim)
     skipped = {v.step for v in rep.violations if v.kind == "precondition"}
     for k, actions in enumerate(plan.action_sets):
+        if run.stopped:
+            break
         if k in skipped:
             run.skip(k)
             continue
         run.execute(k, actions)
         if on_set_end is not None:
             on_set_end(k, sim)
-        if run.diverged:
+        if run.diverged or run.stopped:
             break
     events = [e for row in run.rows for e in row.events] + run.plan_events()
     status = SimStatus.INVALID if events else SimStatus.VALID
@@ -165,6 +170,7 @@ class _Run:
     clamped: dict[str, float] = field(default_factory=dict)
     mocap_pose: dict[str, Pose] = field(default_factory=dict)
     diverged: bool = False
+    stopped: bool = False
     _trace_t: list[float] = field(default_factory=list)
     _trace_r: list[np.ndarray] = field(default_factory=list)
     _starts: list[float] = field(default_factory=list)
@@ -235,21 +241,21 @@ class _Run:
                 pose = interpolate_pose(a, b, u)
                 sim.set_mocap(name, pose)
             sim.step()
-            if not rec.record(settling=False):
+            if not rec.record(settling=False) or self._stop(rec):
                 break
         for name, _, b in motions:
             self._place(name, b)
         t_settle = self.time
         tol = 0.5 * sim.mass * opts.settle_speed**2
         settled = False
-        while not self.diverged and self.time - t_settle < opts.settle_max:
+        while not self.diverged and not self.stopped and self.time - t_settle < opts.settle_max:
             sim.step()
-            if not rec.record(settling=True):
+            if not rec.record(settling=True) or self._stop(rec):
                 break
             if self.time - t_settle >= opts.settle_min and sim.kinetic_energy() < tol:
                 settled = True
                 break
-        if not settled and not self.diverged:
+        if not settled and not self.diverged and not self.stopped:
             rec.events.append(
                 SimEvent(
                     EventKind.UNSETTLED,
@@ -261,6 +267,10 @@ class _Run:
                 )
             )
         self.rows.append(rec.row(label, t_settle, settled, time.perf_counter() - t_wall, n_motion))
+
+    def _stop(self, rec: _Recorder) -> bool:
+        self.stopped = self.stopped or (self.opts.stop_at_first and bool(rec.events))
+        return self.stopped
 
     def _probe(self) -> _Probe:
         bcs: dict[str, set[float]] = {
