@@ -133,14 +133,16 @@ def _first_link_event(rep: SimReport) -> str:
     return "-" if e is None else f"set {e.step} {e.ids[0]}"
 
 
-def plans(speed: float, elements: int) -> None:
-    files = sorted((ROOT / "problems").glob("*.plan.json"))
+def plans(speed: float, elements: int, only: list[str]) -> None:
+    files = [
+        f for f in sorted((ROOT / "problems").glob("*.plan.json")) if f.name in only or not only
+    ]
     print(f"## Shipped plans at {speed:g} and {speed / 2:g} m/s, N = {elements}\n")
     print(
         "| plan | sets | validator | sim | agree | first sim violation | validator's first "
-        "| max Δ distance V vs V/2 [mm] | wall/set median [s] | wall/plan [s] |"
+        "| max Δ V vs V/2 [mm] | CPU/set median [s] | CPU/plan [s] | wall/plan [s] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     per_set: list[float] = []
     for f in files:
         problem = load_problem(_problem_of(f))
@@ -157,8 +159,10 @@ def plans(speed: float, elements: int) -> None:
                     abs(la.max_distance - lb.max_distance),
                     abs(la.end_distance - lb.end_distance),
                 )
-        walls = [s.wall_s for s in fast.sets if s.index >= 0]
-        per_set += walls
+            for ca, cb in zip(a.cables, b.cables, strict=True):
+                delta = max(delta, abs(ca.centreline_diff - cb.centreline_diff))
+        cpus = [s.cpu_s for s in fast.sets if s.index >= 0]
+        per_set += cpus
         from domain import validate_plan
 
         vrep = validate_plan(problem, plan)
@@ -175,14 +179,15 @@ def plans(speed: float, elements: int) -> None:
             f"{'valid' if fast.validator_valid else 'invalid'} | "
             f"{fast.status.value} (V/2: {slow.status.value}) | "
             f"{'yes' if fast.agrees else 'NO'} | {_first_link_event(fast)} | {vfirst} | "
-            f"{1000 * delta:.2f} | {statistics.median(walls) if walls else 0:.1f} | "
-            f"{fast.wall_s:.1f} |"
+            f"{1000 * delta:.2f} | {statistics.median(cpus) if cpus else 0:.1f} | "
+            f"{sum(s.cpu_s for s in fast.sets):.1f} | {fast.wall_s:.1f} |"
         )
         for e in fast.events:
-            print(f"|  | | | | | {e.kind.value}: set {e.step}: {e.message} | | | | |")
+            print(f"|  | | | | | {e.kind.value}: set {e.step}: {e.message} | | | | | |")
         sys.stdout.flush()
     if per_set:
-        print(f"\nwall per set: median {statistics.median(per_set):.1f} s over {len(per_set)} sets")
+        med = statistics.median(per_set)
+        print(f"\nCPU per set: median {med:.1f} s over {len(per_set)} sets")
 
 
 def main() -> None:
@@ -193,11 +198,12 @@ def main() -> None:
     ap.add_argument("--plan-elements", type=int, default=40)
     ap.add_argument("--speed", type=float, default=DEFAULT_SPEED)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--only", default="", help="comma-separated plan file names (plans)")
     args = ap.parse_args()
     if args.what in ("static", "all"):
         static(args.cases, [int(x) for x in args.elements.split(",")], args.seed)
     if args.what in ("plans", "all"):
-        plans(args.speed, args.plan_elements)
+        plans(args.speed, args.plan_elements, args.only.split(",") if args.only else [])
 
 
 if __name__ == "__main__":

@@ -26,8 +26,9 @@ class EventKind(enum.StrEnum):
     began, or a cable midpoint jumping by more than ``SimOptions.snap_fraction`` × L in one
     step; ``UNSETTLED``: kinetic energy still above the threshold after
     ``SimOptions.settle_max`` s; ``DIVERGED``: the integrator produced NaN; ``PLAN``: a
-    violation of the plan itself the validator found (precondition, goal, holding), which no
-    simulation can change, copied so that the sim's verdict stands alone.
+    violation of the plan itself the validator found (precondition, goal, holding, reach:
+    none depends on the cables' physics), which no simulation can change, copied so that
+    the sim's verdict stands alone.
     """
 
     INTERLINK = "interlink"
@@ -107,6 +108,8 @@ class SetRow:
     settle_time: float
     settled: bool
     wall_s: float
+    cpu_s: float
+    """process CPU time of the set [s]: what the set costs whatever the machine's load"""
     links: tuple[LinkRow, ...]
     cables: tuple[CableRow, ...]
     events: tuple[SimEvent, ...]
@@ -127,6 +130,7 @@ class SetRow:
             "settle_time": round(self.settle_time, 4),
             "settled": self.settled,
             "wall_s": round(self.wall_s, 3),
+            "cpu_s": round(self.cpu_s, 3),
             "interlinks": [
                 {
                     "id": r.id,

@@ -189,7 +189,9 @@ class _Run:
 
     def execute(self, k: int, actions: ActionSet) -> None:
         sim, scene = self.sim, self.sim.scene
-        motions: list[tuple[str, Pose, Pose]] = []
+        # (mocap body, start, end, whether it drives a weld: only those set the duration; a
+        # free manipulator's mocap moves along for the frames)
+        motions: list[tuple[str, Pose, Pose, bool]] = []
         for a in actions:
             man = _index(self.problem.manipulators, a.manipulator)
             mocap = f"M{man}"
@@ -203,7 +205,8 @@ class _Run:
                 _, grip_id = self.holding.pop(a.manipulator)
                 sim.set_active(scene.weld(WeldKind.GRASP, a.manipulator, grip_id).name, False)
             elif isinstance(a, RepositionManipulator):
-                motions.append((mocap, self.mocap_pose[mocap], a.pose))
+                free = a.manipulator not in self.holding
+                motions.append((mocap, self.mocap_pose[mocap], a.pose, not free))
             elif isinstance(a, ClampCable):
                 _, grip_id = self.holding.pop(a.manipulator)
                 sim.set_active(scene.weld(WeldKind.GRASP, a.manipulator, grip_id).name, False)
@@ -213,9 +216,9 @@ class _Run:
                 self._place(weld.mocap, start, (a.cable, ref.s))
                 sim.set_active(weld.name, True)
                 target = self.problem.clamp(a.clamp).pose
-                motions.append((weld.mocap, start, target))
+                motions.append((weld.mocap, start, target, True))
+                motions.append((mocap, self.mocap_pose[mocap], target, False))
                 self.clamped[a.clamp] = ref.s
-                self.mocap_pose[mocap] = target
         from domain.render.gif import action_label
 
         self._run_set(k, ", ".join(action_label(a) for a in actions), motions)
@@ -226,24 +229,24 @@ class _Run:
 
     # --- one set: motion, then settling -----------------------------------------------
 
-    def _run_set(self, k: int, label: str, motions: list[tuple[str, Pose, Pose]]) -> None:
-        t_wall = time.perf_counter()
+    def _run_set(self, k: int, label: str, motions: list[tuple[str, Pose, Pose, bool]]) -> None:
+        t_wall, t_cpu = time.perf_counter(), time.process_time()
         sim, opts = self.sim, self.opts
         probe = self._probe()
-        duration = max((_duration(a, b, opts.speed) for _, a, b in motions), default=0.0)
+        duration = max((_duration(a, b, opts.speed) for _, a, b, on in motions if on), default=0.0)
         n_motion = math.ceil(duration / TIMESTEP)
         self._starts.append(self.time)
         rec = _Recorder(self, probe, k)
         for i in range(1, n_motion + 1):
             tau = i / n_motion
             u = tau * tau * (3 - 2 * tau)
-            for name, a, b in motions:
+            for name, a, b, _ in motions:
                 pose = interpolate_pose(a, b, u)
                 sim.set_mocap(name, pose)
             sim.step()
             if not rec.record(settling=False) or self._stop(rec):
                 break
-        for name, _, b in motions:
+        for name, _, b, _ in motions:
             self._place(name, b)
         t_settle = self.time
         tol = 0.5 * sim.mass * opts.settle_speed**2
@@ -266,7 +269,15 @@ class _Run:
                     self.time,
                 )
             )
-        self.rows.append(rec.row(label, t_settle, settled, time.perf_counter() - t_wall, n_motion))
+        self.rows.append(
+            rec.row(
+                label,
+                t_settle,
+                settled,
+                (time.perf_counter() - t_wall, time.process_time() - t_cpu),
+                n_motion,
+            )
+        )
 
     def _stop(self, rec: _Recorder) -> bool:
         self.stopped = self.stopped or (self.opts.stop_at_first and bool(rec.events))
@@ -304,7 +315,7 @@ class _Run:
     def plan_events(self) -> list[SimEvent]:
         out = []
         for v in self.report.violations:
-            if v.kind in ("precondition", "goal", "holding"):
+            if v.kind in ("precondition", "goal", "holding", "reach"):
                 out.append(SimEvent(EventKind.PLAN, v.step, v.ids, v.message))
         return out
 
@@ -422,7 +433,9 @@ class _Recorder:
             run._trace_r.append(d / self.limits)
         return True
 
-    def row(self, label: str, t_settle: float, settled: bool, wall: float, n_motion: int) -> SetRow:
+    def row(
+        self, label: str, t_settle: float, settled: bool, cost: tuple[float, float], n_motion: int
+    ) -> SetRow:
         run, p = self.run, self.run.problem
         state: State = run.report.states[self.k + 1]
         vdist = {st.id: st.distance for st in interlink_status(p, state.shapes)}
@@ -464,7 +477,8 @@ class _Recorder:
             n_motion * TIMESTEP,
             run.time - t_settle,
             settled,
-            wall,
+            cost[0],
+            cost[1],
             links,
             tuple(cables),
             tuple(self.events),
