@@ -10,7 +10,11 @@
   disagreement), the largest change of any reported distance between the two speeds (the
   quasi-static check: < 1 mm), and the wall time per set and per plan.
 
-Run: ``.venv/bin/python bench/simulate.py [static|plans|all] [--cases 40] [--elements 20,40,80]``.
+- ``planned``: the heuristic's and tamp's plans of ``--folders`` simulated at the default
+  speed, the sim's verdict against the validator's.
+
+Run: ``.venv/bin/python bench/simulate.py [static|plans|planned|all] [--cases 40]
+[--elements 20,40,80] [--only PLAN,...] [--folders DIR,...] [--planners heuristic,tamp]``.
 Prints markdown tables with medians; the machine's load makes the times indicative only.
 """
 
@@ -190,20 +194,58 @@ def plans(speed: float, elements: int, only: list[str]) -> None:
         print(f"\nCPU per set: median {med:.1f} s over {len(per_set)} sets")
 
 
+def planned(folders: list[str], planners: list[str], elements: int, time_limit: float) -> None:
+    """The planners' own plans on the problems of ``folders``, simulated at the default
+    speed: the sim's verdict against the validator's."""
+    from tamp.planner import PlannerConfig
+    from tamp.planner import plan as make_plan
+
+    print(f"## Planned by {', '.join(planners)}, N = {elements}\n")
+    print("| problem | planner | sets | validator | sim | agree | first sim violation | CPU [s] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for folder in folders:
+        for f in sorted((ROOT / folder).glob("*.yaml")):
+            if f.name == "index.yaml":
+                continue
+            try:
+                problem = load_problem(f)
+            except InputError:
+                continue
+            for name in planners:
+                result = make_plan(problem, name, PlannerConfig(time_limit_s=time_limit))
+                if result.plan is None:
+                    print(f"| {f.stem} | {name} | no plan | | | | | |")
+                    continue
+                rep = simulate_plan(problem, result.plan, SimOptions(elements=elements))
+                cpu = sum(s.cpu_s for s in rep.sets)
+                print(
+                    f"| {f.stem} | {name} | {len(result.plan.action_sets)} | "
+                    f"{'valid' if rep.validator_valid else 'invalid'} | {rep.status.value} | "
+                    f"{'yes' if rep.agrees else 'NO'} | {_first_link_event(rep)} | {cpu:.1f} |"
+                )
+                for e in rep.events:
+                    print(f"|  | | | | | | {e.kind.value}: set {e.step}: {e.message} | |")
+                sys.stdout.flush()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", nargs="?", default="all", choices=("static", "plans", "all"))
+    ap.add_argument("what", nargs="?", default="all", choices=("static", "plans", "planned", "all"))
     ap.add_argument("--cases", type=int, default=40)
     ap.add_argument("--elements", default="20,40,80")
     ap.add_argument("--plan-elements", type=int, default=40)
     ap.add_argument("--speed", type=float, default=DEFAULT_SPEED)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--folders", default="problems,problems/suites/smoke")
+    ap.add_argument("--planners", default="heuristic,tamp")
     ap.add_argument("--only", default="", help="comma-separated plan file names (plans)")
     args = ap.parse_args()
     if args.what in ("static", "all"):
         static(args.cases, [int(x) for x in args.elements.split(",")], args.seed)
     if args.what in ("plans", "all"):
         plans(args.speed, args.plan_elements, args.only.split(",") if args.only else [])
+    if args.what in ("planned", "all"):
+        planned(args.folders.split(","), args.planners.split(","), args.plan_elements, 30.0)
 
 
 if __name__ == "__main__":
