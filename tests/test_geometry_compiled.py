@@ -29,6 +29,7 @@ from geometry import (
     compile_cache,
     compiled,
     guess,
+    outofplane,
     planar,
     rod3d,
     solve_hanging,
@@ -54,6 +55,7 @@ def _forget_functions() -> None:
         planar.planar_step_function,
         guess._curve_function,
         planar.planar_functions,
+        outofplane._mapped_element,
     ):
         cached.cache_clear()
 
@@ -79,6 +81,7 @@ def _shapes() -> list[np.ndarray]:
     return out
 
 
+@pytest.mark.slow  # compiles every function into a fresh cache: ~25 s
 @pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 def test_compiled_and_interpreted_paths_give_the_same_shapes(
     fresh: Path, monkeypatch: pytest.MonkeyPatch

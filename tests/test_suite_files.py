@@ -195,7 +195,9 @@ def listener(request: pytest.FixtureRequest) -> Iterator[str]:
     server.close()
 
 
-@pytest.mark.parametrize("listener", ["silent", "http"], indirect=True)
+@pytest.mark.parametrize(
+    "listener", [pytest.param("silent", marks=pytest.mark.slow), "http"], indirect=True
+)
 def test_a_scheduler_that_is_not_one_is_refused_before_the_file_is_touched(
     suite: Path,
     listener: str,

@@ -263,6 +263,7 @@ def test_estimate_never_exceeds_the_sets_left_on_an_optimal_plan(name: str) -> N
     assert relaxed_sets(prob, report.states[-1].clamped, {}) == 0
 
 
+@pytest.mark.slow
 def test_reach_makes_the_estimate_tight_where_one_arm_clamps_everything() -> None:
     """In two_on_one only m1 reaches a clamp: its three references take a grasp and a clamp
     each by m1, six sets, which is what the exhaustive search finds; without reach the
