@@ -31,18 +31,8 @@ import numpy as np
 from geometry.banded_lapack import reduced_negative_count
 from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
+from geometry.rod3d import qmul
 from geometry.rotations import Array
-
-
-def _qmul(p: list[Any], q: list[Any]) -> list[Any]:
-    pw, px, py, pz = p
-    qw, qx, qy, qz = q
-    return [
-        pw * qw - px * qx - py * qy - pz * qz,
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-    ]
 
 
 def _perturbed(theta: Any, a: Any, c: Any) -> list[Any]:
@@ -52,7 +42,7 @@ def _perturbed(theta: Any, a: Any, c: Any) -> list[Any]:
     q = [ca.cos(half), 0, ca.sin(half), 0]
     cos, sin = ca.cos(theta), ca.sin(theta)
     w = [a * cos - c * sin, 0, a * sin + c * cos]  # a t + c b, b = (−sin θ, 0, cos θ)
-    return _qmul([1, 0.5 * w[0], 0.5 * w[1], 0.5 * w[2]], q)
+    return qmul([1, 0.5 * w[0], 0.5 * w[1], 0.5 * w[2]], q)
 
 
 @lru_cache(maxsize=1)
@@ -62,7 +52,7 @@ def _element() -> ca.Function:
     z = ca.SX.sym("z", 4)
     th0, th1, inv_h, gamma = ca.SX.sym("th0"), ca.SX.sym("th1"), ca.SX.sym("ih"), ca.SX.sym("g")
     p0, p1 = _perturbed(th0, z[0], z[1]), _perturbed(th1, z[2], z[3])
-    r = _qmul([p0[0], -p0[1], -p0[2], -p0[3]], p1)
+    r = qmul([p0[0], -p0[1], -p0[2], -p0[3]], p1)
     n0 = sum(v * v for v in p0)
     n1 = sum(v * v for v in p1)
     energy = 2.0 * inv_h * (r[1] * r[1] + r[2] * r[2] + gamma * r[3] * r[3]) / (n0 * n1)

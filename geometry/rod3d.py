@@ -53,7 +53,8 @@ def mesh_parameters(mesh: Mesh) -> Array:
     return out
 
 
-def _qmul(p: Any, q: Any) -> list[Any]:
+def qmul(p: Any, q: Any) -> list[Any]:
+    """The Hamilton product ``p ⊗ q`` of two quaternions ``[w, x, y, z]`` of symbols or numbers."""
     pw, px, py, pz = p
     qw, qx, qy, qz = q
     return [
@@ -182,7 +183,7 @@ def rod_graph(n_segments: int) -> dict[str, Any]:
     energy: Any = 0
     for k in range(n_segments):
         conj = [quats[k][0], -quats[k][1], -quats[k][2], -quats[k][3]]
-        r = _qmul(conj, quats[k + 1])
+        r = qmul(conj, quats[k + 1])
         scale = 2.0 * inv_h[k] / (norms2[k] * norms2[k + 1])
         energy += scale * (r[1] * r[1] + r[2] * r[2] + gamma * r[3] * r[3])
     energy += pi_g * sum(g_w[j] * tangents[j][2] for j in range(n_segments + 1))

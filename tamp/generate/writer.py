@@ -27,6 +27,7 @@ from domain.atomic import write_text_atomic
 from domain.errors import InputError
 from domain.reading import read_document
 from tamp.generate import Generated
+from tamp.suite.files import entry_file
 
 SUITE_FORMAT = "dlotamp-suite/1"
 INDEX_NAME = "index.yaml"
@@ -125,17 +126,6 @@ def index_entry(problem: Generated) -> dict[str, Any]:
     }
 
 
-def _entry_file(entry: Any) -> str | None:
-    """The file an index entry names (``NAME`` or ``{file: NAME}``, as ``dlotamp bench``
-    reads it), or None."""
-    if isinstance(entry, str):
-        return entry
-    if isinstance(entry, dict):
-        value = entry.get("file", entry.get("path"))
-        return value if isinstance(value, str) else None
-    return None
-
-
 def read_index(directory: Path) -> dict[str, Any]:
     """The suite index of ``directory``: an empty one (no commands, no problems) when there is
     none. Raises InputError naming the index and the field for an index that is not a
@@ -156,7 +146,7 @@ def read_index(directory: Path) -> dict[str, Any]:
             raise InputError(str(path), f"commands[{i}]", "must be a string")
     seen: set[str] = set()
     for i, entry in enumerate(data["problems"]):
-        name = _entry_file(entry)
+        name = entry_file(entry)
         if name is None or not name:
             raise InputError(str(path), f"problems[{i}]", "expected a file name or {file: NAME}")
         if name in seen:
@@ -237,7 +227,7 @@ def open_suite(
         check_output(path)
         if not force and path.exists():
             raise InputError(str(path), "", "exists; not overwriting it (use --force)")
-    entries = {_entry_file(e): e for e in index["problems"]}
+    entries = {entry_file(e): e for e in index["problems"]}
     if not (directory / INDEX_NAME).exists() and directory.is_dir():
         for path in suite_files([directory]):
             entries[path.name] = _unlisted_entry(path)

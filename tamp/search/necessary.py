@@ -181,9 +181,8 @@ def solved_goal_conflict(problem: Problem, mech: Mechanics | None = None) -> str
     '' when it breaks none. A piece the solver leaves unsolved proves nothing here (the
     search decides), nor does a manipulator out of reach (it may move)."""
     for v in goal_violations(problem, mech):
-        if v.kind == "interlink" and v.values["distance"] >= v.values["limit"] + SLACK:
-            return f"{v.message} at the goal state (its supports and goal clamps, solved once)"
-        if v.kind == "taut":
+        torn = v.kind == "interlink" and v.values["distance"] >= v.values["limit"] + SLACK
+        if torn or v.kind == "taut":
             return f"{v.message} at the goal state (its supports and goal clamps, solved once)"
     return ""
 

@@ -63,7 +63,7 @@ def index_files(index: Path) -> list[Path]:
         raise InputError(str(index), key, "expected a list of problem files")
     files = []
     for i, entry in enumerate(entries):
-        name = _entry_path(entry)
+        name = entry_file(entry)
         if name is None:
             raise InputError(str(index), f"{key}[{i}]", "expected a file name or {file: NAME}")
         path = index.parent / name
@@ -73,7 +73,9 @@ def index_files(index: Path) -> list[Path]:
     return files
 
 
-def _entry_path(entry: Any) -> str | None:
+def entry_file(entry: Any) -> str | None:
+    """The file a suite index entry names (``NAME`` or ``{file: NAME}``; ``path`` is read
+    as ``file``), or None when it names none."""
     if isinstance(entry, str):
         return entry
     if isinstance(entry, dict):
