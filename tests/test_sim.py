@@ -8,12 +8,15 @@ import json
 import math
 import pickle
 import sys
+import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from domain import Plan, load_plan, load_problem, validate_plan
+from domain.model import Problem
 from domain.validate import Report
 from geometry import Pose, RodParams, solve_segment
 from tamp.cli import main
@@ -21,7 +24,19 @@ from tamp.sim import INSTALL_HINT
 from tamp.sim.model import SimModel
 from tamp.sim.report import EventKind, SimReport, SimStatus
 from tamp.sim.run import SimOptions, simulate_plan
-from tamp.sim.scene import GRAVITY, RADIUS, CableLayout, WeldKind, build_scene
+from tamp.sim.scene import (
+    GRAVITY,
+    RADIUS,
+    SNAP_RANGE,
+    SNAP_TOLERANCE,
+    CableLayout,
+    WeldKind,
+    bc_arcs,
+    build_scene,
+    elements_for,
+    snap_offset,
+)
+from tamp.suite.rows import Row, RowStatus, format_table, row_from_data
 
 ROOT = Path(__file__).parents[1]
 TWO = ROOT / "problems" / "two_cables.yaml"
@@ -52,6 +67,25 @@ def test_layout_centres_elements_on_multiples_of_ds() -> None:
     assert lay.node_s[0] == 0.0 and math.isclose(lay.node_s[-1], 3.0)
 
 
+def test_elements_snap_the_welds_onto_element_centres() -> None:
+    problem = load_problem(TWO)
+    for cable in problem.cables:
+        for minimum in (20, 40, 80):
+            n = elements_for(cable, minimum)
+            assert minimum <= n <= SNAP_RANGE * minimum
+            offset = snap_offset(cable.length, n, bc_arcs(cable))
+            # nothing in the range is better, and the first good one is taken
+            others = [snap_offset(cable.length, m, bc_arcs(cable)) for m in range(minimum, n)]
+            assert all(o > SNAP_TOLERANCE for o in others)
+            assert offset <= SNAP_TOLERANCE or offset <= min(others, default=offset)
+    # a cable held at its ends only keeps the requested count
+    heavy = yaml_problem(HEAVY)
+    assert elements_for(heavy.cables[0], 40) == 40
+    # 0.42 m on a 5.04 m cable falls a third of an element off a centre at N = 40
+    assert snap_offset(5.04, 40, [0.42]) == pytest.approx(1 / 3)
+    assert snap_offset(5.04, 48, [0.42]) == pytest.approx(0.0, abs=1e-9)
+
+
 def test_cli_exits_2_with_the_install_line_without_mujoco(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -70,6 +104,46 @@ def test_cli_refuses_bad_options() -> None:
         assert exc.value.code == 2
 
 
+def yaml_problem(text: str) -> Problem:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "p.yaml"
+        path.write_text(text)
+        return load_problem(path)
+
+
+def test_bench_simulate_exits_2_with_the_install_line_without_mujoco(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    code = main(["bench", str(TWO), "--simulate", "-q"])
+    err = capsys.readouterr().err
+    assert code == 2 and INSTALL_HINT in err and "--simulate" in err
+    assert "Traceback" not in err
+
+
+def test_sim_valid_round_trips_through_a_results_row() -> None:
+    row = Row(
+        file="p.yaml",
+        problem="p",
+        planner="heuristic",
+        seed=0,
+        status=RowStatus.SOLVED,
+        success=True,
+        valid=True,
+        motion_valid=True,
+        time_s=1.0,
+        sim_valid=False,
+    )
+    assert row_from_data(json.loads(json.dumps(row.to_data())), "r") == row
+    data = row.to_data()
+    del data["sim_valid"]  # a row of a run without --simulate
+    assert row_from_data(data, "r").sim_valid is None
+    with pytest.raises(ValueError, match="sim_valid"):
+        row_from_data({**row.to_data(), "sim_valid": 1}, "results.jsonl: line 3")
+    assert "sim" in format_table([row]).splitlines()[0]
+    assert "sim" not in format_table([replace(row, sim_valid=None)]).splitlines()[0]
+
+
 @pytest.fixture(scope="module")
 def mj() -> object:
     """MuJoCo, or the test is skipped (the library imports it only when a scene compiles)."""
@@ -83,7 +157,10 @@ def test_scene_of_two_cables_builds(mj: object) -> None:
     m = sim.model
     for cable in problem.cables:
         ids = sim.bodies[cable.id]
-        assert len(ids) == 21
+        lay = scene.layouts[cable.id]
+        assert 20 <= lay.elements <= 2 * 20 and len(ids) == lay.elements + 1
+        # every weld sits on an element centre (to SNAP_TOLERANCE of an element)
+        assert snap_offset(cable.length, lay.elements, bc_arcs(cable)) <= SNAP_TOLERANCE
         # the overhanging halves carry nothing: the cable weighs w·L
         assert math.isclose(
             m.body_mass[ids].sum() * GRAVITY, cable.weight * cable.length, rel_tol=1e-6
@@ -182,3 +259,30 @@ def test_valid_plan_is_valid_in_the_sim_and_writes_its_outputs(
 def test_invalid_plan_full_run_exits_1(mj: object) -> None:
     code = main(["simulate", str(TWO), str(INVALID), "--elements", "20", "--speed", "0.3", "-q"])
     assert code == 1
+
+
+def test_bench_simulate_runs_the_plan_in_mujoco_in_the_worker(
+    mj: object, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "heavy.yaml"
+    path.write_text(HEAVY)
+    code = main(["bench", str(path), "--simulate", "--json", "-q"])
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert code == 0 and len(rows) == 1
+    # nothing to do: the empty plan holds in the sim as in the validator
+    assert rows[0]["valid"] is True and rows[0]["sim_valid"] is True
+
+
+def test_a_simulation_task_pickles_and_extends_the_hard_limit() -> None:
+    from tamp.planner import PlannerConfig
+    from tamp.suite.executors import ExecutorOptions
+    from tamp.suite.task import SimCheck, make_task
+
+    problem = load_problem(TWO)
+    task = make_task(str(TWO), problem, "heuristic", PlannerConfig(time_limit_s=10.0))
+    sim_task = replace(task, simulate=SimCheck())
+    assert pickle.loads(pickle.dumps(sim_task)) == sim_task
+    options = ExecutorOptions()
+    plain, simulated = options.hard_limit(task), options.hard_limit(sim_task)
+    assert plain is not None and simulated is not None
+    assert simulated == pytest.approx(plain + SimCheck().budget_s)

@@ -54,7 +54,8 @@ def setup_simulate(p: argparse.ArgumentParser) -> None:
         type=_elements,
         default=DEFAULT_ELEMENTS,
         metavar="N",
-        help=f"elements per cable (default {DEFAULT_ELEMENTS})",
+        help=f"elements per cable at least (default {DEFAULT_ELEMENTS}; more where that puts "
+        "the welds on element centres)",
     )
     p.add_argument(
         "--speed",
@@ -118,6 +119,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return EXIT_OK if sim.valid else EXIT_NEGATIVE
 
 
+def _counts(settings: dict[str, object]) -> str:
+    counts = settings.get("cable_elements")
+    if not isinstance(counts, dict) or not counts:
+        return str(settings.get("elements"))
+    lo, hi = min(counts.values()), max(counts.values())
+    return f"{lo}" if lo == hi else f"{lo}-{hi}"
+
+
 def table(sim: object) -> str:
     """The per-set table of a :class:`~tamp.sim.report.SimReport`."""
     from tamp.sim.report import SimReport
@@ -127,7 +136,7 @@ def table(sim: object) -> str:
     head = (
         f"simulate {sim.problem}: {sim.status.value.upper()} in MuJoCo; validator "
         f"{'valid' if sim.validator_valid else 'INVALID'} ({agree}); "
-        f"{sim.settings['elements']} elements/cable, speed {sim.settings['speed']:g} m/s, "
+        f"{_counts(sim.settings)} elements/cable, speed {sim.settings['speed']:g} m/s, "
         f"{sim.wall_s:.1f} s"
     )
     lines = [

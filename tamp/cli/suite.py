@@ -93,7 +93,28 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
     p.add_argument(
         "--members", type=_jobs, default=16, metavar="K", help="samples of --robust (default 16)"
     )
+    p.add_argument(
+        "--simulate",
+        action="store_true",
+        help="also execute each plan valid at set ends in MuJoCo (needs dlotamp[sim]; "
+        "docs/simulation.md): the sim column and sim_valid",
+    )
     p.add_argument("--json", action="store_true", help="print the rows as one JSON document")
+
+
+def _with_simulation(tasks: list[Any]) -> list[Any]:
+    """``tasks`` with a :class:`~tamp.suite.task.SimCheck`; InputError (exit 2) naming the
+    install line when MuJoCo is missing."""
+    from dataclasses import replace
+
+    from tamp.sim import MujocoMissing, require_mujoco
+    from tamp.suite.task import SimCheck
+
+    try:
+        require_mujoco()
+    except MujocoMissing as exc:
+        raise InputError("--simulate", "", str(exc)) from None
+    return [replace(t, simulate=SimCheck()) for t in tasks]
 
 
 def decompose_flag(p: argparse.ArgumentParser) -> None:
@@ -169,6 +190,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         check = RobustCheck(members=args.members, seed=args.seed)
         tasks = [replace(t, robust=check) for t in tasks]
+    if args.simulate:
+        tasks = _with_simulation(tasks)
     try:
         options = ExecutorOptions(
             jobs=args.jobs, scheduler=args.scheduler, memory_mb=args.memory_limit

@@ -41,6 +41,7 @@ class SimModel:
         mj.mj_setConst(m, self.data)
         self.mocap = {name: int(m.body_mocapid[m.body(name).id]) for name in scene.mocaps}
         self.eq = {w.name: m.equality(w.name).id for w in scene.welds}
+        self._mv = np.zeros(m.nv)
         self.mass = float(sum(m.body_mass[ids].sum() for ids in self.bodies.values()))
 
     # --- reading the cables -------------------------------------------------------------
@@ -93,8 +94,17 @@ class SimModel:
     def set_active(self, weld: str, active: bool) -> None:
         self.data.eq_active[self.eq[weld]] = 1 if active else 0
 
-    def step(self) -> None:
-        self.mj.mj_step(self.model, self.data)
+    def step(self, drag: float = 0.0) -> None:
+        """One integration step; ``drag`` > 0 [1/s] adds the mass-proportional damping force
+        −drag·M(q)·q̇ (every body's velocity damped at the rate ``drag``, rotations too),
+        explicit, which never moves an equilibrium (it vanishes at rest)."""
+        d = self.data
+        if drag > 0.0:
+            self.mj.mj_mulM(self.model, d, self._mv, d.qvel)
+            d.qfrc_applied[:] = -drag * self._mv
+        self.mj.mj_step(self.model, d)
+        if drag > 0.0:
+            d.qfrc_applied[:] = 0.0
 
     def forward(self) -> None:
         self.mj.mj_forward(self.model, self.data)

@@ -69,10 +69,13 @@ class SimOptions:
     """Settings of a run; every one is printed with the report."""
 
     elements: int = DEFAULT_ELEMENTS
+    """elements per cable at least (:func:`tamp.sim.scene.elements_for` snaps each cable's)"""
     speed: float = DEFAULT_SPEED
     """peak speed of a boundary-condition motion [m/s]; rotations at 2·speed rad/s"""
     settle_speed: float = 1e-4
     """settled when √(2·KE/M) < settle_speed [m/s]"""
+    settle_drag: float = 0.0
+    """mass-proportional damping rate [1/s] while settling (none during motions)"""
     settle_min: float = 0.2
     settle_max: float = 20.0
     """[s] of simulated time"""
@@ -142,7 +145,10 @@ def simulate_plan(
         tuple(run.rows),
         tuple(events),
         run.trace(),
-        opts.to_data(),
+        {
+            **opts.to_data(),
+            "cable_elements": {c: lay.elements for c, lay in sim.scene.layouts.items()},
+        },
         time.perf_counter() - t0,
     )
 
@@ -252,7 +258,7 @@ class _Run:
         tol = 0.5 * sim.mass * opts.settle_speed**2
         settled = False
         while not self.diverged and not self.stopped and self.time - t_settle < opts.settle_max:
-            sim.step()
+            sim.step(opts.settle_drag)
             if not rec.record(settling=True) or self._stop(rec):
                 break
             if self.time - t_settle >= opts.settle_min and sim.kinetic_energy() < tol:

@@ -9,7 +9,10 @@ Every cable is a ``cable`` composite of N + 1 elements of length ds = L/N whose 
 is centred at arc length k·ds: the first and last elements overhang the cable ends by ds/2
 (their mass is halved and moved inside the cable when the model is compiled, so the cable
 weighs w·L), and a clamp at an end holds an element at its centre, which keeps the
-discretisation second order there. Bending and twist go through the plugin with
+discretisation second order there. N is chosen per cable (:func:`elements_for`): the
+smallest N ≥ the requested one that puts every support, reference point and grip point
+within :data:`SNAP_TOLERANCE`·ds of an element centre, for the same reason inside the cable.
+Bending and twist go through the plugin with
 E = EI / (π r⁴/4) and G = GJ / (π r⁴/2) of a cylinder of the stated :data:`RADIUS`, which the
 plugin turns back into EI and GJ exactly; density ρ = w / (g π r²). The composite is built
 straight and flat (``flat``: no rest curvature); the run puts it in the project's initial
@@ -56,6 +59,11 @@ WELD_SOLIMP = "0.9999 0.9999 0.001"
 """Stiff welds: with the default impedance the rotational part of a weld on a light element
 gives way by tens of degrees under a heavy cable's clamp moment."""
 WELD_TORQUESCALE = 10.0
+SNAP_TOLERANCE = 0.1
+"""A boundary condition within SNAP_TOLERANCE × ds of an element centre counts as on it."""
+SNAP_RANGE = 2
+"""N is searched in [n, SNAP_RANGE·n]; when no N puts every boundary condition on a
+centre, the one with the smallest largest offset is taken."""
 FRAME_SIZE = (800, 600)
 """Offscreen frame size [px] (``simulate -o DIR``)."""
 
@@ -141,8 +149,42 @@ def support_mocap(cable_index: int, j: int) -> str:
     return f"S{cable_index}_{j}"
 
 
+def bc_arcs(cable: Cable) -> list[float]:
+    """Arc lengths [m] where a weld may hold ``cable``: supports, reference points, grips."""
+    return sorted(
+        {sp.s for sp in cable.supports}
+        | {r.s for r in cable.reference_points}
+        | {g.s for g in cable.grip_points}
+    )
+
+
+def snap_offset(length: float, elements: int, arcs: list[float]) -> float:
+    """The largest distance, in element lengths (0 … 0.5), from an arc length of ``arcs`` to
+    the nearest element centre of a cable of ``length`` cut into ``elements``."""
+    ds = length / elements
+    return max((abs(s / ds - round(s / ds)) for s in arcs), default=0.0)
+
+
+def elements_for(cable: Cable, minimum: int) -> int:
+    """Elements of ``cable``: the smallest N in [minimum, SNAP_RANGE·minimum] whose element
+    centres lie within :data:`SNAP_TOLERANCE`·ds of every arc length of :func:`bc_arcs`, or
+    the N of that range with the smallest largest offset. A weld off an element's centre
+    holds a rigid element at the wrong tangent by κ·offset: a first-order error (seen as
+    chord/arc 0.984 against 0.976 on a 5 m cable at N = 40)."""
+    arcs = bc_arcs(cable)
+    best, best_offset = minimum, math.inf
+    for n in range(minimum, SNAP_RANGE * minimum + 1):
+        offset = snap_offset(cable.length, n, arcs)
+        if offset <= SNAP_TOLERANCE:
+            return n
+        if offset < best_offset - 1e-12:
+            best, best_offset = n, offset
+    return best
+
+
 def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
-    """The scene of ``problem`` with ``elements`` (≥ 2) elements per cable."""
+    """The scene of ``problem`` with at least ``elements`` (≥ 2) elements per cable
+    (:func:`elements_for` chooses each cable's)."""
     if elements < 2:
         raise ValueError(f"elements must be >= 2, got {elements}")
     layouts: dict[str, CableLayout] = {}
@@ -150,7 +192,7 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
     mocaps: dict[str, Pose] = {}
     bodies: list[str] = []
     for i, cable in enumerate(problem.cables):
-        lay = CableLayout(cable.id, f"C{i}", cable.length, elements)
+        lay = CableLayout(cable.id, f"C{i}", cable.length, elements_for(cable, elements))
         layouts[cable.id] = lay
         bodies.append(_composite(lay, cable, cable_color(problem, cable.id)))
         for j, sp in enumerate(cable.supports):

@@ -60,10 +60,12 @@ class ExecutorOptions:
             raise ValueError(f"grace_s must be >= 0, got {self.grace_s}")
 
     def hard_limit(self, task: Task) -> float | None:
-        """The wall-clock limit [s] of ``task``: its time limit plus the grace; None when
-        the task has no time limit."""
+        """The wall-clock limit [s] of ``task``: its time limit plus the grace (plus the
+        simulation's budget under ``bench --simulate``); None when the task has no time
+        limit."""
         limit = task.config.time_limit_s
-        return None if limit > NO_LIMIT_S else limit + self.grace_s
+        extra = 0.0 if task.simulate is None else task.simulate.budget_s
+        return None if limit > NO_LIMIT_S else limit + self.grace_s + extra
 
 
 class Executor(Protocol):

@@ -102,6 +102,9 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
     header += ["infeasible proven", "no-plan", "timeout", "invalid-plan", "out-of-memory"]
     header += ["error"]
     header += ["median time of valid [s]"]
+    simulated = any(r.sim_valid is not None for r in rows)
+    if simulated:
+        header.append("valid in MuJoCo / simulated")
     table = []
     for name in planners:
         c = coverage(rows, name)
@@ -121,6 +124,7 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
                 c.by_status["error"],
                 "-" if c.median_time_s is None else f"{c.median_time_s:.2f}",
             ]
+            + ([_sim_cell(rows, name)] if simulated else [])
         )
     blocks.append(("table", header, table))
     blocks += _family_blocks(rows, planners)
@@ -162,6 +166,12 @@ def report_blocks(results: Results, source: str, fits: dict[str, figures.Fit]) -
 
 
 NO_PLANS = figures.NOTHING.capitalize()
+
+
+def _sim_cell(rows: Sequence[Row], planner: str) -> str:
+    """``bench --simulate``: plans of ``planner`` valid in MuJoCo / plans simulated."""
+    sims = [r.sim_valid for r in rows if r.planner == planner and r.sim_valid is not None]
+    return f"{sum(sims)}/{len(sims)}" if sims else "-"
 
 
 def _quality_note(rows: Sequence[Row], planners: Sequence[str]) -> list[Block]:

@@ -72,7 +72,9 @@ class Row:
     (``worst_slack`` also without interlinks). ``answer`` is the kind of answer
     (:class:`tamp.planner.Answer` by value: ``unsolvable-proven``, ``solved-optimally``…);
     None for a task that ended without a planner's result (killed, crashed) or in a file
-    from before it existed. ``plan`` is the returned plan, carried
+    from before it existed. ``sim_valid`` (``bench --simulate``) is whether the plan, valid
+    at set ends, is also valid executed in MuJoCo (docs/simulation.md); None without
+    ``--simulate`` or without such a plan. ``plan`` is the returned plan, carried
     back from the worker (``bench --plans DIR`` keeps it) and not part of the row's data
     (:data:`ROW_FIELDS`, :meth:`to_data`) or its equality.
     """
@@ -102,6 +104,7 @@ class Row:
     robust_share: float | None = None
     worst_slack: float | None = None
     answer: str | None = None
+    sim_valid: bool | None = None
     plan: Plan | None = field(default=None, compare=False, repr=False, metadata={"data": False})
 
     def __post_init__(self) -> None:
@@ -146,7 +149,7 @@ class Row:
 
 ROW_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Row) if f.metadata.get("data", True))
 """The data fields of :class:`Row`, in order (the keys of its JSON form)."""
-OPTIONAL_FIELDS = frozenset({"robust_share", "worst_slack", "answer"})
+OPTIONAL_FIELDS = frozenset({"robust_share", "worst_slack", "answer", "sim_valid"})
 """Row fields a results file may omit (None then)."""
 
 
@@ -183,6 +186,11 @@ def row_from_data(data: Any, where: str) -> Row:
             answers = [a.value for a in Answer]
             if value is not None and value not in answers:
                 raise ValueError(f"{where}: answer: {value!r} is not one of {answers} or null")
+            values[f.name] = value
+            continue
+        if f.name == "sim_valid":
+            if value is not None and not isinstance(value, bool):
+                raise ValueError(f"{where}: sim_valid: expected true, false or null, got {value!r}")
             values[f.name] = value
             continue
         if f.name in OPTIONAL_FIELDS:
@@ -233,7 +241,9 @@ def format_table(rows: Sequence[Row]) -> str:
     """The rows as a fixed-width text table, one line per row under a header.
 
     ``valid`` reads ``-`` when there is no plan to validate; ``motion`` is the verdict with
-    motion samples (``Row.motion_valid``), ``-`` when the plan is not valid at set ends.
+    motion samples (``Row.motion_valid``), ``-`` when the plan is not valid at set ends;
+    ``sim`` (``bench --simulate``) the verdict in MuJoCo (``Row.sim_valid``), ``-`` when
+    the plan was not simulated.
     """
     wp = max([len("problem"), *(len(r.problem) for r in rows)]) + 2
     wn = max([len("planner"), *(len(r.planner) for r in rows)]) + 2
@@ -244,6 +254,9 @@ def format_table(rows: Sequence[Row]) -> str:
     robust = any(r.robust_share is not None for r in rows)
     if robust:
         lines[0] = lines[0].replace("  reason", f"{'robust':>8}{'slack m':>9}  reason")
+    simulated = any(r.sim_valid is not None for r in rows)
+    if simulated:
+        lines[0] = lines[0].replace("  reason", f"{'sim':>5}  reason")
     for r in rows:
         valid = "-" if not r.success else "yes" if r.valid else "NO"
         motion = "-" if not r.valid else "yes" if r.motion_valid else "NO"
@@ -252,6 +265,7 @@ def format_table(rows: Sequence[Row]) -> str:
             f"{r.time_s:>8.2f}"
             f"{r.action_sets:>6}{r.actions:>8}{r.shape_solves:>8}{r.oracle_calls:>8}"
             + (_robust_cells(r) if robust else "")
+            + (f"{_yes_no(r.sim_valid):>5}" if simulated else "")
             + f"  {r.reason}"
         )
     return "\n".join(lines)
@@ -262,3 +276,7 @@ def _robust_cells(r: Row) -> str:
     share = "-" if r.robust_share is None else f"{100 * r.robust_share:.0f}%"
     slack = "-" if r.worst_slack is None else f"{r.worst_slack:.3f}"
     return f"{share:>8}{slack:>9}"
+
+
+def _yes_no(value: bool | None) -> str:
+    return "-" if value is None else "yes" if value else "NO"

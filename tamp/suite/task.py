@@ -18,6 +18,7 @@ from domain import InputError, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem, Uncertainty
 from tamp.planner import PLANNERS, Answer, PlannerConfig, PlanResult, PlanStatus, get_planner
+from tamp.sim import DEFAULT_ELEMENTS, DEFAULT_SPEED
 from tamp.suite.rows import MOTION_SAMPLES, Row, RowStatus
 
 log = logging.getLogger(__name__)
@@ -40,6 +41,7 @@ class Task:
     entry: tuple[str, str] | None
     config: PlannerConfig
     robust: RobustCheck | None = None
+    simulate: SimCheck | None = None
 
     @property
     def key(self) -> tuple[str, str, int]:
@@ -56,6 +58,18 @@ class RobustCheck:
     uncertainty: Uncertainty | None = None
     members: int = 16
     seed: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class SimCheck:
+    """``bench --simulate``: execute a task's plan, when it is valid at set ends, in MuJoCo
+    (:func:`tamp.sim.run.simulate_plan`, ending at the first violation) with ``elements``
+    per cable at least and peak speed ``speed`` [m/s], in the worker. ``budget_s`` is added
+    to the task's hard wall limit (a simulation has no time limit of its own)."""
+
+    elements: int = DEFAULT_ELEMENTS
+    speed: float = DEFAULT_SPEED
+    budget_s: float = 900.0
 
 
 def make_task(file: str, problem: Problem, planner: str, config: PlannerConfig) -> Task:
@@ -129,7 +143,7 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         reason = result.reason or "the validator rejects the plan"
     else:
         status, reason = RowStatus(result.status.value), result.reason
-    robust: dict[str, Any] = {}
+    checks: dict[str, Any] = {}
     if task.robust is not None and plan is not None and report is not None and report.valid:
         from tamp.robust import robust_validate
 
@@ -141,7 +155,9 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
             members=check.members,
             seed=check.seed,
         )
-        robust = {"robust_share": ensemble.share, "worst_slack": ensemble.worst_slack}
+        checks = {"robust_share": ensemble.share, "worst_slack": ensemble.worst_slack}
+    if task.simulate is not None and plan is not None and valid:
+        checks["sim_valid"] = _sim_valid(task.problem, plan, task.simulate)
     peak = _peak_rss_mb()
     return _row(
         task,
@@ -160,8 +176,17 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         counters=integer_counters(result.stats),
         answer=result.answer.value,
         plan=plan,
-        **robust,
+        **checks,
     )
+
+
+def _sim_valid(problem: Problem, plan: Any, check: SimCheck) -> bool:
+    """Whether ``plan`` is valid in MuJoCo (:class:`tamp.sim.report.SimStatus`)."""
+    from tamp.sim.report import SimStatus
+    from tamp.sim.run import SimOptions, simulate_plan
+
+    opts = SimOptions(elements=check.elements, speed=check.speed, stop_at_first=True)
+    return simulate_plan(problem, plan, opts).status is SimStatus.VALID
 
 
 def integer_counters(stats: dict[str, Any], prefix: str = "") -> dict[str, int]:
