@@ -33,7 +33,7 @@ import numpy as np
 from domain import Plan, load_plan, load_problem
 from domain.errors import InputError
 from tamp.sim import DEFAULT_SPEED
-from tamp.sim.report import SimReport
+from tamp.sim.report import EventKind, SimEvent, SimReport
 from tamp.sim.run import SimOptions, simulate_plan
 
 ROOT = Path(__file__).parents[1]
@@ -224,8 +224,28 @@ def planned(folders: list[str], planners: list[str], elements: int, time_limit: 
                     f"{'yes' if rep.agrees else 'NO'} | {_first_link_event(rep)} | {cpu:.1f} |"
                 )
                 for e in rep.events:
-                    print(f"|  | | | | | | {e.kind.value}: set {e.step}: {e.message} | |")
+                    print(f"|  | | | | | | {e.kind.value}: set {e.step}: {_beside(rep, e)} | |")
                 sys.stdout.flush()
+
+
+def _beside(rep: SimReport, e: SimEvent) -> str:
+    """An event's message with the validator's number of the same set beside the sim's."""
+    row = next((r for r in rep.sets if r.index == e.step), None)
+    if row is None or not e.ids:
+        return e.message
+    if e.kind is EventKind.INTERLINK:
+        link = next(x for x in row.links if x.id == e.ids[0])
+        return (
+            f"{e.message}; sim max {link.max_distance:.3f} m, validator at the set's end "
+            f"{link.validator_distance:.3f} m (limit {link.limit:.3f} m)"
+        )
+    if e.kind is EventKind.TAUT:
+        cable = next(x for x in row.cables if x.id == e.ids[0])
+        return (
+            f"{e.message}; sim max {cable.max_chord_ratio:.4f}, validator "
+            f"{cable.validator_chord_ratio:.4f}"
+        )
+    return e.message
 
 
 def main() -> None:
@@ -245,7 +265,7 @@ def main() -> None:
     if args.what in ("plans", "all"):
         plans(args.speed, args.plan_elements, args.only.split(",") if args.only else [])
     if args.what in ("planned", "all"):
-        planned(args.folders.split(","), args.planners.split(","), args.plan_elements, 30.0)
+        planned(args.folders.split(","), args.planners.split(","), args.plan_elements, 60.0)
 
 
 if __name__ == "__main__":

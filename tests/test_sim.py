@@ -21,21 +21,23 @@ from domain.validate import Report
 from geometry import Pose, RodParams, solve_segment
 from tamp.cli import main
 from tamp.sim import INSTALL_HINT
+from tamp.sim.layout import (
+    MAX_SPAN_ELEMENTS,
+    PIECE_ELEMENTS,
+    SNAP_TOLERANCE,
+    CableLayout,
+    Span,
+    bc_arcs,
+    cable_layout,
+    element_names,
+    shortest_piece,
+    snap_offset,
+    span_elements,
+)
 from tamp.sim.model import SimModel
 from tamp.sim.report import EventKind, SimReport, SimStatus
 from tamp.sim.run import SimOptions, simulate_plan
-from tamp.sim.scene import (
-    GRAVITY,
-    RADIUS,
-    SNAP_RANGE,
-    SNAP_TOLERANCE,
-    CableLayout,
-    WeldKind,
-    bc_arcs,
-    build_scene,
-    elements_for,
-    snap_offset,
-)
+from tamp.sim.scene import GRAVITY, RADIUS, WeldKind, build_scene
 from tamp.suite.rows import Row, RowStatus, format_table, row_from_data
 
 ROOT = Path(__file__).parents[1]
@@ -59,7 +61,7 @@ goal: []
 
 
 def test_layout_centres_elements_on_multiples_of_ds() -> None:
-    lay = CableLayout("c", "C0", 3.0, 40)
+    lay = CableLayout("c", 3.0, (Span("C0S0", 0.0, 3.0, 40),))
     ds = 3.0 / 40
     k, offset = lay.locate(np.array([0.0, 3.0, 7 * ds + 0.3 * ds, 7 * ds - 0.3 * ds]))
     assert k.tolist() == [0, 40, 7, 7]
@@ -67,23 +69,39 @@ def test_layout_centres_elements_on_multiples_of_ds() -> None:
     assert lay.node_s[0] == 0.0 and math.isclose(lay.node_s[-1], 3.0)
 
 
-def test_elements_snap_the_welds_onto_element_centres() -> None:
-    problem = load_problem(TWO)
+def test_a_cable_is_cut_into_spans_at_its_interior_supports() -> None:
+    lay = CableLayout("c", 3.0, (Span("a", 0.0, 1.0, 10), Span("b", 1.0, 2.0, 10)))
+    assert lay.elements == 20 and lay.first_nodes == [0, 11]
+    assert len(lay.node_s) == 22 and math.isclose(lay.node_s[10], lay.node_s[11])
+    # the support at s = 1 goes to the span that starts there; inside a span, its own ds
+    k, offset = lay.locate(np.array([1.0, 0.93, 1.25, 3.0]))
+    assert k.tolist() == [11, 9, 12, 21]
+    assert np.allclose(offset, [0.1, 0.08, 0.15, 0.1])
+    assert np.allclose(lay.node_ds, [0.1] * 11 + [0.2] * 11)
+    assert element_names(lay)[:2] == ["aB_first", "aB_1"] and element_names(lay)[-1] == "bB_last"
+
+
+def test_spans_resolve_the_shortest_piece_and_snap_the_welds_onto_centres() -> None:
+    problem = load_problem(ROOT / "problems" / "paper_3x2.yaml")
     for cable in problem.cables:
-        for minimum in (20, 40, 80):
-            n = elements_for(cable, minimum)
-            assert minimum <= n <= SNAP_RANGE * minimum
-            offset = snap_offset(cable.length, n, bc_arcs(cable))
-            # nothing in the range is better, and the first good one is taken
-            others = [snap_offset(cable.length, m, bc_arcs(cable)) for m in range(minimum, n)]
-            assert all(o > SNAP_TOLERANCE for o in others)
-            assert offset <= SNAP_TOLERANCE or offset <= min(others, default=offset)
-    # a cable held at its ends only keeps the requested count
-    heavy = yaml_problem(HEAVY)
-    assert elements_for(heavy.cables[0], 40) == 40
-    # 0.42 m on a 5.04 m cable falls a third of an element off a centre at N = 40
+        for minimum in (20, 40):
+            lay = cable_layout(cable, "C", minimum)
+            inner = [sp.s for sp in cable.supports if 0 < sp.s < cable.length]
+            assert [sp.start for sp in lay.spans[1:]] == sorted(inner)
+            for span in lay.spans:
+                assert span.elements <= MAX_SPAN_ELEMENTS
+                assert span.ds <= max(cable.length / minimum, shortest_piece(cable) / 16) * 1.01
+                local = [s - span.start for s in bc_arcs(cable)]
+                local = [s for s in local if -1e-9 <= s <= span.length + 1e-9]
+                assert snap_offset(span.length, span.elements, local) <= SNAP_TOLERANCE
+            assert shortest_piece(cable) / lay.node_ds.max() >= PIECE_ELEMENTS - 1e-9
+    # the first good count in the range is taken; a span without inner welds keeps its count
+    n = span_elements(5.04, [0.0, 0.42, 5.04], 40)
+    assert 40 < n <= 48 and snap_offset(5.04, n, [0.42]) <= SNAP_TOLERANCE
+    assert all(snap_offset(5.04, m, [0.42]) > SNAP_TOLERANCE for m in range(40, n))
+    assert span_elements(2.0, [0.0, 2.0], 40) == 40
+    assert span_elements(2.0, [0.0, 2.0], 10 * MAX_SPAN_ELEMENTS) == MAX_SPAN_ELEMENTS
     assert snap_offset(5.04, 40, [0.42]) == pytest.approx(1 / 3)
-    assert snap_offset(5.04, 48, [0.42]) == pytest.approx(0.0, abs=1e-9)
 
 
 def test_cli_exits_2_with_the_install_line_without_mujoco(
@@ -158,9 +176,7 @@ def test_scene_of_two_cables_builds(mj: object) -> None:
     for cable in problem.cables:
         ids = sim.bodies[cable.id]
         lay = scene.layouts[cable.id]
-        assert 20 <= lay.elements <= 2 * 20 and len(ids) == lay.elements + 1
-        # every weld sits on an element centre (to SNAP_TOLERANCE of an element)
-        assert snap_offset(cable.length, lay.elements, bc_arcs(cable)) <= SNAP_TOLERANCE
+        assert lay.elements >= 20 and len(ids) == len(lay.node_s)
         # the overhanging halves carry nothing: the cable weighs w·L
         assert math.isclose(
             m.body_mass[ids].sum() * GRAVITY, cable.weight * cable.length, rel_tol=1e-6
@@ -201,6 +217,25 @@ def test_heavy_clamped_cable_settles_near_solve_segment(mj: object, tmp_path: Pa
     diff = np.linalg.norm(seen["line"] - shape.points(seen["s"]), axis=1).max()
     assert diff <= 0.005 * cable.length
     assert rep.sets[0].cables[0].centreline_diff == pytest.approx(diff, abs=1e-9)
+
+
+def test_settling_drag_leaves_the_equilibrium_where_it_is(mj: object, tmp_path: Path) -> None:
+    path = tmp_path / "heavy.yaml"
+    path.write_text(HEAVY)
+    problem = load_problem(path)
+    lines = {}
+    for drag in (0.0, 2.0):
+
+        def keep(k: int, sim: SimModel, drag: float = drag) -> None:
+            lines[drag] = sim.centreline("c")
+
+        rep = simulate_plan(
+            problem, Plan(problem.name, ()), SimOptions(settle_drag=drag), on_set_end=keep
+        )
+        assert rep.sets[0].settled
+    # damping vanishes at rest: the two settle to the same shape within the sim's own
+    # resolution (the settled shape of the soft welds varies with the path by ~0.3 mm)
+    assert np.linalg.norm(lines[0.0] - lines[2.0], axis=1).max() <= 1e-3
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from types import ModuleType
 
 DEFAULT_ELEMENTS = 40
 """Elements per cable (``--elements``): the convergence study of docs/simulation.md."""
-DEFAULT_SPEED = 0.25
+DEFAULT_SPEED = 0.5
 """Peak speed of a boundary-condition motion (``--speed``) [m/s]; rotations at 2× that in rad/s."""
 
 INSTALL_HINT = "pip install 'dlotamp[sim]'"

@@ -11,7 +11,8 @@ from domain.shapes import CableShape
 from geometry import Pose
 from geometry.rotations import Array, quats_from_frames, roll_of_frames
 from tamp.sim import require_mujoco
-from tamp.sim.scene import CableLayout, Scene, body_quaternion, element_names
+from tamp.sim.layout import CableLayout, element_names
+from tamp.sim.scene import Scene, body_quaternion
 
 
 class SimModel:
@@ -32,11 +33,12 @@ class SimModel:
             self.bodies[cable_id] = ids
             # the overhanging halves of the end elements carry no cable: half the mass, its
             # centre inside the cable
-            first, last = ids[0], ids[-1]
-            for b, x in ((first, 0.75 * lay.ds), (last, 0.25 * lay.ds)):
-                m.body_mass[b] *= 0.5
-                m.body_inertia[b] *= 0.5
-                m.body_ipos[b] = (x, 0.0, 0.0)
+            for first, span in zip(lay.first_nodes, lay.spans, strict=True):
+                ends = ((ids[first], 0.75 * span.ds), (ids[first + span.elements], 0.25 * span.ds))
+                for b, x in ends:
+                    m.body_mass[b] *= 0.5
+                    m.body_inertia[b] *= 0.5
+                    m.body_ipos[b] = (x, 0.0, 0.0)
         self.data: Any = mj.MjData(m)
         mj.mj_setConst(m, self.data)
         self.mocap = {name: int(m.body_mocapid[m.body(name).id]) for name in scene.mocaps}
@@ -116,24 +118,23 @@ class SimModel:
         for cable, lay in self.scene.layouts.items():
             quats = _element_quats(shapes[cable], lay)
             ids = self.bodies[cable]
-            centre0 = shapes[cable].point(0.0)
-            axis0 = _axis(quats[0])
-            j = m.body_jntadr[ids[0]]
-            adr = m.jnt_qposadr[j]
-            d.qpos[adr : adr + 3] = centre0 - 0.5 * lay.ds * axis0
-            d.qpos[adr + 3 : adr + 7] = quats[0]
-            for k in range(1, len(ids)):
-                adr = m.jnt_qposadr[m.body_jntadr[ids[k]]]
-                d.qpos[adr : adr + 4] = _relative(quats[k - 1], quats[k], m.body_quat[ids[k]])
+            for first, span in zip(lay.first_nodes, lay.spans, strict=True):
+                centre0 = shapes[cable].point(span.start)
+                adr = m.jnt_qposadr[m.body_jntadr[ids[first]]]
+                d.qpos[adr : adr + 3] = centre0 - 0.5 * span.ds * _axis(quats[first])
+                d.qpos[adr + 3 : adr + 7] = quats[first]
+                for k in range(first + 1, first + span.elements + 1):
+                    adr = m.jnt_qposadr[m.body_jntadr[ids[k]]]
+                    d.qpos[adr : adr + 4] = _relative(quats[k - 1], quats[k], m.body_quat[ids[k]])
         d.qvel[:] = 0.0
         self.forward()
 
 
 def _element_quats(shape: CableShape, lay: CableLayout) -> Array:
     """Body quaternions (N + 1, 4) of the elements of ``lay`` in ``shape``."""
-    centres = lay.node_s
-    lo = np.clip(centres - 0.5 * lay.ds, 0.0, lay.length)
-    hi = np.clip(centres + 0.5 * lay.ds, 0.0, lay.length)
+    centres, ds = lay.node_s, lay.node_ds
+    lo = np.clip(centres - 0.5 * ds, 0.0, lay.length)
+    hi = np.clip(centres + 0.5 * ds, 0.0, lay.length)
     chords = shape.points(hi) - shape.points(lo)
     x = chords / np.linalg.norm(chords, axis=1, keepdims=True)
     d1 = np.array([shape.pose(float(s)).frame[:, 0] for s in centres])

@@ -69,12 +69,12 @@ class SimOptions:
     """Settings of a run; every one is printed with the report."""
 
     elements: int = DEFAULT_ELEMENTS
-    """elements per cable at least (:func:`tamp.sim.scene.elements_for` snaps each cable's)"""
+    """elements per cable at least (:func:`tamp.sim.layout.cable_layout` cuts each cable)"""
     speed: float = DEFAULT_SPEED
     """peak speed of a boundary-condition motion [m/s]; rotations at 2·speed rad/s"""
     settle_speed: float = 1e-4
     """settled when √(2·KE/M) < settle_speed [m/s]"""
-    settle_drag: float = 0.0
+    settle_drag: float = 2.0
     """mass-proportional damping rate [1/s] while settling (none during motions)"""
     settle_min: float = 0.2
     settle_max: float = 20.0

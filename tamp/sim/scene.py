@@ -5,18 +5,12 @@ MJCF macros first (expanded by the XML compiler), the text is the same on every 
 release, and ``simulate -o DIR`` writes it as ``scene.xml``, which a MuJoCo user opens in
 MuJoCo's own viewer to look at the scene the verdict came from.
 
-Every cable is a ``cable`` composite of N + 1 elements of length ds = L/N whose element k
-is centred at arc length k·ds: the first and last elements overhang the cable ends by ds/2
-(their mass is halved and moved inside the cable when the model is compiled, so the cable
-weighs w·L), and a clamp at an end holds an element at its centre, which keeps the
-discretisation second order there. N is chosen per cable (:func:`elements_for`): the
-smallest N ≥ the requested one that puts every support, reference point and grip point
-within :data:`SNAP_TOLERANCE`·ds of an element centre, for the same reason inside the cable.
-Bending and twist go through the plugin with
-E = EI / (π r⁴/4) and G = GJ / (π r⁴/2) of a cylinder of the stated :data:`RADIUS`, which the
-plugin turns back into EI and GJ exactly; density ρ = w / (g π r²). The composite is built
-straight and flat (``flat``: no rest curvature); the run puts it in the project's initial
-shape before it starts.
+Every cable is cut into spans at its interior supports, each a ``cable`` composite
+(:mod:`tamp.sim.layout`: how many elements, and where). Bending and twist go through the
+plugin with E = EI / (π r⁴/4) and G = GJ / (π r⁴/2) of a cylinder of the stated
+:data:`RADIUS`, which the plugin turns back into EI and GJ exactly; density
+ρ = w / (g π r²). The composite is built straight and flat (``flat``: no rest curvature);
+the run puts it in the project's initial shape before it starts.
 
 Boundary conditions are weld equalities between a mocap body (the pose of the boundary
 condition: origin at the cable point, axes tangent, d1, d2) and the element at its arc
@@ -38,6 +32,7 @@ from domain.render.scene import cable_color
 from geometry import Pose
 from geometry.rotations import Array, quats_from_frames
 from tamp.sim import DEFAULT_ELEMENTS
+from tamp.sim.layout import CableLayout, Span, cable_layout, element_names
 
 RADIUS = 0.01
 """Cross-section radius [m] through which EI and GJ become the plugin's moduli; it sets
@@ -48,7 +43,7 @@ TIMESTEP = 0.004
 """Integration step [s]: implicitfast (joint damping implicit), PGS for the welds (the same
 settled shapes as Newton to 1e-10 m, half the time: Newton factorises a dense Hessian
 because every weld closes a loop through its chain)."""
-DAMPING_TIME = 0.4
+DAMPING_TIME = 0.05
 """Joint damping = DAMPING_TIME × k, with k = max(EI, GJ)/ds the joint's spring [N·m/rad]."""
 ARMATURE_STEPS = 4.0
 """Joint armature = k·(ARMATURE_STEPS·dt)²: the stiffest joint mode takes ARMATURE_STEPS
@@ -59,11 +54,6 @@ WELD_SOLIMP = "0.9999 0.9999 0.001"
 """Stiff welds: with the default impedance the rotational part of a weld on a light element
 gives way by tens of degrees under a heavy cable's clamp moment."""
 WELD_TORQUESCALE = 10.0
-SNAP_TOLERANCE = 0.1
-"""A boundary condition within SNAP_TOLERANCE × ds of an element centre counts as on it."""
-SNAP_RANGE = 2
-"""N is searched in [n, SNAP_RANGE·n]; when no N puts every boundary condition on a
-centre, the one with the smallest largest offset is taken."""
 FRAME_SIZE = (800, 600)
 """Offscreen frame size [px] (``simulate -o DIR``)."""
 
@@ -77,32 +67,6 @@ class WeldKind:
 
 
 @dataclass(frozen=True, slots=True)
-class CableLayout:
-    """How cable ``cable`` is cut into elements: element k is centred at s = k·ds."""
-
-    cable: str
-    prefix: str
-    length: float
-    elements: int
-
-    @property
-    def ds(self) -> float:
-        return self.length / self.elements
-
-    @property
-    def node_s(self) -> Array:
-        """Arc lengths of the element centres, 0 … L (N + 1 values)."""
-        return np.arange(self.elements + 1, dtype=float) * self.ds
-
-    def locate(self, s: Array | float) -> tuple[np.ndarray, Array]:
-        """(element index, offset [m] from the element's body origin along its axis) of arc
-        lengths ``s``; the body origin is the element's start, ds/2 before its centre."""
-        arr = np.atleast_1d(np.asarray(s, float))
-        k = np.clip(np.rint(arr / self.ds), 0, self.elements).astype(int)
-        return k, arr - k * self.ds + 0.5 * self.ds
-
-
-@dataclass(frozen=True, slots=True)
 class Weld:
     """One weld equality: ``mocap`` body to the element of ``cable`` at arc length ``s``."""
 
@@ -113,6 +77,9 @@ class Weld:
     s: float
     owner: str
     grip: str = ""
+    before: bool = False
+    """holds the last element of the span that ends at ``s`` (a support between two spans
+    has a weld on each side), not the element :meth:`CableLayout.locate` gives"""
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,42 +116,9 @@ def support_mocap(cable_index: int, j: int) -> str:
     return f"S{cable_index}_{j}"
 
 
-def bc_arcs(cable: Cable) -> list[float]:
-    """Arc lengths [m] where a weld may hold ``cable``: supports, reference points, grips."""
-    return sorted(
-        {sp.s for sp in cable.supports}
-        | {r.s for r in cable.reference_points}
-        | {g.s for g in cable.grip_points}
-    )
-
-
-def snap_offset(length: float, elements: int, arcs: list[float]) -> float:
-    """The largest distance, in element lengths (0 … 0.5), from an arc length of ``arcs`` to
-    the nearest element centre of a cable of ``length`` cut into ``elements``."""
-    ds = length / elements
-    return max((abs(s / ds - round(s / ds)) for s in arcs), default=0.0)
-
-
-def elements_for(cable: Cable, minimum: int) -> int:
-    """Elements of ``cable``: the smallest N in [minimum, SNAP_RANGE·minimum] whose element
-    centres lie within :data:`SNAP_TOLERANCE`·ds of every arc length of :func:`bc_arcs`, or
-    the N of that range with the smallest largest offset. A weld off an element's centre
-    holds a rigid element at the wrong tangent by κ·offset: a first-order error (seen as
-    chord/arc 0.984 against 0.976 on a 5 m cable at N = 40)."""
-    arcs = bc_arcs(cable)
-    best, best_offset = minimum, math.inf
-    for n in range(minimum, SNAP_RANGE * minimum + 1):
-        offset = snap_offset(cable.length, n, arcs)
-        if offset <= SNAP_TOLERANCE:
-            return n
-        if offset < best_offset - 1e-12:
-            best, best_offset = n, offset
-    return best
-
-
 def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
     """The scene of ``problem`` with at least ``elements`` (≥ 2) elements per cable
-    (:func:`elements_for` chooses each cable's)."""
+    (:func:`tamp.sim.layout.cable_layout` cuts each one)."""
     if elements < 2:
         raise ValueError(f"elements must be >= 2, got {elements}")
     layouts: dict[str, CableLayout] = {}
@@ -192,13 +126,18 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
     mocaps: dict[str, Pose] = {}
     bodies: list[str] = []
     for i, cable in enumerate(problem.cables):
-        lay = CableLayout(cable.id, f"C{i}", cable.length, elements_for(cable, elements))
+        lay = cable_layout(cable, f"C{i}", elements)
         layouts[cable.id] = lay
-        bodies.append(_composite(lay, cable, cable_color(problem, cable.id)))
+        color = cable_color(problem, cable.id)
+        bodies += [_composite(span, cable, color) for span in lay.spans]
         for j, sp in enumerate(cable.supports):
             name = support_mocap(i, j)
             mocaps[name] = sp.pose
             welds.append(Weld(f"w{name}", WeldKind.SUPPORT, name, cable.id, sp.s, str(j)))
+            if any(abs(span.start - sp.s) < 1e-9 for span in lay.spans[1:]):
+                welds.append(
+                    Weld(f"w{name}b", WeldKind.SUPPORT, name, cable.id, sp.s, str(j), before=True)
+                )
         for ref in cable.reference_points:
             k = next(n for n, c in enumerate(problem.clamps) if c.id == ref.clamp)
             name = f"K{k}"
@@ -224,10 +163,14 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
     for w in welds:
         lay = layouts[w.cable]
         index, offset = lay.locate(w.s)
+        k, at = int(index[0]), float(offset[0])
+        if w.before:
+            k, at = k - 1, 0.5 * float(lay.node_ds[k - 1])
+        body = element_names(lay)[k]
         active = "true" if w.kind == WeldKind.SUPPORT else "false"
         weld_xml.append(
-            f'<weld name="{w.name}" body1="{w.mocap}" body2="{_element_name(lay, int(index[0]))}" '
-            f'relpose="0 0 0 1 0 0 0" anchor="{float(offset[0]):.12g} 0 0" active="{active}" '
+            f'<weld name="{w.name}" body1="{w.mocap}" body2="{body}" '
+            f'relpose="0 0 0 1 0 0 0" anchor="{at:.12g} 0 0" active="{active}" '
             f'solref="{WELD_SOLREF}" solimp="{WELD_SOLIMP}" torquescale="{WELD_TORQUESCALE:g}"/>'
         )
     xml = "\n".join(
@@ -262,7 +205,7 @@ def joint_constants(ei: float, gj: float, ds: float) -> tuple[float, float]:
     return DAMPING_TIME * k, k * (ARMATURE_STEPS * TIMESTEP) ** 2
 
 
-def _composite(lay: CableLayout, cable: Cable, color: str) -> str:
+def _composite(lay: Span, cable: Cable, color: str) -> str:
     ei, gj, weight, r = cable.bending_stiffness, cable.torsional_stiffness, cable.weight, RADIUS
     bend = ei / (math.pi * r**4 / 4)
     twist = gj / (math.pi * r**4 / 2)
@@ -273,7 +216,7 @@ def _composite(lay: CableLayout, cable: Cable, color: str) -> str:
         [
             f'    <composite prefix="{lay.prefix}" type="cable" curve="s" '
             f'count="{lay.elements + 2} 1 1" size="{lay.length + lay.ds:.12g}" '
-            f'offset="{-0.5 * lay.ds:.12g} 0 0" initial="free">',
+            f'offset="{lay.start - 0.5 * lay.ds:.12g} 0 0" initial="free">',
             '      <plugin plugin="mujoco.elasticity.cable">',
             f'        <config key="twist" value="{twist:.12g}"/>',
             f'        <config key="bend" value="{bend:.12g}"/>',
@@ -296,19 +239,6 @@ def _rgba(color: str) -> str:
     if len(h) != 6:
         return ".8 .3 .1 1"
     return " ".join(f"{int(h[i : i + 2], 16) / 255:.3f}" for i in (0, 2, 4)) + " 1"
-
-
-def _element_name(lay: CableLayout, k: int) -> str:
-    if k == 0:
-        return f"{lay.prefix}B_first"
-    if k == lay.elements:
-        return f"{lay.prefix}B_last"
-    return f"{lay.prefix}B_{k}"
-
-
-def element_names(lay: CableLayout) -> list[str]:
-    """Body names of the elements of ``lay``, in arc-length order."""
-    return [_element_name(lay, k) for k in range(lay.elements + 1)]
 
 
 def _safe(text: str) -> str:
