@@ -74,10 +74,10 @@ class SimOptions:
     """peak speed of a boundary-condition motion [m/s]; rotations at 2·speed rad/s"""
     settle_speed: float = 1e-4
     """settled when √(2·KE/M) < settle_speed [m/s]"""
-    settle_drag: float = 2.0
+    settle_drag: float = 0.0
     """mass-proportional damping rate [1/s] while settling (none during motions)"""
     settle_min: float = 0.2
-    settle_max: float = 20.0
+    settle_max: float = 40.0
     """[s] of simulated time"""
     stop_at_first: bool = False
     """end the run at the first event (the rest of that set and the later sets not run)"""
@@ -243,6 +243,9 @@ class _Run:
         n_motion = math.ceil(duration / TIMESTEP)
         self._starts.append(self.time)
         rec = _Recorder(self, probe, k)
+        # a set of grasps and releases only changes its boundary conditions at once: the
+        # cables then move towards their new equilibrium as they settle, which is no snap
+        rec.energy_rule = n_motion > 0
         for i in range(1, n_motion + 1):
             tau = i / n_motion
             u = tau * tau * (3 - 2 * tau)
@@ -356,6 +359,8 @@ class _Recorder:
         length = max(c.length for c in p.cables)
         self.ke_floor = KE_FLOOR * run.sim.mass * GRAVITY * length
         self._steps = 0
+        self.energy_rule = False
+        """whether a kinetic-energy spike while settling counts as a snap-through"""
 
     def _event(
         self, kind: EventKind, key: str, ids: tuple[str, ...], msg: str, **values: float
@@ -422,7 +427,7 @@ class _Recorder:
                     jump=jump,
                 )
             self._mid_prev[c] = m
-        if settling and self.k != INITIAL:
+        if settling and self.energy_rule:
             ke = sim.kinetic_energy()
             if ke > self.run.opts.ke_spike * self._ke_min and ke > self.ke_floor:
                 self._event(

@@ -43,6 +43,12 @@ TIMESTEP = 0.004
 """Integration step [s]: implicitfast (joint damping implicit), PGS for the welds (the same
 settled shapes as Newton to 1e-10 m, half the time: Newton factorises a dense Hessian
 because every weld closes a loop through its chain)."""
+SOLVER_ITERATIONS = 1000
+SOLVER_TOLERANCE = 1e-12
+"""PGS to convergence: with MuJoCo's default 100 iterations the welds' residual forces fed
+energy into cables nothing else moved (``paper_3x2``: kinetic energy growing from 1e-8 to
+2e-5 J over sets 9–11 as welds were added, at a piece untouched since set 1); Newton gives
+the same settled states at twice the cost."""
 DAMPING_TIME = 0.05
 """Joint damping = DAMPING_TIME × k, with k = max(EI, GJ)/ds the joint's spring [N·m/rad]."""
 ARMATURE_STEPS = 4.0
@@ -178,6 +184,7 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
             f'<mujoco model="{_safe(problem.name)}">',
             '  <extension><plugin plugin="mujoco.elasticity.cable"/></extension>',
             f'  <option timestep="{TIMESTEP}" integrator="implicitfast" solver="PGS" '
+            f'iterations="{SOLVER_ITERATIONS}" tolerance="{SOLVER_TOLERANCE:g}" '
             f'gravity="0 0 {-GRAVITY}">',
             '    <flag contact="disable" energy="enable"/>',
             "  </option>",
