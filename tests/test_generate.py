@@ -219,6 +219,52 @@ def test_a_fixed_structure_family_refuses_cables() -> None:
         generate_problem("needs-two", 0, Options(cables=3))
 
 
+def test_chain_has_the_asked_links_per_pair_bays_and_manipulators() -> None:
+    options = Options(cables=4, bays=2, links_per_pair=3, manipulators=3)
+    generated = generate_problem("chain", 0, options)
+    problem = problem_from_data(generated.data)
+    check_initial_state(problem)
+    assert generated.name == "chain-0-k4-b2-l3-m3"
+    assert (len(problem.cables), len(problem.manipulators)) == (4, 3)
+    assert all(len(c.supports) == 3 for c in problem.cables)  # 2 bays
+    pairs = [frozenset(e.cable for e in link.ends) for link in problem.interlinks]
+    neighbours = [frozenset((f"c{i}", f"c{i + 1}")) for i in range(1, 4)]
+    assert set(pairs) <= set(neighbours)
+    assert all(pairs.count(p) <= 3 for p in neighbours)
+    assert len(pairs) >= 3  # the shortest interlinks are skipped only when too long
+    assert "--links-per-pair 3" in problem_text(generated).splitlines()[0]
+
+
+def test_an_option_leaves_the_other_draws_alone() -> None:
+    assert text("chain", 3) == problem_text(generate_problem("chain", 3, Options()))
+    many = problem_from_data(generate_problem("chain", 3, Options(cables=5, manipulators=4)).data)
+    assert len(many.manipulators) == 4
+
+
+def test_scale_has_the_asked_bays_and_at_most_the_asked_interlinks() -> None:
+    options = Options(cables=10, bays=3, interlinks=30, manipulators=4)
+    problem = problem_from_data(generate_problem("scale", 0, options).data)
+    assert len(problem.manipulators) == 4
+    assert all(len(c.supports) == 4 for c in problem.cables)
+    assert 18 <= len(problem.interlinks) <= 30
+
+
+@pytest.mark.parametrize(
+    ("family", "options", "flag"),
+    [
+        ("hanging", Options(links_per_pair=2), "--links-per-pair"),
+        ("bay", Options(interlinks=20), "--interlinks"),
+        ("chain", Options(bays=0), "--bays"),
+        ("chain", Options(manipulators=99), "--manipulators"),
+    ],
+)
+def test_an_option_a_family_does_not_take_or_out_of_range_is_refused(
+    family: str, options: Options, flag: str
+) -> None:
+    with pytest.raises(GenerationError, match=flag):
+        generate_problem(family, 0, options)
+
+
 def test_cli_writes_index_and_refuses_to_overwrite(tmp_path: Path, capsys) -> None:
     out = tmp_path / "suite"
     assert main(["-q", "generate", "hanging", "-n", "2", "--seed", "5", "-o", str(out)]) == 0
@@ -236,7 +282,15 @@ def test_cli_writes_index_and_refuses_to_overwrite(tmp_path: Path, capsys) -> No
 
 @pytest.mark.parametrize(
     "argv",
-    [["nope"], ["bay", "-n", "0"], ["bay", "--cables", "0"]],
+    [
+        ["nope"],
+        ["bay", "-n", "0"],
+        ["bay", "--cables", "0"],
+        ["chain", "--links-per-pair", "0"],
+        ["chain", "--interlinks", "20"],
+        ["scale", "--bays", "9"],
+        ["needs-two", "--manipulators", "3"],
+    ],
 )
 def test_cli_bad_arguments_exit_2_with_one_line(argv: list[str], tmp_path: Path, capsys) -> None:
     assert main(["generate", *argv, "-o", str(tmp_path / "x")]) == 2

@@ -25,10 +25,12 @@ from typing import Any
 from tamp.generate.builder import GenerationError, ProblemData, Reject, load
 
 __all__ = [
+    "ACCEPTED",
     "FAMILIES",
     "Draft",
     "GenerationError",
     "Generated",
+    "OPTION_FLAGS",
     "Options",
     "generate_problem",
     "generate_problems",
@@ -61,12 +63,77 @@ MAX_CABLES = 100
 ``scale`` problem (40 cables, about 20 s to generate)."""
 
 
+MAX_BAYS = 4
+"""Most bays of a generated problem (``--bays``)."""
+
+MAX_LINKS_PER_PAIR = 6
+"""Most interlinks between two neighbouring cables (``--links-per-pair``)."""
+
+MAX_INTERLINKS = 200
+"""Most interlinks of a generated problem (``--interlinks``)."""
+
+MAX_MANIPULATORS = 10
+"""Most manipulators of a generated problem (``--manipulators``)."""
+
+OPTION_FLAGS: dict[str, tuple[str, str, int, int]] = {
+    "cables": ("--cables", "k", 1, MAX_CABLES),
+    "bays": ("--bays", "b", 1, MAX_BAYS),
+    "links_per_pair": ("--links-per-pair", "l", 1, MAX_LINKS_PER_PAIR),
+    "interlinks": ("--interlinks", "i", 1, MAX_INTERLINKS),
+    "manipulators": ("--manipulators", "m", 1, MAX_MANIPULATORS),
+}
+"""Field of :class:`Options` → (command-line flag, letter of the name suffix, least, most),
+in the order of the name suffix and of the recorded command."""
+
+ACCEPTED: dict[str, frozenset[str]] = {
+    "bay": frozenset({"cables", "bays", "manipulators"}),
+    "chain": frozenset({"cables", "bays", "links_per_pair", "manipulators"}),
+    "hanging": frozenset({"cables"}),
+    "crossing": frozenset({"cables"}),
+    "scale": frozenset({"cables", "bays", "interlinks", "manipulators"}),
+    "needs-two": frozenset(),
+    "infeasible": frozenset(),
+}
+"""Family → the :class:`Options` fields it takes instead of its own draw; it refuses the
+others (:func:`check_options`)."""
+
+
 @dataclass(frozen=True, slots=True)
 class Options:
-    """Options of a generator run. ``cables``: number of cables, instead of the family's
-    own draw (families with a fixed structure refuse it); None: drawn."""
+    """Options of a generator run, each instead of the family's own draw (None: drawn):
+    ``cables``; ``bays``; ``links_per_pair``, interlinks between each cable and the next
+    (``chain``); ``interlinks``, the most interlinks in all (``scale``); ``manipulators``.
+    A family takes only those :data:`ACCEPTED` names."""
 
     cables: int | None = None
+    bays: int | None = None
+    links_per_pair: int | None = None
+    interlinks: int | None = None
+    manipulators: int | None = None
+
+    def given(self) -> list[tuple[str, int]]:
+        """(field, value) of the options set, in :data:`OPTION_FLAGS` order."""
+        values = ((name, getattr(self, name)) for name in OPTION_FLAGS)
+        return [(name, value) for name, value in values if value is not None]
+
+    def words(self) -> list[str]:
+        """The command-line words of the options set (``--cables 5 --manipulators 4``)."""
+        return [w for name, value in self.given() for w in (OPTION_FLAGS[name][0], str(value))]
+
+    def suffix(self) -> str:
+        """The problem-name suffix of the options set (``-k5-l2-m4``; empty when none)."""
+        return "".join(f"-{OPTION_FLAGS[name][1]}{value}" for name, value in self.given())
+
+
+def check_options(family: str, options: Options) -> None:
+    """Raise :class:`GenerationError` naming the flag for an option outside its limits
+    (:data:`OPTION_FLAGS`) or one ``family`` does not take (:data:`ACCEPTED`)."""
+    for name, value in options.given():
+        flag, _, low, high = OPTION_FLAGS[name]
+        if not low <= value <= high:
+            raise GenerationError(f"{flag} must be {low} to {high}, got {value}")
+        if name not in ACCEPTED.get(family, frozenset()):
+            raise GenerationError(f"{family} does not take {flag}; drop it")
 
 
 @dataclass(slots=True)
@@ -119,8 +186,9 @@ def family_function(family: str) -> Family:
 
 def problem_name(family: str, seed: int, options: Options = Options()) -> str:
     """The name (and file stem) of the problem of ``family`` for ``seed``: ``FAMILY-SEED``,
-    ``FAMILY-SEED-kK`` with ``options.cables`` K; known before the problem is made."""
-    return f"{family}-{seed}" + ("" if options.cables is None else f"-k{options.cables}")
+    then :meth:`Options.suffix` (``FAMILY-SEED-kK`` with ``options.cables`` K, ``-lL`` with
+    ``links_per_pair`` L, …); known before the problem is made."""
+    return f"{family}-{seed}{options.suffix()}"
 
 
 def generate_problem(family: str, seed: int, options: Options = Options()) -> Generated:
@@ -128,12 +196,12 @@ def generate_problem(family: str, seed: int, options: Options = Options()) -> Ge
     with ``options.cables`` K): it loads with ``load_problem`` (initial state checked) and
     carries its ``metadata``.
 
-    Raises KeyError for an unknown family, :class:`GenerationError` for options the family
-    refuses or when :data:`MAX_ATTEMPTS` draws all fail.
+    Raises KeyError for an unknown family, :class:`GenerationError` for options outside
+    their limits or the family refuses (:func:`check_options`) or when
+    :data:`MAX_ATTEMPTS` draws all fail.
     """
     func = family_function(family)
-    if options.cables is not None and not 1 <= options.cables <= MAX_CABLES:
-        raise GenerationError(f"--cables must be 1 to {MAX_CABLES}, got {options.cables}")
+    check_options(family, options)
     name = problem_name(family, seed, options)
     reasons = []
     for attempt in range(MAX_ATTEMPTS):

@@ -7,7 +7,7 @@ from __future__ import annotations
 import random
 
 from tamp.generate import Draft, Options
-from tamp.generate.builder import ProblemData, load, require_goal_state, uniform
+from tamp.generate.builder import ProblemData, drawn_or, load, require_goal_state, uniform
 from tamp.generate.layout import (
     clamp_above,
     manipulators_around,
@@ -19,11 +19,11 @@ from tamp.generate.layout import (
 
 
 def bay(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
-    """A bay scenario: 2–8 cables (or ``options.cables``), 2–3 bays, 1–3 references per bay,
-    2–4 manipulators with or without reach balls. Raises Reject for a draw whose initial or
-    goal state breaks a rule."""
+    """A bay scenario: 2–8 cables (or ``options.cables``), 2–3 bays (``options.bays``), 1–3
+    references per bay, 2–4 manipulators (``options.manipulators``) with or without reach
+    balls. Raises Reject for a draw whose initial or goal state breaks a rule."""
     k = options.cables if options.cables is not None else rng.randint(2, 8)
-    bays = rng.randint(2, 3)
+    bays = options.bays if options.bays is not None else rng.randint(2, 3)
     params: dict = {
         "cables": k,
         "bays": bays,
@@ -34,7 +34,7 @@ def bay(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
         "references_per_bay": [float(rng.randint(1, 3)) for _ in range(bays)],
         "shifted": rng.random() < 0.5,
         "link_share": uniform(rng, (0.4, 0.8)),
-        "manipulators": rng.randint(2, 4),
+        "manipulators": drawn_or(options.manipulators, rng, 2, 4),
         "reach": rng.random() < 0.5,
     }
     data = ProblemData(name)

@@ -75,6 +75,12 @@ def uniform(rng: random.Random, name_or_range: str | tuple[float, float]) -> flo
     return r(rng.uniform(lo, hi))
 
 
+def drawn_or(given: int | None, rng: random.Random, lo: int, hi: int) -> int:
+    """``given``, or (None) a uniform integer draw from ``lo`` … ``hi``; ``rng`` is drawn
+    from only when nothing is given, so a family's draws without the option are unchanged."""
+    return given if given is not None else rng.randint(lo, hi)
+
+
 def pose(position: Vector, tangent: Vector) -> dict[str, list[float]]:
     """A pose mapping with rounded position and unit tangent."""
     t = np.asarray(tangent, float)

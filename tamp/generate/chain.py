@@ -7,7 +7,14 @@ import random
 from typing import Any
 
 from tamp.generate import Draft, Options
-from tamp.generate.builder import ProblemData, load, r, require_goal_state, uniform
+from tamp.generate.builder import (
+    ProblemData,
+    drawn_or,
+    load,
+    r,
+    require_goal_state,
+    uniform,
+)
 from tamp.generate.layout import (
     Candidate,
     clamp_above,
@@ -19,12 +26,13 @@ from tamp.generate.layout import (
 
 
 def chain(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
-    """A chain scenario: 2–5 cables (or ``options.cables``) in 1–2 bays, 1–2 references per
-    bay, 2–4 interlinks between each cable and the next at drawn arc lengths (the second
-    end up to 0.15 m further or back), 2–4 manipulators. Raises Reject for a draw whose
-    initial or goal state breaks a rule."""
+    """A chain scenario: 2–5 cables (or ``options.cables``) in 1–2 bays (``options.bays``),
+    1–2 references per bay, 2–4 interlinks (``options.links_per_pair``) between each cable
+    and the next at drawn arc lengths (the second end up to 0.15 m further or back), 2–4
+    manipulators (``options.manipulators``). Raises Reject for a draw whose initial or goal
+    state breaks a rule."""
     k = options.cables if options.cables is not None else rng.randint(2, 5)
-    bays = rng.randint(1, 2)
+    bays = options.bays if options.bays is not None else rng.randint(1, 2)
     params: dict[str, Any] = {
         "cables": k,
         "bays": bays,
@@ -33,8 +41,8 @@ def chain(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
         "span_ratio": uniform(rng, (0.75, 0.9)),
         "lift": uniform(rng, (0.05, 0.3)),
         "references_per_bay": [float(rng.randint(1, 2)) for _ in range(bays)],
-        "links_per_pair": rng.randint(2, 4),
-        "manipulators": rng.randint(2, 4),
+        "links_per_pair": drawn_or(options.links_per_pair, rng, 2, 4),
+        "manipulators": drawn_or(options.manipulators, rng, 2, 4),
         "reach": rng.random() < 0.5,
     }
     data = ProblemData(name)

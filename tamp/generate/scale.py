@@ -7,7 +7,14 @@ import random
 from typing import Any
 
 from tamp.generate import Draft, Options
-from tamp.generate.builder import ProblemData, load, r, require_goal_state, uniform
+from tamp.generate.builder import (
+    ProblemData,
+    drawn_or,
+    load,
+    r,
+    require_goal_state,
+    uniform,
+)
 from tamp.generate.layout import (
     clamp_above,
     manipulators_around,
@@ -18,12 +25,13 @@ from tamp.generate.layout import (
 
 
 def scale(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
-    """A scale scenario: 10–40 cables (or ``options.cables``), 2–3 bays with one reference
-    each, 40–100 interlinks (fewer when the neighbours offer fewer places) at the references
-    and between them, 4–8 manipulators. Raises Reject for a draw whose initial or goal
-    state breaks a rule."""
+    """A scale scenario: 10–40 cables (or ``options.cables``), 2–3 bays (``options.bays``)
+    with one reference each, 40–100 interlinks (``options.interlinks``; fewer when the
+    neighbours offer fewer places) at the references and between them, 4–8 manipulators
+    (``options.manipulators``). Raises Reject for a draw whose initial or goal state breaks
+    a rule."""
     k = options.cables if options.cables is not None else rng.randint(10, 40)
-    bays = rng.randint(2, 3)
+    bays = options.bays if options.bays is not None else rng.randint(2, 3)
     params: dict[str, Any] = {
         "cables": k,
         "bays": bays,
@@ -31,8 +39,8 @@ def scale(rng: random.Random, name: str, options: Options, seed: int) -> Draft:
         "spacing": uniform(rng, (0.15, 0.3)),
         "span_ratio": uniform(rng, (0.75, 0.9)),
         "lift": uniform(rng, (0.05, 0.3)),
-        "target_interlinks": rng.randint(40, 100),
-        "manipulators": rng.randint(4, 8),
+        "target_interlinks": drawn_or(options.interlinks, rng, 40, 100),
+        "manipulators": drawn_or(options.manipulators, rng, 4, 8),
         "reach": rng.random() < 0.5,
     }
     data = ProblemData(name)
