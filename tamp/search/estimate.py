@@ -20,6 +20,7 @@ Repositions and geometry only add sets, so it never exceeds the true remainder
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -225,7 +226,14 @@ def child_facts(
 def least_sets(left: int, bonus: Sequence[int]) -> int:
     """The least T ≥ 1 with Σ_m max(0, ⌊(T + b_m)/2⌋) ≥ ``left`` for the manipulators'
     ``bonus`` b_m (non-empty; ``left`` ≥ 1): the bound of :func:`remaining_sets`."""
-    t = 1
+    return _least_sets(left, tuple(sorted(bonus)))
+
+
+@functools.lru_cache(maxsize=4096)
+def _least_sets(left: int, bonus: tuple[int, ...]) -> int:
+    # every term is at most (T + max(b, 0)) / 2, so no T below (2·left − Σ b⁺) / m
+    # meets the sum: the count starts there (the beam asks this for every partial set)
+    t = max(1, -(-(2 * left - sum(max(b, 0) for b in bonus)) // len(bonus)))
     while sum(max(0, (t + b) // 2) for b in bonus) < left:
         t += 1
     return t

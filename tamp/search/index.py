@@ -102,6 +102,17 @@ class ProblemIndex:
         left, bonus, terms = self._counts(clamped, holding)
         return relaxed_bound(left, bonus, len(self.problem.manipulators), bool(holding), terms)
 
+    def bounds(
+        self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
+    ) -> tuple[int, float]:
+        """(:meth:`remaining_sets`, :meth:`relaxed_sets`) from one count of the state."""
+        left, bonus, terms = self._counts(clamped, holding)
+        arms = len(self.problem.manipulators)
+        return (
+            rounded_bound(left, bonus, arms, bool(holding), terms),
+            relaxed_bound(left, bonus, arms, bool(holding), terms),
+        )
+
     def remaining_sets(
         self, clamped: Collection[str], holding: Mapping[str, tuple[str, str]]
     ) -> int:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 
 from domain.model import Problem
@@ -71,15 +71,19 @@ def state_key(
     poses: Mapping[str, Pose],
     resolution: float,
     reach: Mapping[str, str] | None = None,
+    rounded: Callable[[Pose], tuple[int, ...]] | None = None,
 ) -> Key:
     """The duplicate-detection key of a state: its clamped references, and for each holding
     manipulator its grip and rounded pose. Free manipulators' poses and the cables' shapes
     are left out (shapes follow from the boundary conditions the key names), and
     manipulators are named by their reach, so swapping two interchangeable ones is the
-    same state. ``reach``: manipulator id → repr of its reach, when already tabled."""
+    same state. ``reach``: manipulator id → repr of its reach, when already tabled;
+    ``rounded``: :func:`pose_key` at ``resolution``, when memoised by the caller."""
 
     def name(m: str) -> str:
         return reach[m] if reach is not None else repr(problem.manipulator(m).reach)
 
-    holds = tuple(sorted((name(m), holding[m][1], pose_key(poses[m], resolution)) for m in holding))
+    if rounded is None:
+        rounded = lambda p: pose_key(p, resolution)  # noqa: E731
+    holds = tuple(sorted((name(m), holding[m][1], rounded(poses[m])) for m in holding))
     return frozenset(clamped), holds

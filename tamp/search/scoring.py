@@ -48,6 +48,7 @@ class Scorer:
         self._ratios: dict[tuple[str, TrackKey | None, TrackKey | None], float] = {}
         self._clamp_of: dict[tuple[str, str, str], ClampCable | None] = {}
         self._risks: dict[tuple[tuple[str, TrackKey], ...], tuple[int, float]] = {}
+        self._points: dict[tuple[str, float], tuple[float, ...]] = {}
         self.holding = {m.id: m.holding for m in state.manipulators.values() if m.holding}
         self.margin = index.problem.tolerances.interlink_margin
         problem = index.problem
@@ -80,14 +81,21 @@ class Scorer:
         memo = (link.id, keys.get(a.cable), keys.get(b.cable))
         r = self._ratios.get(memo)
         if r is None:
-            pa = tuple(self.point(a.cable, a.s).tolist())
-            pb = tuple(self.point(b.cable, b.s).tolist())
+            pa, pb = self._at(a.cable, a.s), self._at(b.cable, b.s)
             if a.cable in tracks:
                 pa = _add(pa, predicted_shift(tracks[a.cable], a.s))
             if b.cable in tracks:
                 pb = _add(pb, predicted_shift(tracks[b.cable], b.s))
             r = self._ratios[memo] = math.dist(pa, pb) / (link.length - self.margin)
         return r
+
+    def _at(self, cable_id: str, s: float) -> tuple[float, ...]:
+        """The point of ``cable_id`` at arc length ``s`` in the expanded state, as a tuple."""
+        memo = (cable_id, s)
+        p = self._points.get(memo)
+        if p is None:
+            p = self._points[memo] = tuple(self.point(cable_id, s).tolist())
+        return p
 
     def risk(self, actions: Sequence[Action]) -> tuple[int, float]:
         """:func:`tamp.search.preview.risk` of ``actions`` from the memos."""
@@ -140,12 +148,15 @@ class Scorer:
             if m_id not in acting:
                 holding[m_id] = held
         later = list(actions)
+        clamps = False
         for m_id, (cable_id, grip_id) in holding.items():
             clamp = self._clamp(m_id, cable_id, grip_id)
             if clamp is not None:
                 later = [a for a in later if a.manipulator != m_id]
                 later.append(clamp)
-        after, _ = self.risk(later)
+                clamps = True
+        # nothing held serves a reference: the same set, the same risk
+        after = self.risk(later)[0] if clamps else now
         return float(now), float(after), worst, -float(len(actions))
 
     def symbolic_child(

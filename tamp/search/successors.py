@@ -36,7 +36,7 @@ from tamp.search.estimate import (
 )
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
-from tamp.search.node import Key, Node, state_key
+from tamp.search.node import Key, Node, pose_key, state_key
 from tamp.search.options import SearchOptions
 from tamp.search.preview import LinksOf, PointOf, risk
 from tamp.search.scoring import Scorer
@@ -85,10 +85,12 @@ def child_of(
     resolution: float,
     pose_of: Callable[[str, float], Pose] | None = None,
     index: ProblemIndex | None = None,
+    rounded: Callable[[Pose], tuple[int, ...]] | None = None,
 ) -> tuple[int, float, Key, tuple[tuple[str, int], ...]]:
     """(estimate, relaxed estimate, duplicate key, reposition counts) of the state
     ``actions`` reach from ``node``, computed without solving shapes (``pose_of`` memoises
-    the node's poses; ``index``, the search's tables, spares the problem's scans)."""
+    the node's poses, ``rounded`` their :func:`~tamp.search.node.pose_key`; ``index``, the
+    search's tables, spares the problem's scans)."""
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
@@ -117,9 +119,8 @@ def child_of(
         relaxed = relaxed_sets(problem, clamped, holding)
         key = state_key(problem, clamped, holding, held_poses, resolution)
     else:
-        h = index.remaining_sets(clamped, holding)
-        relaxed = index.relaxed_sets(clamped, holding)
-        key = state_key(problem, clamped, holding, held_poses, resolution, index.reach)
+        h, relaxed = index.bounds(clamped, holding)
+        key = state_key(problem, clamped, holding, held_poses, resolution, index.reach, rounded)
     return h, relaxed, key, tuple(sorted(reps.items()))
 
 
@@ -184,11 +185,20 @@ def candidates(
     per_m = [(m.id, manipulator_options(exp, m.id)) for m in problem.manipulators]
     ident = identities(problem, node.state)
     scorer = Scorer(index, node.state, exp.point)
+    rounded_poses: dict[int, tuple[Pose, tuple[int, ...]]] = {}
+
+    def rounded(pose: Pose) -> tuple[int, ...]:
+        # the poses of one expansion are few (held, grasped grips, sampled moves) and each
+        # is in many sets; the pose is kept beside its key, so its id stays its own
+        hit = rounded_poses.get(id(pose))
+        if hit is None or hit[0] is not pose:
+            hit = rounded_poses[id(pose)] = (pose, pose_key(pose, options.pose_resolution))
+        return hit[1]
 
     def evaluate(chosen: Chosen) -> Candidate:
         actions: ActionSet = tuple(a for _, a in chosen)
         h, relaxed, key, reps = child_of(
-            problem, node, actions, options.pose_resolution, exp.pose, index
+            problem, node, actions, options.pose_resolution, exp.pose, index, rounded
         )
         order = scorer.preview_order(actions)
         labels = tuple(label for label, _ in chosen)
