@@ -305,6 +305,7 @@ def test_cli_bad_arguments_exit_2_with_one_line(argv: list[str], tmp_path: Path,
         "smoke",
         pytest.param("scale", marks=pytest.mark.slow),
         pytest.param("needs-two", marks=pytest.mark.slow),
+        pytest.param("families", marks=pytest.mark.slow),
     ],
 )
 def test_shipped_suite_is_what_its_index_commands_make(suite: str, tmp_path: Path) -> None:
@@ -333,6 +334,21 @@ def test_families_suite_covers_every_family_with_its_expected_verdicts() -> None
             e["seed"],
             e["expected"],
         )
+
+
+def test_families_suite_has_the_dense_networks_of_issue_19() -> None:
+    problems = {
+        e["name"]: load_problem(SUITES / "families" / e["file"], geometry=False)
+        for e in yaml.safe_load((SUITES / "families" / "index.yaml").read_text())["problems"]
+    }
+    chain = problems["chain-0-k5-b1-l2-m4"]
+    assert (len(chain.cables), len(chain.manipulators)) == (5, 4)
+    assert len(chain.interlinks) <= 8
+    grid = problems["scale-0-k10-b3-i40-m4"]
+    assert (len(grid.cables), len(grid.manipulators), len(grid.interlinks)) == (10, 4, 40)
+    bays = problems["chain-0-k4-b2-l4-m3"]
+    assert (len(bays.cables), len(bays.manipulators)) == (4, 3)
+    assert all(len(c.supports) == 3 for c in bays.cables)
 
 
 def test_paper_suite_holds_copies_of_the_shipped_problems() -> None:

@@ -22,6 +22,10 @@ from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
 
+DOOMED_LOOKS = 8
+"""How many times the beam width of sets the beam looks through, after each manipulator,
+for sets not known to fail (:func:`beam_sets` with ``doomed``)."""
+
 Choice = tuple[str, Action]
 """(macro name, action) of one manipulator."""
 Chosen = tuple[Choice, ...]
@@ -81,10 +85,13 @@ def beam_sets(
     width: int,
     score: Callable[[Chosen], tuple[float, ...]],
     complete: Callable[[Chosen], bool],
+    doomed: Callable[[Chosen], bool] | None = None,
 ) -> list[Chosen]:
     """The at most ``width`` best complete sets (by ``score``, lowest first), built one
     manipulator at a time over ``per_m`` (manipulator id, its options); ``score`` ranks a
-    partial set, ``complete`` says whether a finished set is admissible.
+    partial set, ``complete`` says whether a finished set is admissible, ``doomed`` (when
+    given) whether a partial or finished set is already known to fail: those are passed
+    over, looking at most :data:`DOOMED_LOOKS` × ``width`` sets after each manipulator.
     Returns them best first; empty when no admissible set survives."""
     order = usefulness_order(state, per_m)
     part: dict[int, tuple[str, tuple[object, ...]]] = {}  # id(action) → its signature part
@@ -119,5 +126,15 @@ def beam_sets(
                     continue
                 grown.append((score(longer), longer))
         grown.sort(key=lambda item: item[0])
+        if doomed is not None:
+            # a partial set known to fail would make every set grown from it fail the
+            # same way, unless a later action changes the conditions around the failure
+            kept: list[tuple[tuple[float, ...], Chosen]] = []
+            for item in grown[: DOOMED_LOOKS * width]:
+                if not item[1] or not doomed(item[1]):
+                    kept.append(item)
+                    if len(kept) == width:
+                        break
+            grown = kept
         beam = grown[:width]
     return [chosen for _, chosen in beam if chosen]

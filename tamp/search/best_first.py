@@ -11,13 +11,19 @@ from __future__ import annotations
 
 import heapq
 import itertools
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from domain.progress import stage
 from tamp.search.context import Search, describe_set
 from tamp.search.node import Key, Node
-from tamp.search.successors import Candidate, candidates, priority, resolved
+from tamp.search.oracle import action_key
+from tamp.search.successors import Candidate, expansion, priority, resolved
+
+REFILLS = 2
+"""How many times a node whose candidates the beam built, all of which failed, is
+expanded again with the sets the conflict memo knows to fail passed over."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,6 +59,10 @@ def best_first(
     seq = itertools.count()
     frontier: list[tuple[tuple[float, ...], int, Candidate, int]] = []
     best_g: dict[Key, int] = {root.key: 0}
+    live: Counter[int] = Counter()  # node id → its candidates in the frontier
+    fruitful: set[int] = set()  # nodes with an accepted child
+    refills: dict[int, int] = {}  # node whose sets the beam built → refills left
+    tried: dict[int, set[tuple[object, ...]]] = {}  # such a node → the sets it offered
 
     def push(cand: Candidate, depth: int = 0) -> None:
         g = cand.parent.g + 1
@@ -63,13 +73,40 @@ def best_first(
             search.counters["duplicates"] += 1
             return
         search.counters["generated"] += 1
+        live[cand.parent.id] += 1
         first, *rest = priority(cand, weight, guide, relaxed, blend)
         heapq.heappush(frontier, ((g + first, *rest), next(seq), cand, depth))
 
-    def expand(node: Node) -> None:
+    def expand(node: Node, refill: bool = False) -> None:
         search.counters["expansions"] += 1
-        for cand in candidates(problem, node, options, search.index, blend if relaxed else 0.0):
+        doomed = None
+        if refill:
+            search.counters["beam_refills"] += 1
+            doomed = lambda acts: search.oracle.doomed(node.state, acts)  # noqa: E731
+        found, by_beam = expansion(
+            problem, node, options, search.index, blend if relaxed else 0.0, doomed
+        )
+        if by_beam:
+            search.counters["beam_expansions"] += 1
+            refills.setdefault(node.id, REFILLS)
+            offered = tried.setdefault(node.id, set())
+        for cand in found:
+            if by_beam:
+                assert cand.actions is not None
+                sig = action_key(cand.actions)
+                if sig in offered:
+                    continue
+                offered.add(sig)
             push(cand)
+
+    def dead_end(parent: Node) -> None:
+        # the beam keeps a few sets of many; when every set it kept from a node failed,
+        # build the node's sets again passing over those the conflict memo now rejects
+        live[parent.id] -= 1
+        if live[parent.id] or parent.id in fruitful or not refills.get(parent.id):
+            return
+        refills[parent.id] -= 1
+        expand(parent, refill=True)
 
     with stage("tamp search") as advance:
         expand(root)
@@ -82,17 +119,20 @@ def best_first(
                 search.counters["expansion_cap"] = 1
                 return None
             pri, _, popped, depth = heapq.heappop(frontier)
+            parent = popped.parent
             cand = resolved(problem, popped, options, search.index)
             if cand is None or cand.actions is None:
                 search.counters["sampler_failed"] += 1
+                dead_end(parent)
                 continue
-            parent = cand.parent
             g = parent.g + 1
             assert cand.key is not None
             if best_g.get(cand.key, 1 << 30) <= g:
                 search.counters["duplicates"] += 1
+                dead_end(parent)
                 continue
             if bound is not None and g + cand.h > bound.sets:
+                dead_end(parent)
                 continue
             verdict = search.oracle.judge(parent.id, parent.state, cand.actions, parent.g)
             if verdict.state is None:
@@ -105,7 +145,10 @@ def best_first(
                 for fix, fix_depth in fixes:
                     search.counters["repairs"] += 1
                     push(fix, fix_depth)
+                dead_end(parent)
                 continue
+            live[parent.id] -= 1
+            fruitful.add(parent.id)
             node = search.node(verdict.state, parent, cand.actions, cand.h, cand.reps)
             best_g[cand.key] = g
             search.note(

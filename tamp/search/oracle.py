@@ -128,6 +128,14 @@ class Oracle:
         self._memo[key] = verdict
         return verdict
 
+    def doomed(self, state: State, actions: ActionSet) -> bool:
+        """True when the conflict memo already knows that ``actions`` from ``state`` fail
+        (a set it would reject without solving); counts nothing."""
+        known = self.conflicts.recall(state, boundary_motion(self.problem, state, actions))
+        if known is not None:
+            self.conflicts.hits -= 1  # a look-ahead, not a judgement
+        return known is not None
+
     def _count(self, violations: tuple[Violation, ...]) -> None:
         for kind in {v.kind for v in violations}:
             self.pruned[kind] += 1

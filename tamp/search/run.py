@@ -84,7 +84,7 @@ def plan_tamp(
             blend=blend,
         )
         if found is None:
-            if first_bound is not None and not _gave_up(search):
+            if first_bound is not None and _exhausted(search):
                 search.lower_bound = first_bound.sets  # nothing beats the incumbent
             return None
         search.counters["plans_found"] += 1
@@ -94,7 +94,7 @@ def plan_tamp(
         while optimize and not search.out_of_time() and best.g > search.lower_bound:
             better = best_first(search, root, 1.0, accept, Bound(best.g, best.n_actions))
             if better is None:
-                if not _gave_up(search):
+                if _exhausted(search):
                     # the bounded A* exhausted every node with g + h <= best.g: no plan of
                     # the strategy set has fewer sets (at the search's resolution)
                     search.lower_bound = best.g
@@ -123,6 +123,13 @@ def heuristic_incumbent(
     if recheck(problem, found.plan, options.motion_samples):
         return None
     return found.plan
+
+
+def _exhausted(search: Search) -> bool:
+    """True when the last best-first pass ran out of candidates having enumerated every set
+    of every node it expanded: neither given up (:func:`_gave_up`) nor pruned by the beam,
+    which keeps a few sets of many, so its failure proves no bound."""
+    return not _gave_up(search) and not search.counters["beam_expansions"]
 
 
 def _gave_up(search: Search) -> bool:

@@ -170,6 +170,19 @@ def candidates(
     index: ProblemIndex | None = None,
     blend: float = 0.0,
 ) -> list[Candidate]:
+    """The candidate action sets from ``node``: :func:`expansion`'s, without saying how
+    they were built."""
+    return expansion(problem, node, options, index, blend)[0]
+
+
+def expansion(
+    problem: Problem,
+    node: Node,
+    options: SearchOptions,
+    index: ProblemIndex | None = None,
+    blend: float = 0.0,
+    doomed: Callable[[ActionSet], bool] | None = None,
+) -> tuple[list[Candidate], bool]:
     """The candidate action sets from ``node`` (at least one manipulator acts; no grip or
     clamp taken twice; repositions only beside a grasp or clamp), with their symbolic
     children, one per set up to swapping interchangeable manipulators.
@@ -177,8 +190,12 @@ def candidates(
     Every such set when there are at most ``options.enumerate_limit`` combinations of the
     manipulators' choices; otherwise the ``options.beam_width`` best ones built one
     manipulator at a time (:mod:`tamp.search.beam`), ranked as :func:`priority` with
-    ``blend`` ranks them, plus the :func:`finishing_set` when it reaches the goal.
-    ``index``: the search's tables of ``problem`` (built here when None)."""
+    ``blend`` ranks them, plus the :func:`finishing_set` when it reaches the goal; the
+    beam passes over the sets ``doomed`` says are known to fail (the oracle's conflict
+    memo), so that a node whose best sets all failed can be expanded again with others.
+    ``index``: the search's tables of ``problem`` (built here when None).
+
+    Returns (the candidates, whether the beam built them)."""
     if index is None:
         index = ProblemIndex.of(problem)
     exp = Expansion(problem, node, options)
@@ -216,7 +233,10 @@ def candidates(
             h = scorer.estimate(actions, blend)
             return rank(h, scorer.preview_order(actions), options.weight, options.guide)
 
-        beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
+        skip = None
+        if doomed is not None:
+            skip = lambda chosen: doomed(tuple(a for _, a in chosen))  # noqa: E731
+        beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete, skip)
         out = [evaluate(chosen) for chosen in beam]
         last = finishing_set(node.state, per_m)
         if last and complete(last):
@@ -224,7 +244,7 @@ def candidates(
             cand = evaluate(last) if set_signature(last, ident) not in sigs else None
             if cand is not None and cand.h == 0:
                 out.append(cand)
-        return out
+        return out, True
     out = []
     seen: set[tuple[object, ...]] = set()
     per_choice = [[None, *opts] for _, opts in per_m]
@@ -236,7 +256,7 @@ def candidates(
         if sig not in seen:
             seen.add(sig)
             out.append(evaluate(chosen))
-    return out
+    return out, False
 
 
 def finishing_set(state: State, per_m: Iterable[tuple[str, list[Choice]]]) -> Chosen:

@@ -8,12 +8,27 @@ commands:
   - dlotamp generate scale -n 3 --seed 100 -o problems/suites/families
   - dlotamp generate needs-two -n 4 --seed 100 -o problems/suites/families
   - dlotamp generate infeasible -n 6 --seed 100 -o problems/suites/families
+  - dlotamp generate chain -n 1 --seed 0 --cables 5 --bays 1 --links-per-pair 2 --manipulators 4 -o problems/suites/families
+  - dlotamp generate scale -n 1 --seed 0 --cables 10 --bays 3 --interlinks 40 --manipulators 4 -o problems/suites/families
+  - dlotamp generate chain -n 1 --seed 0 --cables 4 --bays 2 --links-per-pair 4 --manipulators 3 -o problems/suites/families
 problems:
   - {file: bay-100.yaml, name: bay-100, family: bay, seed: 100, expected: null, reason: null}
   - {file: bay-101.yaml, name: bay-101, family: bay, seed: 101, expected: null, reason: null}
   - {file: bay-102.yaml, name: bay-102, family: bay, seed: 102, expected: null, reason: null}
   - {file: bay-103.yaml, name: bay-103, family: bay, seed: 103, expected: null, reason: null}
   - {file: bay-104.yaml, name: bay-104, family: bay, seed: 104, expected: null, reason: null}
+  - file: chain-0-k4-b2-l4-m3.yaml
+    name: chain-0-k4-b2-l4-m3
+    family: chain
+    seed: 0
+    expected: null
+    reason: null
+  - file: chain-0-k5-b1-l2-m4.yaml
+    name: chain-0-k5-b1-l2-m4
+    family: chain
+    seed: 0
+    expected: null
+    reason: null
   - file: chain-100.yaml
     name: chain-100
     family: chain
@@ -146,6 +161,12 @@ problems:
     seed: 103
     expected: feasible
     reason: clamping any proper subset of the references tears an interlink, so one set must clamp all of them; the witness (grasp every reference, then clamp all in one set) validates
+  - file: scale-0-k10-b3-i40-m4.yaml
+    name: scale-0-k10-b3-i40-m4
+    family: scale
+    seed: 0
+    expected: null
+    reason: null
   - file: scale-100.yaml
     name: scale-100
     family: scale
