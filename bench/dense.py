@@ -15,9 +15,10 @@ incumbent, the default) and ``alone`` (the search alone:
 ``SearchOptions(portfolio=False)``). Every plan is replayed by the validator with 5 motion
 samples (column ``ok``: plans valid / plans).
 
-Then the growth table: the median times of the three planners against the interlinks per
+Then the growth table: the median times of the three planners (over all seeds, timeouts
+at the limit included), the seeds solved and the plans valid, against the interlinks per
 neighbouring pair (``--links``) on 5-cable chains in one bay with 4 manipulators, and the
-least-squares slope of log(time of ``alone``) on log(links per pair).
+least-squares slope of log(median time of ``alone``) on log(links per pair).
 
 Wall times on a shared machine include other processes' load; CPU times do not.
 """
@@ -149,7 +150,7 @@ def growth_table(links: list[int], seeds: list[int], repeats: int, limit: float)
     print(f"\ngrowth: 5-cable chains, 1 bay, 4 manipulators, seeds {seeds}")
     print(
         f"{'links/pair':>10} {'interlinks':>10} "
-        + " ".join(f"{p + ' s':>12} {p + ' cpu':>10} {p + ' ok':>8}" for p in PLANNERS)
+        + " ".join(f"{p + ' s':>12} {p + ' cpu':>10} {'solved':>6} {'ok':>4}" for p in PLANNERS)
     )
     alone: list[tuple[int, float]] = []
     for n in links:
@@ -158,7 +159,8 @@ def growth_table(links: list[int], seeds: list[int], repeats: int, limit: float)
         cells = []
         for planner in PLANNERS:
             s = summary([seed_row(p, planner, repeats, limit) for p in problems])
-            cells.append(f"{num(s['wall'], 2):>12} {num(s['cpu'], 2):>10} {s['ok']:>8}")
+            solved = f"{s['solved']}/{s['n']}"
+            cells.append(f"{num(s['wall'], 2):>12} {num(s['cpu'], 2):>10} {solved:>6} {s['ok']:>4}")
             if planner == "alone" and not math.isnan(s["wall"]):
                 alone.append((n, s["wall"]))
         count = median([float(len(p.interlinks)) for p in problems])
