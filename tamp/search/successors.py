@@ -36,7 +36,7 @@ from tamp.search.estimate import (
 )
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import Expansion, manipulator_options
-from tamp.search.node import Key, Node, state_key
+from tamp.search.node import Key, Node, pose_key, state_key
 from tamp.search.options import SearchOptions
 from tamp.search.preview import LinksOf, PointOf, risk
 from tamp.search.scoring import Scorer
@@ -85,10 +85,12 @@ def child_of(
     resolution: float,
     pose_of: Callable[[str, float], Pose] | None = None,
     index: ProblemIndex | None = None,
+    rounded: Callable[[Pose], tuple[int, ...]] | None = None,
 ) -> tuple[int, float, Key, tuple[tuple[str, int], ...]]:
     """(estimate, relaxed estimate, duplicate key, reposition counts) of the state
     ``actions`` reach from ``node``, computed without solving shapes (``pose_of`` memoises
-    the node's poses; ``index``, the search's tables, spares the problem's scans)."""
+    the node's poses, ``rounded`` their :func:`~tamp.search.node.pose_key`; ``index``, the
+    search's tables, spares the problem's scans)."""
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
@@ -117,9 +119,8 @@ def child_of(
         relaxed = relaxed_sets(problem, clamped, holding)
         key = state_key(problem, clamped, holding, held_poses, resolution)
     else:
-        h = index.remaining_sets(clamped, holding)
-        relaxed = index.relaxed_sets(clamped, holding)
-        key = state_key(problem, clamped, holding, held_poses, resolution, index.reach)
+        h, relaxed = index.bounds(clamped, holding)
+        key = state_key(problem, clamped, holding, held_poses, resolution, index.reach, rounded)
     return h, relaxed, key, tuple(sorted(reps.items()))
 
 
@@ -169,6 +170,19 @@ def candidates(
     index: ProblemIndex | None = None,
     blend: float = 0.0,
 ) -> list[Candidate]:
+    """The candidate action sets from ``node``: :func:`expansion`'s, without saying how
+    they were built."""
+    return expansion(problem, node, options, index, blend)[0]
+
+
+def expansion(
+    problem: Problem,
+    node: Node,
+    options: SearchOptions,
+    index: ProblemIndex | None = None,
+    blend: float = 0.0,
+    doomed: Callable[[ActionSet], bool] | None = None,
+) -> tuple[list[Candidate], bool]:
     """The candidate action sets from ``node`` (at least one manipulator acts; no grip or
     clamp taken twice; repositions only beside a grasp or clamp), with their symbolic
     children, one per set up to swapping interchangeable manipulators.
@@ -176,19 +190,32 @@ def candidates(
     Every such set when there are at most ``options.enumerate_limit`` combinations of the
     manipulators' choices; otherwise the ``options.beam_width`` best ones built one
     manipulator at a time (:mod:`tamp.search.beam`), ranked as :func:`priority` with
-    ``blend`` ranks them, plus the :func:`finishing_set` when it reaches the goal.
-    ``index``: the search's tables of ``problem`` (built here when None)."""
+    ``blend`` ranks them, plus the :func:`finishing_set` when it reaches the goal; the
+    beam passes over the sets ``doomed`` says are known to fail (the oracle's conflict
+    memo), so that a node whose best sets all failed can be expanded again with others.
+    ``index``: the search's tables of ``problem`` (built here when None).
+
+    Returns (the candidates, whether the beam built them)."""
     if index is None:
         index = ProblemIndex.of(problem)
     exp = Expansion(problem, node, options)
     per_m = [(m.id, manipulator_options(exp, m.id)) for m in problem.manipulators]
     ident = identities(problem, node.state)
     scorer = Scorer(index, node.state, exp.point)
+    rounded_poses: dict[int, tuple[Pose, tuple[int, ...]]] = {}
+
+    def rounded(pose: Pose) -> tuple[int, ...]:
+        # the poses of one expansion are few (held, grasped grips, sampled moves) and each
+        # is in many sets; the pose is kept beside its key, so its id stays its own
+        hit = rounded_poses.get(id(pose))
+        if hit is None or hit[0] is not pose:
+            hit = rounded_poses[id(pose)] = (pose, pose_key(pose, options.pose_resolution))
+        return hit[1]
 
     def evaluate(chosen: Chosen) -> Candidate:
         actions: ActionSet = tuple(a for _, a in chosen)
         h, relaxed, key, reps = child_of(
-            problem, node, actions, options.pose_resolution, exp.pose, index
+            problem, node, actions, options.pose_resolution, exp.pose, index, rounded
         )
         order = scorer.preview_order(actions)
         labels = tuple(label for label, _ in chosen)
@@ -206,7 +233,10 @@ def candidates(
             h = scorer.estimate(actions, blend)
             return rank(h, scorer.preview_order(actions), options.weight, options.guide)
 
-        beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete)
+        skip = None
+        if doomed is not None:
+            skip = lambda chosen: doomed(tuple(a for _, a in chosen))  # noqa: E731
+        beam = beam_sets(node.state, per_m, ident, options.beam_width, score, complete, skip)
         out = [evaluate(chosen) for chosen in beam]
         last = finishing_set(node.state, per_m)
         if last and complete(last):
@@ -214,7 +244,7 @@ def candidates(
             cand = evaluate(last) if set_signature(last, ident) not in sigs else None
             if cand is not None and cand.h == 0:
                 out.append(cand)
-        return out
+        return out, True
     out = []
     seen: set[tuple[object, ...]] = set()
     per_choice = [[None, *opts] for _, opts in per_m]
@@ -226,7 +256,7 @@ def candidates(
         if sig not in seen:
             seen.add(sig)
             out.append(evaluate(chosen))
-    return out
+    return out, False
 
 
 def finishing_set(state: State, per_m: Iterable[tuple[str, list[Choice]]]) -> Chosen:
