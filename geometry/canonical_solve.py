@@ -21,7 +21,7 @@ from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
 from geometry.options import SolverOptions
-from geometry.outofplane import out_of_plane_stable
+from geometry.outofplane import stable_out_of_plane
 from geometry.planar import solve_planar_hanging, solve_planar_segment
 from geometry.rod3d import RodSolution, solve_rod_segment
 from geometry.rotations import Array, quat_multiply, tangents_from_quats
@@ -66,34 +66,100 @@ def solve_canonical_segment(
     guess: Shape | None,
     angles: PlanarAngles | None,
     opts: SolverOptions,
+    planar_bcs: PlanarAngles | None = None,
 ) -> CanonicalSolution:
+    """The canonical solution: the planar path when ``angles`` (the end angles of planar BCs
+    whose guess, if any, is planar), else the 3D rod, warm from ``guess`` or cold.
+    ``planar_bcs``: the end angles when the BCs are planar but the guess is not (a 3D
+    branch): the 3D rod follows it and the solution goes back to the planar path when the
+    branch returns to the plane or ends unstable (``opts.out_of_plane``)."""
     assert can.chord is not None and can.q1 is not None
     grading = opts.grading_for(can.pi_g)
     if angles is not None:
         mesh = make_mesh(opts.planar_segments, grading)
-        sol = _planar_segment(can, guess, mesh, angles, _newton_options(opts, True))
-        if sol.converged and sol.stable is not True:
-            return sol
-        if sol.converged and not opts.out_of_plane:
-            return sol
+        start = _planar_start(can, guess, mesh, angles)
+        sol = _planar_segment(can, start, guess is None, mesh, angles, _newton_options(opts, True))
         if sol.converged:
-            assert sol.theta is not None
-            stable = out_of_plane_stable(sol.theta, sol.lam, can.pi_g, can.gamma, mesh)
-            if stable is not False:
-                return sol if stable else replace(sol, stable=None)
-            escaped = _out_of_plane(can, sol, mesh, opts)
-            return escaped if escaped is not None else replace(sol, stable=False)
+            return _checked_out_of_plane(can, sol, mesh, angles, opts)
         log.debug("planar segment failed (%s); trying the 3D rod", sol.message)
         guess = None
     mesh = make_mesh(opts.segments, grading)
     if guess is not None:
         quats = guess_quats(guess, can, mesh)
         quats[0], quats[-1] = can.q0, can.q1
-        res = _rod_attempt(can, quats, guess_lam(guess, can), mesh, opts, ipopt=False)
-        if not res.result.converged:
+        back = planar_bcs is not None and opts.out_of_plane
+        # planar BCs (``back``): no retries here, an unstable or failed 3D branch goes back
+        # to the planar path
+        lam = guess_lam(guess, can)
+        res = _rod_attempt(can, quats, lam, mesh, opts, ipopt=False, retry=not back)
+        if not res.result.converged and not back:
             res = _rod_attempt(can, guess_frames(can.q0, can.q1, can.chord, mesh), None, mesh, opts)
-        return _rod_solution(res, mesh, res.result.iterations)
+        sol3 = _rod_solution(res, mesh, res.result.iterations)
+        if planar_bcs is None or not back:
+            return sol3
+        if sol3.converged and sol3.stable:
+            # a 3D branch of planar BCs that has come back to the plane: the planar path
+            return _replanarised(can, sol3, planar_bcs, opts) or sol3
+        # a 3D guess of planar BCs that ends unstable or nowhere: the planar path, cold
+        log.debug("3D warm start of planar BCs: %s, stable %s", sol3.message, sol3.stable)
+        return solve_canonical_segment(can, None, planar_bcs, opts)
     return _coldest(can, mesh, opts)
+
+
+def _checked_out_of_plane(
+    can: Canonical, sol: CanonicalSolution, mesh: Mesh, angles: PlanarAngles, opts: SolverOptions
+) -> CanonicalSolution:
+    """The converged planar ``sol``, tested out of its plane when it is stable in it
+    (``opts.out_of_plane``); when it is unstable out of the plane, the stable equilibrium
+    the 3D rod reaches from it (planar again when it lies in the plane), else ``sol`` with
+    ``stable`` False."""
+    if sol.stable is not True or not opts.out_of_plane:
+        return sol
+    stable = _stable_out_of_plane(can, sol, mesh, opts)
+    if stable is not False:
+        return sol if stable else replace(sol, stable=None)
+    escaped = _out_of_plane(can, sol, mesh, opts)
+    if escaped is None:
+        return replace(sol, stable=False)
+    return _replanarised(can, escaped, angles, opts) or escaped
+
+
+REPLANAR_TOL = 1e-2
+"""Largest out-of-plane offset (units of L), tangent component and total twist [rad] of a
+3D solution of planar BCs that is taken back to the planar path (which must then find an
+equilibrium stable in 3D: a 3D descent along a nearly flat mode stops ~1e-3 L short of it)."""
+
+
+def _replanarised(
+    can: Canonical, sol3: CanonicalSolution, angles: PlanarAngles, opts: SolverOptions
+) -> CanonicalSolution | None:
+    """The planar solution on the planar mesh warm from the 3D ``sol3`` when ``sol3`` lies in
+    the plane and the planar one is stable in 3D too, else None."""
+    quats, positions = sol3.quats, sol3.positions
+    tangents = tangents_from_quats(quats)
+    off = max(np.abs(positions[:, 1]).max(), np.abs(tangents[:, 1]).max(), abs(sol3.twist))
+    if not off <= REPLANAR_TOL:
+        return None
+    mesh = make_mesh(opts.planar_segments, opts.grading_for(can.pi_g))
+    theta = np.interp(mesh.s, sol3.s, np.unwrap(np.arctan2(tangents[:, 2], tangents[:, 0])))
+    theta = theta - theta[0] + angles[0][0]
+    theta[-1] = _nearest(theta[-1], angles[1][0])
+    sol = _planar_segment(can, theta, False, mesh, angles, _newton_options(opts, True))
+    if not (sol.converged and sol.stable and _stable_out_of_plane(can, sol, mesh, opts)):
+        return None
+    return replace(sol, iterations=sol.iterations + sol3.iterations)
+
+
+def _stable_out_of_plane(
+    can: Canonical, sol: CanonicalSolution, mesh: Mesh, opts: SolverOptions
+) -> bool | None:
+    """:func:`~geometry.outofplane.stable_out_of_plane` of the converged planar ``sol``."""
+    assert sol.theta is not None and can.chord is not None
+    chord2 = np.array([can.chord[0], can.chord[2]])
+    newton = _newton_options(opts, True)
+    return stable_out_of_plane(
+        sol.theta, sol.lam, chord2, can.pi_g, can.gamma, mesh, opts.grading_for(can.pi_g), newton
+    )
 
 
 TWIST_BRANCHES = (0.0, 2 * math.pi, -2 * math.pi)
@@ -138,23 +204,28 @@ def _rod_attempt(
     mesh: Mesh,
     opts: SolverOptions,
     ipopt: bool = True,
+    retry: bool = True,
 ) -> RodSolution:
     """Newton from ``quats``; IPOPT when it fails (``ipopt`` and the option); when it lands
-    on an unstable equilibrium, one retry from a perturbed start."""
+    on an unstable equilibrium, one retry (Newton only) from a perturbed start (``retry``
+    and the option)."""
     assert can.chord is not None and can.q1 is not None
     grading = opts.grading_for(can.pi_g)
     newton = _newton_options(opts, False)
     res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, lam, newton, False)
     if not res.result.converged and ipopt and opts.ipopt_fallback:
         res = solve_rod_segment(quats, can.chord, can.pi_g, can.gamma, grading, None, newton, True)
-    if res.result.converged and res.result.stable is False and opts.retry_unstable:
+    if res.result.converged and res.result.stable is False and retry and opts.retry_unstable:
         rng = np.random.default_rng(0)
         bumped = (
             res.quats
             + 0.05 * rng.standard_normal(res.quats.shape) * np.sin(np.pi * mesh.s)[:, None]
         )
         bumped[0], bumped[-1] = can.q0, can.q1
-        again = solve_rod_segment(bumped, can.chord, can.pi_g, can.gamma, grading, None, newton)
+        # no IPOPT: it has no inertia control and would end on a saddle again
+        again = solve_rod_segment(
+            bumped, can.chord, can.pi_g, can.gamma, grading, None, newton, False
+        )
         if again.result.converged and again.result.stable:
             iterations = again.result.iterations + res.result.iterations
             res = replace(again, result=replace(again.result, iterations=iterations))
@@ -199,9 +270,7 @@ def _out_of_plane(
     # inertia control grows their components along the unstable modes
     x = np.pi * mesh.s
     lam = np.array([planar.lam[0], 0.0, planar.lam[1]])
-    # the way out of the plane can be long: three times the iterations of a solve
     newton = _newton_options(opts, False)
-    newton = replace(newton, max_iter=3 * newton.max_iter)
     cos, sin = np.cos(theta), np.sin(theta)
     starts: list[tuple[Array, Array | None]] = []
     for sign in (1.0, -1.0):
@@ -212,7 +281,9 @@ def _out_of_plane(
         kicked = quat_multiply(turn, quats)
         kicked[0], kicked[-1] = can.q0, can.q1
         starts.append((kicked, lam))
-    starts.append((guess_frames(can.q0, can.q1, can.chord, mesh), None))
+    # second the cold guess: a bulge that turns over about its chord to hang the other way
+    # (a long, nearly flat descent from a kick) is the cold guess's gravity-wise bump
+    starts.insert(1, (guess_frames(can.q0, can.q1, can.chord, mesh), None))
     for start, lam0 in starts:
         res = solve_rod_segment(start, can.chord, can.pi_g, can.gamma, grading, lam0, newton, False)
         r = res.result
@@ -226,13 +297,11 @@ def _out_of_plane(
     return _rod_solution(res, mesh, r.iterations + planar.iterations)
 
 
-def _planar_segment(
-    can: Canonical,
-    guess: Shape | None,
-    mesh: Mesh,
-    angles: PlanarAngles,
-    newton: NewtonOptions,
-) -> CanonicalSolution:
+def _planar_start(
+    can: Canonical, guess: Shape | None, mesh: Mesh, angles: PlanarAngles
+) -> tuple[Array, Array | None]:
+    """The planar Newton's start: node angles ``(N+1,)`` meeting the end angles, and the
+    multipliers ``(2,)`` of a guess (None cold)."""
     assert can.chord is not None and can.q1 is not None
     a0, a1 = angles
     if guess is not None:
@@ -243,11 +312,25 @@ def _planar_segment(
     theta = theta - theta[0] + a0[0]
     theta[0] = a0[0]
     theta[-1] = _nearest(theta[-1], a1[0])
-    chord2 = np.array([can.chord[0], can.chord[2]])
     lam3 = guess_lam(guess, can)
-    lam = None if lam3 is None else lam3[[0, 2]]
+    return theta, None if lam3 is None else lam3[[0, 2]]
+
+
+def _planar_segment(
+    can: Canonical,
+    start: Array | tuple[Array, Array | None],
+    cold: bool,
+    mesh: Mesh,
+    angles: PlanarAngles,
+    newton: NewtonOptions,
+) -> CanonicalSolution:
+    """Planar Newton from ``start`` (angles, or angles and multipliers); ``cold`` allows
+    the other winding of the end angle when it fails."""
+    assert can.chord is not None
+    theta, lam = start if isinstance(start, tuple) else (start, None)
+    chord2 = np.array([can.chord[0], can.chord[2]])
     sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
-    if not sol.result.converged and guess is None:
+    if not sol.result.converged and cold:
         # the other winding of the end angle (the guess curve's may be the hard one)
         wind = 2 * np.pi if theta[-1] < theta[-2] else -2 * np.pi
         other = theta + wind * mesh.s

@@ -338,6 +338,9 @@ class CompiledFunction:
                 self._done.set()
                 return self._impl
             fun = self._build()
+            if fun.name() != self.name:
+                # the entry would be written under one name and looked up under another
+                raise ValueError(f"{self.name} builds a function named {fun.name()!r}")
             interpreted = BufferedFunction(fun)
             self._impl = interpreted
             cc = compiler()

@@ -207,6 +207,12 @@ def newton_kkt(
         # the step cap is a trust radius: widen it while capped steps are accepted whole
         if alpha == 1.0 and capped:
             radius = min(4.0 * radius, 16.0)
+        elif alpha < 1.0 and options.inertia_control:
+            # shrink to the length accepted (not below step_tol): a long step the merit
+            # rejects (a soft mode) is not retried at full length every iteration; the
+            # steps of a descent direction (inertia control) only
+            taken = alpha * min(step, radius)
+            radius = max(options.step_tol, min(options.max_step, 0.5 * radius, 2.0 * taken))
         elif alpha < 1.0:
             radius = max(options.max_step, 0.5 * radius)
         x = x_try

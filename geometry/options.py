@@ -27,9 +27,8 @@ class SolverOptions:
     perturb and solve once more; ``cold_branches``: a cold 3D solve tries the twist
     branches ±2π too and keeps the lowest-energy stable equilibrium; ``out_of_plane``: a
     planar equilibrium stable in its plane is tested for stability out of it too, and left
-    for a 3D one when it is not (:mod:`geometry.outofplane`). Off by default for now: on,
-    it turns the heuristic planner's 28-set plan of the smoke suite's bay-1-k2 into
-    NO_PLAN (17x its CPU time), which is not yet understood (the last five bools).
+    for a 3D one when it is not (:mod:`geometry.outofplane`; docs/shape-model.md), so
+    ``stable`` means stable in 3D on both paths (the last five bools).
     A wrong type raises :class:`~geometry.arguments.ArgumentTypeError` (a ``TypeError``,
     also a ``ValueError``), a value out of range ``ValueError``; each names the field.
     """
@@ -43,7 +42,7 @@ class SolverOptions:
     ipopt_fallback: bool = True
     retry_unstable: bool = True
     cold_branches: bool = True
-    out_of_plane: bool = False
+    out_of_plane: bool = True
 
     def __post_init__(self) -> None:
         for name in ("segments", "planar_segments"):

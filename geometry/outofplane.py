@@ -22,7 +22,8 @@ Newton step. A hanging rod is the same without the constraint and with the free 
 
 from __future__ import annotations
 
-from functools import lru_cache
+import logging
+from functools import lru_cache, partial
 from typing import Any
 
 import casadi as ca
@@ -30,9 +31,13 @@ import numpy as np
 
 from geometry.banded_lapack import reduced_negative_count
 from geometry.compiled import CompiledFunction
-from geometry.mesh import Mesh
+from geometry.mesh import Mesh, make_mesh
+from geometry.newton import NewtonOptions
+from geometry.planar import solve_planar_segment
 from geometry.rod3d import qmul
 from geometry.rotations import Array
+
+log = logging.getLogger(__name__)
 
 
 def _perturbed(theta: Any, a: Any, c: Any) -> list[Any]:
@@ -63,7 +68,12 @@ def _element() -> ca.Function:
 @lru_cache(maxsize=8)
 def _mapped_element(n_segments: int) -> CompiledFunction:
     """The element Hessians of all ``n_segments`` elements in one (compiled) call."""
-    return CompiledFunction("oop_element", (n_segments,), lambda: _element().map(n_segments))
+    return CompiledFunction("oop_element", (n_segments,), partial(_map_element, n_segments))
+
+
+def _map_element(n_segments: int) -> ca.Function:
+    # named as the CompiledFunction: a cache entry is loaded by its function's name
+    return _element().map("oop_element", "serial", n_segments, [], [])
 
 
 _PAIRS = [(i, j) for i in range(4) for j in range(i + 1)]
@@ -109,3 +119,84 @@ def out_of_plane_stable(
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
+
+
+def _mass_scaled(
+    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool
+) -> tuple[Array, Array]:
+    """``D^-½ H_⊥ D^-½`` (lower band) and ``J D^-½``, ``D`` the lumped mass of the unknowns
+    (node weights ``b_i``): eigenvalues of the reduced matrix are curvatures per unit
+    ``∫ (a² + c²) ds``, which converge with the mesh (the plain ones scale with ``h``)."""
+    band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
+    n = band.shape[1]
+    weight = 1.0 / np.sqrt(np.repeat(mesh.b[1 : 1 + (n + 1) // 2], 2)[:n])
+    scaled = band.copy()
+    for r in range(band.shape[0]):
+        scaled[r, : n - r] *= weight[r:] * weight[: n - r]
+    return scaled, jac * weight[None, :]
+
+
+def least_out_of_plane_curvature(
+    theta: Array,
+    lam: Array,
+    pi_g: float,
+    gamma: float,
+    mesh: Mesh,
+    free_end: bool = False,
+    tol: float = 1e-6,
+) -> float:
+    """The least curvature of the energy along out-of-plane modes (per unit mass, see
+    :func:`_mass_scaled`; units EI/L³), to ``tol``: bisection on the shift ``σ`` from the
+    Gershgorin bounds with the inertia of the reduced ``H̃ − σI`` (banded, ~0.1 ms a
+    count; ~35 counts)."""
+    band, jac = _mass_scaled(theta, lam, pi_g, gamma, mesh, free_end)
+    radius = np.abs(band[1:]).sum(axis=0)
+    radius[1:] += np.abs(band[1, :-1])
+    radius[2:] += np.abs(band[2, :-2])
+    radius[3:] += np.abs(band[3, :-3])
+    lo, hi = float(np.min(band[0] - radius)), float(np.max(band[0] + radius))
+    scale = max(abs(lo), abs(hi))
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        shifted = band.copy()
+        shifted[0] -= mid
+        try:
+            below = reduced_negative_count(shifted, jac) > 0
+        except np.linalg.LinAlgError:  # mid is an eigenvalue of H̃: nudge it
+            shifted[0] -= 1e-9 * scale
+            below = reduced_negative_count(shifted, jac) > 0
+        lo, hi = (lo, mid) if below else (mid, hi)
+    return 0.5 * (lo + hi)
+
+
+def stable_out_of_plane(
+    theta: Array,
+    lam: Array,
+    chord: Array,
+    pi_g: float,
+    gamma: float,
+    mesh: Mesh,
+    grading: float,
+    newton: NewtonOptions,
+) -> bool | None:
+    """Whether the planar segment equilibrium ``theta`` (multipliers ``lam``, in-plane
+    ``chord`` ``(2,)``) is stable out of its plane: the inertia of
+    :func:`out_of_plane_stable`, and where it finds a negative curvature, the least
+    curvature (:func:`least_out_of_plane_curvature`) extrapolated from ``mesh`` and the mesh
+    of half its segments (Richardson, error ``O(h²)``) must be negative too. A soft mode (a
+    bulge turning about its chord, whose curvature is ±Π·height) can have a discrete
+    curvature below 0 by the discretisation error where the rod's is above."""
+    stable = out_of_plane_stable(theta, lam, pi_g, gamma, mesh)
+    n = mesh.n_segments
+    if stable is not False or n % 2 or n < 16:
+        return stable
+    coarse = make_mesh(n // 2, grading)  # the same grading: its nodes are every other one
+    half = solve_planar_segment(theta[::2].copy(), chord, pi_g, coarse, lam, newton)
+    if not half.result.converged or np.max(np.abs(half.theta - theta[::2])) > 0.1:
+        return False  # not the same equilibrium on the coarse mesh: keep the verdict
+    fine = least_out_of_plane_curvature(theta, lam, pi_g, gamma, mesh)
+    crude = least_out_of_plane_curvature(half.theta, half.lam, pi_g, gamma, coarse)
+    extrapolated = fine + (fine - crude) / 3.0
+    log.debug("out-of-plane curvature %.3g (N=%d), %.3g (N=%d): %.3g", fine, n, crude, n // 2,
+              extrapolated)  # fmt: skip
+    return extrapolated > 0.0

@@ -139,7 +139,8 @@ def _segment(
     beyond = _beyond_range(can)
     if beyond:
         return failed_shape(start, end, rod, beyond, time.perf_counter() - t_start)
-    angles = planar_data(can) if opts.planar and (guess is None or guess.planar) else None
+    bcs = planar_data(can) if opts.planar else None
+    angles = bcs if guess is None or guess.planar else None
     key = None
     if cache is not None:
         key = cache.key("segment", can, angles is not None, opts)
@@ -149,7 +150,7 @@ def _segment(
         if guess is None:
             guess = cache.neighbour(key, lambda sol: to_shape(sol, can, start, end, rod, 0.0))
     with _quiet():
-        sol = _solve_canonical_segment(can, guess, angles, opts)
+        sol = _solve_canonical_segment(can, guess, angles, opts, bcs)
     sol, missed = _meeting_bcs(sol, can)
     if cache is not None and key is not None:
         cache.store(key, sol, cold=guess is None)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import guess, planar, rod3d
+from geometry import banded_lapack, guess, outofplane, planar, rod3d
 from geometry.compiled import CompiledFunction, wait_for_compiles
 from geometry.pose import Pose, RodParams
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
@@ -27,10 +27,10 @@ def build_cache(
     options: SolverOptions | None = None, timeout_s: float | None = None
 ) -> dict[str, bool]:
     """Load or build every compiled function the default solver paths use with ``options``
-    (default :class:`SolverOptions`): the 3D rod's, the planar segment's and the guess's
-    (each resolved, whether or not a solve would call it), after solving one planar, one 3D
-    and one hanging shape (for any other a solve needs); wait for the builds (each at most
-    ``timeout_s`` s).
+    (default :class:`SolverOptions`): the 3D rod's, the planar segment's, the guess's and
+    the out-of-plane test's (each resolved, whether or not a solve would call it), after
+    solving one planar, one 3D and one hanging shape (for any other a solve needs); wait
+    for the builds (each at most ``timeout_s`` s).
 
     Returns ``{function and discretisation: native}`` (False where it runs interpreted: no
     compiler, a refused cache, a failed or unfinished compile). Never raises for a shape
@@ -44,6 +44,12 @@ def build_cache(
     functions: list[CompiledFunction] = [rod.full, rod.merit, rod.step, guess._curve_function()]
     functions += [*planar.planar_functions(opts.planar_segments)]
     functions.append(planar.planar_step_function(opts.planar_segments))
+    if opts.out_of_plane:
+        # the out-of-plane test's elements and inertia, on the planar mesh and (for the
+        # extrapolated curvature of a shape it calls unstable) on the one of half its segments
+        for n in {opts.planar_segments, opts.planar_segments // 2}:
+            functions.append(outofplane._mapped_element(n))
+            functions.append(banded_lapack._pivot_function(4, 2 * (n - 1)))
     for fun in functions:
         fun.wait(0.0)  # resolves it: loaded, or built and compiling
     return wait_for_compiles(timeout_s)

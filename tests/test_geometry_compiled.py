@@ -380,3 +380,14 @@ def test_an_entry_another_process_compiles_runs_interpreted_meanwhile(fresh: Pat
         holder.close()  # the holder died without writing the entry: this process builds it
     assert fun.wait(60.0)
     assert len(list(fresh.glob("*.so"))) == 1
+
+
+def test_a_function_named_unlike_its_entry_is_refused(fresh: Path) -> None:
+    # an entry is written under the generated function's name and loaded under the
+    # CompiledFunction's: a mismatch would rebuild it in every process (issue 21: the
+    # out-of-plane elements were a map named 'map80_oop_element')
+    wrong = CompiledFunction("tiny_other", (3,), _tiny)
+    with pytest.raises(ValueError, match="tiny_square"):
+        wrong(np.ones(3))
+    for built in (outofplane._map_element(6),):
+        assert built.name() == "oop_element"
