@@ -113,12 +113,73 @@ def out_of_plane_stable(
     theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool = False
 ) -> bool | None:
     """Whether the planar equilibrium ``theta`` (with multipliers ``lam``) is a strict
-    minimum against out-of-plane perturbations; None when ``H_⊥`` is singular."""
+    minimum against out-of-plane perturbations; None when ``H_⊥`` is singular. A segment's
+    is one compiled call (:func:`_check_function`), a hanging rod's the numpy band and
+    LAPACK."""
+    if not free_end:
+        pivots, schur = _check_function(mesh.n_segments)(
+            theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
+        )
+        if not (np.all(np.isfinite(pivots)) and np.all(pivots != 0.0)):
+            return None
+        # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
+        return int(np.sum(pivots < 0)) + int(schur[0] > 0) - 1 == 0
     band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
     try:
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
+
+
+@lru_cache(maxsize=8)
+def _check_function(n_segments: int) -> CompiledFunction:
+    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> (pivots (n), s (1))``:
+    the LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment and ``s = J H_⊥⁻¹ Jᵀ`` (the
+    inertia of the reduced Hessian), in one call: the band of
+    :func:`out_of_plane_band`, assembled in the graph."""
+    return CompiledFunction("oop_check", (n_segments,), partial(_check_graph, n_segments))
+
+
+def _check_graph(n_seg: int) -> ca.Function:
+    theta, lam, par = ca.SX.sym("theta", n_seg + 1), ca.SX.sym("lam", 2), ca.SX.sym("par", 2)
+    inv_h, b, grav = ca.SX.sym("ih", n_seg), ca.SX.sym("b", n_seg + 1), ca.SX.sym("g", n_seg + 1)
+    # the element Hessians by a mapped call: a loop in the generated code, not n_seg copies
+    mapped = _map_element(n_seg)
+    (hel,) = mapped.call([theta[:-1].T, theta[1:].T, inv_h.T, ca.repmat(par[1], 1, n_seg)])
+    size = 2 * (n_seg + 1)
+    band = [[ca.SX(0.0) for _ in range(size)] for _ in range(4)]  # band[r][j] = H[j + r, j]
+    for k in range(n_seg):
+        for i, j in _PAIRS:
+            band[i - j][2 * k + j] += hel[i, 4 * k + j]
+    for j in range(n_seg + 1):
+        ux, uz = lam[0] * b[j], par[0] * grav[j] + lam[1] * b[j]
+        cos, sin = ca.cos(theta[j]), ca.sin(theta[j])
+        band[1][2 * j] += 0.5 * (uz * cos - ux * sin)
+        band[0][2 * j + 1] -= ux * cos + uz * sin
+    n = size - 4  # the clamped first and last nodes are not unknowns
+    low: dict[tuple[int, int], ca.SX] = {}
+    piv: list[ca.SX] = []
+    for j in range(n):  # banded LDLᵀ of the unknowns' block (banded_lapack._pivot_graph)
+        dj = band[0][j + 2]
+        for k in range(max(0, j - 3), j):
+            dj = dj - low[j, k] ** 2 * piv[k]
+        piv.append(dj)
+        for i in range(j + 1, min(n, j + 4)):
+            acc = band[i - j][j + 2]
+            for k in range(max(0, i - 3), j):
+                acc = acc - low[i, k] * low[j, k] * piv[k]
+            low[i, j] = acc / dj
+    # J: δt_y = c at node i, weight b_i (out_of_plane_band); s = J L⁻ᵀ D⁻¹ L⁻¹ Jᵀ
+    jac = [b[1 + i // 2] if i % 2 else ca.SX(0.0) for i in range(n)]
+    z: list[ca.SX] = []
+    for i in range(n):
+        acc = jac[i]
+        for k in range(max(0, i - 3), i):
+            acc = acc - low[i, k] * z[k]
+        z.append(acc)
+    schur = sum(z[i] * z[i] / piv[i] for i in range(n))
+    inputs = [theta, lam, par, inv_h, b, grav]
+    return ca.Function("oop_check", inputs, [ca.vertcat(*piv), schur])
 
 
 def _mass_scaled(

@@ -47,6 +47,7 @@ def build_cache(
     if opts.out_of_plane:
         # the out-of-plane test's elements and inertia, on the planar mesh and (for the
         # extrapolated curvature of a shape it calls unstable) on the one of half its segments
+        functions.append(outofplane._check_function(opts.planar_segments))
         for n in {opts.planar_segments, opts.planar_segments // 2}:
             functions.append(outofplane._mapped_element(n))
             functions.append(banded_lapack._pivot_function(4, 2 * (n - 1)))

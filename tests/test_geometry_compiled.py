@@ -56,6 +56,7 @@ def _forget_functions() -> None:
         guess._curve_function,
         planar.planar_functions,
         outofplane._mapped_element,
+        outofplane._check_function,
     ):
         cached.cache_clear()
 

@@ -158,3 +158,22 @@ def test_a_compressed_s_leaves_the_plane_within_one_solves_iterations() -> None:
     assert shape.energy < planar.energy
     assert np.max(np.abs(shape.node_positions[:, 1])) > 0.1 * rod.length  # out of the plane
     assert shape.iterations <= OPTS.max_iter
+
+
+def test_the_fused_check_counts_as_the_lapack_inertia() -> None:
+    # the one compiled call (band, LDLᵀ pivots, Schur complement) against the numpy band and
+    # LAPACK's factorisation, on random states (not equilibria: both signs occur)
+    from geometry.banded_lapack import reduced_negative_count
+
+    rng = np.random.default_rng(0)
+    mesh = make_mesh(24, 0.3)
+    verdicts = []
+    for _ in range(60):
+        theta = rng.normal(0, 0.3) + rng.normal(0, 0.3) * np.sin(np.pi * mesh.s * rng.uniform(1, 3))
+        lam = rng.normal(0, 30, 2)
+        pi_g, gamma = 10 ** rng.uniform(-2, 2), rng.uniform(0.3, 1.5)
+        band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
+        reference = reduced_negative_count(band, jac) == 0
+        assert out_of_plane_stable(theta, lam, pi_g, gamma, mesh) is reference
+        verdicts.append(reference)
+    assert 5 <= sum(verdicts) <= 55
