@@ -60,8 +60,9 @@ class Shape:
     not converge) and a human ``message`` when there is no usable equilibrium; the arrays then
     hold the last iterate (or a straight line for a taut request). ``energy`` [J] is the
     energy of docs/format.md with the height measured from z = 0; ``stable`` says whether the
-    equilibrium is a strict local minimum (reduced Hessian positive definite; for a planar
-    solution, against perturbations in its plane), ``None`` if not determined. ``end`` is the
+    equilibrium is a strict local minimum (reduced Hessian positive definite; in 3D, for a
+    planar segment too unless ``SolverOptions(out_of_plane=False)``; a hanging end: in its
+    plane), ``None`` if not determined. ``end`` is the
     requested end pose of a segment, the computed one of a hanging end. ``end_force`` ``(3,)``
     [N] is the force the segment exerts on its end support (the Lagrange multiplier of the
     end position; zero for a hanging end); warm starts reuse it.
