@@ -106,6 +106,9 @@ def timed(fun: Callable[[], Shape]) -> tuple[Shape, float]:
     return out, time.thread_time() - t0
 
 
+IN_PLANE = SolverOptions(out_of_plane=False)
+
+
 def bvp_cold(case: Case) -> tuple[bool, float, float]:
     """solve_bvp on eq. (12) from the same cold guess as ours; (success, time, deviation)."""
     rod = case.rod
@@ -139,7 +142,9 @@ def bvp_cold(case: Case) -> tuple[bool, float, float]:
     elapsed = time.thread_time() - t_start
     if not res.success:
         return False, elapsed, math.inf
-    mine = solve_segment(case.start, case.end, rod)
+    # eq. (12) is the planar problem: compared with our planar equilibrium, also where it
+    # is unstable out of its plane and the default solve leaves the plane
+    mine = solve_segment(case.start, case.end, rod, options=IN_PLANE)
     s = np.linspace(0, 1, 200)
     ours = np.array([plane(p - case.start.position) for p in mine.points(rod.length * s)])
     return True, elapsed, float(np.max(np.linalg.norm(res.points(s) - ours, axis=1)))
@@ -184,16 +189,19 @@ def heavy_cases(n: int, seed: int) -> list[Case]:
 
 
 def heavy_row(n: int, seed: int) -> str:
-    """Cold planar solves of heavy cables against solve_bvp on the same BCs: medians, the
-    speed-up (issue 21 target >= 40x) and the largest deviation where both converged."""
+    """Cold solves of heavy cables with planar BCs against solve_bvp on the same BCs:
+    medians, the speed-up (issue 21 target >= 40x), the largest deviation of our planar
+    equilibrium where both converged, and how many planar equilibria are unstable out of
+    their plane (the default solve then returns a 3D one)."""
     ours: list[float] = []
     bvp: list[float] = []
     devs: list[float] = []
-    ok = 0
+    ok = left = 0
     for case in heavy_cases(n, seed):
         shape, t = timed(lambda c=case: solve_segment(c.start, c.end, c.rod))
         ours.append(t)
-        ok += shape.success and shape.planar
+        ok += shape.success
+        left += shape.success and not shape.planar
         good, t_bvp, dev = bvp_cold(case)
         bvp.append(t_bvp)
         if good:
@@ -202,7 +210,8 @@ def heavy_row(n: int, seed: int) -> str:
     worst = f"{100 * max(devs):.3f}% L" if devs else "-"
     return (f"{'heavy':<8}{'cold, wL3/EI 100-1000':<24}{f'{ok}/{n}':>10} {_stats(ours)}  "
             f"solve_bvp {_stats(bvp)}; speed-up {ratio:.1f}x (target >= 40x); "
-            f"max deviation {worst} ({len(devs)}/{n} bvp converged)")  # fmt: skip
+            f"max deviation {worst} ({len(devs)}/{n} bvp converged); {left}/{n} "
+            f"unstable out of the plane, solved in 3D")  # fmt: skip
 
 
 def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96)) -> list[str]:

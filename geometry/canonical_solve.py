@@ -95,8 +95,9 @@ def solve_canonical_segment(
         if not res.result.converged and not back:
             res = _rod_attempt(can, guess_frames(can.q0, can.q1, can.chord, mesh), None, mesh, opts)
         sol3 = _rod_solution(res, mesh, res.result.iterations)
-        if planar_bcs is None or not back:
+        if not back:
             return sol3
+        assert planar_bcs is not None
         if sol3.converged and sol3.stable:
             # a 3D branch of planar BCs that has come back to the plane: the planar path
             return _replanarised(can, sol3, planar_bcs, opts) or sol3
