@@ -22,7 +22,8 @@ Newton step. A hanging rod is the same without the constraint and with the free 
 
 from __future__ import annotations
 
-from functools import lru_cache
+import logging
+from functools import lru_cache, partial
 from typing import Any
 
 import casadi as ca
@@ -30,9 +31,13 @@ import numpy as np
 
 from geometry.banded_lapack import reduced_negative_count
 from geometry.compiled import CompiledFunction
-from geometry.mesh import Mesh
+from geometry.mesh import Mesh, make_mesh
+from geometry.newton import NewtonOptions
+from geometry.planar import solve_planar_segment
 from geometry.rod3d import qmul
 from geometry.rotations import Array
+
+log = logging.getLogger(__name__)
 
 
 def _perturbed(theta: Any, a: Any, c: Any) -> list[Any]:
@@ -63,7 +68,12 @@ def _element() -> ca.Function:
 @lru_cache(maxsize=8)
 def _mapped_element(n_segments: int) -> CompiledFunction:
     """The element Hessians of all ``n_segments`` elements in one (compiled) call."""
-    return CompiledFunction("oop_element", (n_segments,), lambda: _element().map(n_segments))
+    return CompiledFunction("oop_element", (n_segments,), partial(_map_element, n_segments))
+
+
+def _map_element(n_segments: int) -> ca.Function:
+    # named as the CompiledFunction: a cache entry is loaded by its function's name
+    return _element().map("oop_element", "serial", n_segments, [], [])
 
 
 _PAIRS = [(i, j) for i in range(4) for j in range(i + 1)]
@@ -103,9 +113,151 @@ def out_of_plane_stable(
     theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool = False
 ) -> bool | None:
     """Whether the planar equilibrium ``theta`` (with multipliers ``lam``) is a strict
-    minimum against out-of-plane perturbations; None when ``H_⊥`` is singular."""
+    minimum against out-of-plane perturbations; None when ``H_⊥`` is singular. A segment's
+    is one compiled call (:func:`_check_function`), a hanging rod's the numpy band and
+    LAPACK."""
+    if not free_end:
+        pivots, schur = _check_function(mesh.n_segments)(
+            theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
+        )
+        if not (np.all(np.isfinite(pivots)) and np.all(pivots != 0.0)):
+            return None
+        # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
+        return int(np.sum(pivots < 0)) + int(schur[0] > 0) - 1 == 0
     band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
     try:
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
+
+
+@lru_cache(maxsize=8)
+def _check_function(n_segments: int) -> CompiledFunction:
+    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> (pivots (n), s (1))``:
+    the LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment and ``s = J H_⊥⁻¹ Jᵀ`` (the
+    inertia of the reduced Hessian), in one call: the band of
+    :func:`out_of_plane_band`, assembled in the graph."""
+    return CompiledFunction("oop_check", (n_segments,), partial(_check_graph, n_segments))
+
+
+def _check_graph(n_seg: int) -> ca.Function:
+    theta, lam, par = ca.SX.sym("theta", n_seg + 1), ca.SX.sym("lam", 2), ca.SX.sym("par", 2)
+    inv_h, b, grav = ca.SX.sym("ih", n_seg), ca.SX.sym("b", n_seg + 1), ca.SX.sym("g", n_seg + 1)
+    # the element Hessians by a mapped call: a loop in the generated code, not n_seg copies
+    mapped = _map_element(n_seg)
+    (hel,) = mapped.call([theta[:-1].T, theta[1:].T, inv_h.T, ca.repmat(par[1], 1, n_seg)])
+    size = 2 * (n_seg + 1)
+    band = [[ca.SX(0.0) for _ in range(size)] for _ in range(4)]  # band[r][j] = H[j + r, j]
+    for k in range(n_seg):
+        for i, j in _PAIRS:
+            band[i - j][2 * k + j] += hel[i, 4 * k + j]
+    for j in range(n_seg + 1):
+        ux, uz = lam[0] * b[j], par[0] * grav[j] + lam[1] * b[j]
+        cos, sin = ca.cos(theta[j]), ca.sin(theta[j])
+        band[1][2 * j] += 0.5 * (uz * cos - ux * sin)
+        band[0][2 * j + 1] -= ux * cos + uz * sin
+    n = size - 4  # the clamped first and last nodes are not unknowns
+    low: dict[tuple[int, int], ca.SX] = {}
+    piv: list[ca.SX] = []
+    for j in range(n):  # banded LDLᵀ of the unknowns' block (banded_lapack._pivot_graph)
+        dj = band[0][j + 2]
+        for k in range(max(0, j - 3), j):
+            dj = dj - low[j, k] ** 2 * piv[k]
+        piv.append(dj)
+        for i in range(j + 1, min(n, j + 4)):
+            acc = band[i - j][j + 2]
+            for k in range(max(0, i - 3), j):
+                acc = acc - low[i, k] * low[j, k] * piv[k]
+            low[i, j] = acc / dj
+    # J: δt_y = c at node i, weight b_i (out_of_plane_band); s = J L⁻ᵀ D⁻¹ L⁻¹ Jᵀ
+    jac = [b[1 + i // 2] if i % 2 else ca.SX(0.0) for i in range(n)]
+    z: list[ca.SX] = []
+    for i in range(n):
+        acc = jac[i]
+        for k in range(max(0, i - 3), i):
+            acc = acc - low[i, k] * z[k]
+        z.append(acc)
+    schur = sum(z[i] * z[i] / piv[i] for i in range(n))
+    inputs = [theta, lam, par, inv_h, b, grav]
+    return ca.Function("oop_check", inputs, [ca.vertcat(*piv), schur])
+
+
+def _mass_scaled(
+    theta: Array, lam: Array, pi_g: float, gamma: float, mesh: Mesh, free_end: bool
+) -> tuple[Array, Array]:
+    """``D^-½ H_⊥ D^-½`` (lower band) and ``J D^-½``, ``D`` the lumped mass of the unknowns
+    (node weights ``b_i``): eigenvalues of the reduced matrix are curvatures per unit
+    ``∫ (a² + c²) ds``, which converge with the mesh (the plain ones scale with ``h``)."""
+    band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
+    n = band.shape[1]
+    weight = 1.0 / np.sqrt(np.repeat(mesh.b[1 : 1 + (n + 1) // 2], 2)[:n])
+    scaled = band.copy()
+    for r in range(band.shape[0]):
+        scaled[r, : n - r] *= weight[r:] * weight[: n - r]
+    return scaled, jac * weight[None, :]
+
+
+def least_out_of_plane_curvature(
+    theta: Array,
+    lam: Array,
+    pi_g: float,
+    gamma: float,
+    mesh: Mesh,
+    free_end: bool = False,
+    tol: float = 1e-6,
+) -> float:
+    """The least curvature of the energy along out-of-plane modes (per unit mass, see
+    :func:`_mass_scaled`; units EI/L³), to ``tol``: bisection on the shift ``σ`` from the
+    Gershgorin bounds with the inertia of the reduced ``H̃ − σI`` (banded, ~0.1 ms a
+    count; ~35 counts)."""
+    band, jac = _mass_scaled(theta, lam, pi_g, gamma, mesh, free_end)
+    radius = np.abs(band[1:]).sum(axis=0)
+    radius[1:] += np.abs(band[1, :-1])
+    radius[2:] += np.abs(band[2, :-2])
+    radius[3:] += np.abs(band[3, :-3])
+    lo, hi = float(np.min(band[0] - radius)), float(np.max(band[0] + radius))
+    scale = max(abs(lo), abs(hi))
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        shifted = band.copy()
+        shifted[0] -= mid
+        try:
+            below = reduced_negative_count(shifted, jac) > 0
+        except np.linalg.LinAlgError:  # mid is an eigenvalue of H̃: nudge it
+            shifted[0] -= 1e-9 * scale
+            below = reduced_negative_count(shifted, jac) > 0
+        lo, hi = (lo, mid) if below else (mid, hi)
+    return 0.5 * (lo + hi)
+
+
+def stable_out_of_plane(
+    theta: Array,
+    lam: Array,
+    chord: Array,
+    pi_g: float,
+    gamma: float,
+    mesh: Mesh,
+    grading: float,
+    newton: NewtonOptions,
+) -> bool | None:
+    """Whether the planar segment equilibrium ``theta`` (multipliers ``lam``, in-plane
+    ``chord`` ``(2,)``) is stable out of its plane: the inertia of
+    :func:`out_of_plane_stable`, and where it finds a negative curvature, the least
+    curvature (:func:`least_out_of_plane_curvature`) extrapolated from ``mesh`` and the mesh
+    of half its segments (Richardson, error ``O(h²)``) must be negative too. A soft mode (a
+    bulge turning about its chord, whose curvature is ±Π·height) can have a discrete
+    curvature below 0 by the discretisation error where the rod's is above."""
+    stable = out_of_plane_stable(theta, lam, pi_g, gamma, mesh)
+    n = mesh.n_segments
+    if stable is not False or n % 2 or n < 16:
+        return stable
+    coarse = make_mesh(n // 2, grading)  # the same grading: its nodes are every other one
+    half = solve_planar_segment(theta[::2].copy(), chord, pi_g, coarse, lam, newton)
+    if not half.result.converged or np.max(np.abs(half.theta - theta[::2])) > 0.1:
+        return False  # not the same equilibrium on the coarse mesh: keep the verdict
+    fine = least_out_of_plane_curvature(theta, lam, pi_g, gamma, mesh)
+    crude = least_out_of_plane_curvature(half.theta, half.lam, pi_g, gamma, coarse)
+    extrapolated = fine + (fine - crude) / 3.0
+    log.debug("out-of-plane curvature %.3g (N=%d), %.3g (N=%d): %.3g", fine, n, crude, n // 2,
+              extrapolated)  # fmt: skip
+    return extrapolated > 0.0
