@@ -45,10 +45,11 @@ settled shapes as Newton to 1e-10 m, half the time: Newton factorises a dense He
 because every weld closes a loop through its chain)."""
 SOLVER_ITERATIONS = 1000
 SOLVER_TOLERANCE = 1e-12
-"""PGS to convergence: with MuJoCo's default 100 iterations the welds' residual forces fed
-energy into cables nothing else moved (``paper_3x2``: kinetic energy growing from 1e-8 to
-2e-5 J over sets 9–11 as welds were added, at a piece untouched since set 1); Newton gives
-the same settled states at twice the cost."""
+"""PGS to convergence, and not warm-started (``warmstart="disable"``): with MuJoCo's
+default 100 iterations, or warm-started from the last step's forces, the welds' residual
+forces fed energy into cables nothing else moved (``paper_3x2``: kinetic energy growing
+from 1e-8 to 2e-5 J over sets 9–13 as welds were added, at pieces untouched since set 1,
+sets that never settled); Newton settles as this does at twice the cost."""
 DAMPING_TIME = 0.05
 """Joint damping = DAMPING_TIME × k, with k = max(EI, GJ)/ds the joint's spring [N·m/rad]."""
 ARMATURE_STEPS = 4.0
@@ -186,7 +187,7 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
             f'  <option timestep="{TIMESTEP}" integrator="implicitfast" solver="PGS" '
             f'iterations="{SOLVER_ITERATIONS}" tolerance="{SOLVER_TOLERANCE:g}" '
             f'gravity="0 0 {-GRAVITY}">',
-            '    <flag contact="disable" energy="enable"/>',
+            '    <flag contact="disable" energy="enable" warmstart="disable"/>',
             "  </option>",
             f'  <visual><global offwidth="{FRAME_SIZE[0]}" offheight="{FRAME_SIZE[1]}"/>'
             '<headlight ambient=".5 .5 .5" diffuse=".6 .6 .6"/></visual>',
