@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from collections.abc import Callable
@@ -11,6 +12,13 @@ from typing import Any
 import pytest
 
 ROOT = Path(__file__).parents[1]
+
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    # A shell without job control starts a background command (`cmd &`, nohup) with SIGINT
+    # ignored, and every process it starts inherits that: Python then raises no
+    # KeyboardInterrupt, and the interrupt tests fail. Ctrl-C's default, for this process
+    # and (a handler is reset to the default across exec) for the commands it starts.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 CliRunner = Callable[..., subprocess.CompletedProcess[str]]
 
