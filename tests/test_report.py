@@ -162,3 +162,21 @@ def test_the_report_keeps_one_row_per_task(tmp_path: Path) -> None:
     twice = [*rows(), *rows()]  # a run repeated onto the same file
     md = _report_of(tmp_path, twice, {})
     assert "| tamp | 5 | 3 | 3 | 3 | 3/4 | 1/1 | 1 | 1 | 0 | 0 | 0 |" in md
+
+
+def test_a_simulated_run_gets_a_coverage_column_of_its_sim_verdicts(tmp_path: Path) -> None:
+    rows = [
+        synthetic("heuristic", 2, RowStatus.SOLVED, sim_valid=True),
+        synthetic("heuristic", 3, RowStatus.SOLVED, sim_valid=False),
+        synthetic("tamp", 2, RowStatus.SOLVED),  # not simulated
+        synthetic("tamp", 3, RowStatus.NO_PLAN),
+    ]
+    md = _report_of(tmp_path, rows, {"suites": ["x"]})
+    header = next(line for line in md.splitlines() if line.startswith("| planner"))
+    assert "valid in MuJoCo / simulated" in header
+    cells = {line.split("|")[1].strip(): line for line in md.splitlines() if line.startswith("|")}
+    assert cells["heuristic"].rstrip(" |").endswith("1/2")
+    assert cells["tamp"].rstrip(" |").endswith("-")
+    # without --simulate the column is absent
+    plain = _report_of(tmp_path / "plain", [synthetic("heuristic", 2, RowStatus.SOLVED)], {})
+    assert "MuJoCo" not in plain
