@@ -69,7 +69,8 @@ def test_a_refilled_beam_passes_over_the_sets_known_to_fail() -> None:
 
 DENSE = [
     ("chain-0-k5-b1-l2-m4", 20),
-    ("scale-0-k10-b3-i40-m4", 40),
+    # 16 expansions before shapes were checked out of their plane, 76 since (33.7 s CPU)
+    ("scale-0-k10-b3-i40-m4", 120),
     ("chain-0-k4-b2-l4-m3", 30),
 ]
 

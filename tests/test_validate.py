@@ -370,20 +370,24 @@ def test_a_plan_valid_at_its_set_ends_stays_valid_with_motion_samples_on_scale_0
     """The case that showed samples refining the path: the heuristic's plan of scale-0-k10
     was valid at its set ends and broke interlinks at those same set ends (411 violations)
     when replayed with 5 samples, because the refined path put c3 on another branch. Now
-    both replays end every set in the same state; tamp, judging with samples, solves it."""
-    from tamp import plan
+    both replays end every set in the same state; tamp, judging with samples, solves it.
+    Since shapes are checked for stability out of their plane (docs/shape-model.md) the
+    heuristic finds no plan there (its alignments make l53 taut); the replay check then
+    runs on tamp's plan, which is valid at its set ends too."""
+    from tamp import PlanStatus, plan
 
     prob = load_problem(PROBLEMS / "suites" / "scale" / "scale-0-k10.yaml")
     heuristic = plan(prob, planner="heuristic")
-    assert heuristic.plan is not None, heuristic.reason
-    ends = validate_plan(prob, heuristic.plan)
-    sampled = validate_plan(prob, heuristic.plan, motion_samples=5)
+    tamp_result = plan(prob, planner="tamp")
+    assert tamp_result.plan is not None, tamp_result.reason
+    assert heuristic.plan is not None or heuristic.status is PlanStatus.NO_PLAN
+    checked = heuristic.plan if heuristic.plan is not None else tamp_result.plan
+    ends = validate_plan(prob, checked)
+    sampled = validate_plan(prob, checked, motion_samples=5)
     assert ends.valid, [str(v) for v in ends.violations[:3]]
     assert sampled.valid, [str(v) for v in sampled.violations[:3]]
     for a, b in zip(_end_points(ends), _end_points(sampled), strict=True):
         assert all(np.array_equal(a[c], b[c]) for c in a)
-    tamp_result = plan(prob, planner="tamp")
-    assert tamp_result.plan is not None, tamp_result.reason
     assert validate_plan(prob, tamp_result.plan, motion_samples=5).valid
 
 

@@ -3,299 +3,362 @@
 format: dlotamp-problem/1
 name: bay-100
 clamps:
-  - {id: kc1r1, pose: {position: [0.5337, 0.0, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r1, pose: {position: [0.5337, 0.2726, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r1, pose: {position: [0.5337, 0.5452, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r1, pose: {position: [0.5337, 0.8178, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r1, pose: {position: [0.5337, 1.0904, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r1, pose: {position: [0.5337, 1.363, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r1, pose: {position: [0.5337, 1.6356, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc1r2, pose: {position: [1.6011, 0.0, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r2, pose: {position: [1.6011, 0.2726, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r2, pose: {position: [1.6011, 0.5452, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r2, pose: {position: [1.6011, 0.8178, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r2, pose: {position: [1.6011, 1.0904, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r2, pose: {position: [1.6011, 1.363, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r2, pose: {position: [1.6011, 1.6356, 0.9206], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc1r3, pose: {position: [2.4005, 0.0, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r3, pose: {position: [2.4005, 0.2726, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r3, pose: {position: [2.4005, 0.5452, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r3, pose: {position: [2.4005, 0.8178, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r3, pose: {position: [2.4005, 1.0904, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r3, pose: {position: [2.4005, 1.363, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r3, pose: {position: [2.4005, 1.6356, 1.0889], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc1r4, pose: {position: [2.6684, 0.0, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r4, pose: {position: [2.6684, 0.2726, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r4, pose: {position: [2.6684, 0.5452, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r4, pose: {position: [2.6684, 0.8178, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r4, pose: {position: [2.6684, 1.0904, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r4, pose: {position: [2.6684, 1.363, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r4, pose: {position: [2.6684, 1.6356, 0.9207], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc1r5, pose: {position: [2.9364, 0.0, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r5, pose: {position: [2.9364, 0.2726, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r5, pose: {position: [2.9364, 0.5452, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r5, pose: {position: [2.9364, 0.8178, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r5, pose: {position: [2.9364, 1.0904, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r5, pose: {position: [2.9364, 1.363, 1.0887], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r5, pose: {position: [2.9364, 1.6356, 1.0887], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r1, pose: {position: [0.3816, 0.0, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r1, pose: {position: [0.3816, 0.2426, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r1, pose: {position: [0.3816, 0.4852, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r1, pose: {position: [0.3816, 0.7278, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r1, pose: {position: [0.3816, 0.9704, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r1, pose: {position: [0.3816, 1.213, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r1, pose: {position: [0.3816, 1.4556, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r1, pose: {position: [0.3816, 1.6982, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r2, pose: {position: [0.7685, 0.0, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r2, pose: {position: [0.7685, 0.2426, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r2, pose: {position: [0.7685, 0.4852, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r2, pose: {position: [0.7685, 0.7278, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r2, pose: {position: [0.7685, 0.9704, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r2, pose: {position: [0.7685, 1.213, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r2, pose: {position: [0.7685, 1.4556, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r2, pose: {position: [0.7685, 1.6982, 0.8623], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r3, pose: {position: [1.1554, 0.0, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r3, pose: {position: [1.1554, 0.2426, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r3, pose: {position: [1.1554, 0.4852, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r3, pose: {position: [1.1554, 0.7278, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r3, pose: {position: [1.1554, 0.9704, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r3, pose: {position: [1.1554, 1.213, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r3, pose: {position: [1.1554, 1.4556, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r3, pose: {position: [1.1554, 1.6982, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r4, pose: {position: [1.9186, 0.0, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r4, pose: {position: [1.9186, 0.2426, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r4, pose: {position: [1.9186, 0.4852, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r4, pose: {position: [1.9186, 0.7278, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r4, pose: {position: [1.9186, 0.9704, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r4, pose: {position: [1.9186, 1.213, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r4, pose: {position: [1.9186, 1.4556, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r4, pose: {position: [1.9186, 1.6982, 1.0738], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r5, pose: {position: [2.3056, 0.0, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r5, pose: {position: [2.3056, 0.2426, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r5, pose: {position: [2.3056, 0.4852, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r5, pose: {position: [2.3056, 0.7278, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r5, pose: {position: [2.3056, 0.9704, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r5, pose: {position: [2.3056, 1.213, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r5, pose: {position: [2.3056, 1.4556, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r5, pose: {position: [2.3056, 1.6982, 0.8624], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r6, pose: {position: [2.6924, 0.0, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r6, pose: {position: [2.6924, 0.2426, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r6, pose: {position: [2.6924, 0.4852, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r6, pose: {position: [2.6924, 0.7278, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r6, pose: {position: [2.6924, 0.9704, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r6, pose: {position: [2.6924, 1.213, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r6, pose: {position: [2.6924, 1.4556, 1.0739], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r6, pose: {position: [2.6924, 1.6982, 1.0739], tangent: [1.0, 0.0, 0.0]}}
 cables:
   - id: c1
-    length: 3.9349
-    bending_stiffness: 0.3371
-    torsional_stiffness: 0.2697
-    weight: 1.3498
+    length: 3.6297
+    bending_stiffness: 1.4493
+    torsional_stiffness: 1.1594
+    weight: 4.0
     grip_points:
-      - {id: c1g1, s: 0.6558}
-      - {id: c1g2, s: 0.4918}
-      - {id: c1g3, s: 0.8198}
-      - {id: c1g4, s: 1.9674}
-      - {id: c1g5, s: 1.8034}
-      - {id: c1g6, s: 2.1314}
-      - {id: c1g7, s: 2.9511}
-      - {id: c1g8, s: 2.7871}
-      - {id: c1g9, s: 3.1151}
-      - {id: c1g10, s: 3.279}
-      - {id: c1g11, s: 3.443}
-      - {id: c1g12, s: 3.6069}
-      - {id: c1g13, s: 3.7709}
+      - {id: c1g1, s: 0.4537}
+      - {id: c1g2, s: 0.2269}
+      - {id: c1g3, s: 0.6805}
+      - {id: c1g4, s: 0.9074}
+      - {id: c1g5, s: 1.1342}
+      - {id: c1g6, s: 1.3612}
+      - {id: c1g7, s: 1.588}
+      - {id: c1g8, s: 2.2686}
+      - {id: c1g9, s: 2.0418}
+      - {id: c1g10, s: 2.4954}
+      - {id: c1g11, s: 2.7224}
+      - {id: c1g12, s: 2.9492}
+      - {id: c1g13, s: 3.1761}
+      - {id: c1g14, s: 3.4029}
     reference_points:
-      - {id: c1r1, s: 0.6558, clamp: kc1r1}
-      - {id: c1r2, s: 1.9674, clamp: kc1r2}
-      - {id: c1r3, s: 2.9511, clamp: kc1r3}
-      - {id: c1r4, s: 3.279, clamp: kc1r4}
-      - {id: c1r5, s: 3.6069, clamp: kc1r5}
+      - {id: c1r1, s: 0.4537, clamp: kc1r1}
+      - {id: c1r2, s: 0.9074, clamp: kc1r2}
+      - {id: c1r3, s: 1.3612, clamp: kc1r3}
+      - {id: c1r4, s: 2.2686, clamp: kc1r4}
+      - {id: c1r5, s: 2.7224, clamp: kc1r5}
+      - {id: c1r6, s: 3.1761, clamp: kc1r6}
     supports:
       - {s: 0.0, pose: {position: [0.0, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c2
-    length: 3.9349
-    bending_stiffness: 0.3127
-    torsional_stiffness: 0.2502
-    weight: 1.1923
+    length: 3.6297
+    bending_stiffness: 1.2016
+    torsional_stiffness: 0.9613
+    weight: 4.0
     grip_points:
-      - {id: c2g1, s: 0.6558}
-      - {id: c2g2, s: 0.4918}
-      - {id: c2g3, s: 0.8198}
-      - {id: c2g4, s: 1.9674}
-      - {id: c2g5, s: 1.8034}
-      - {id: c2g6, s: 2.1314}
-      - {id: c2g7, s: 2.9511}
-      - {id: c2g8, s: 2.7871}
-      - {id: c2g9, s: 3.1151}
-      - {id: c2g10, s: 3.279}
-      - {id: c2g11, s: 3.443}
-      - {id: c2g12, s: 3.6069}
-      - {id: c2g13, s: 3.7709}
+      - {id: c2g1, s: 0.4537}
+      - {id: c2g2, s: 0.2269}
+      - {id: c2g3, s: 0.6805}
+      - {id: c2g4, s: 0.9074}
+      - {id: c2g5, s: 1.1342}
+      - {id: c2g6, s: 1.3612}
+      - {id: c2g7, s: 1.588}
+      - {id: c2g8, s: 2.2686}
+      - {id: c2g9, s: 2.0418}
+      - {id: c2g10, s: 2.4954}
+      - {id: c2g11, s: 2.7224}
+      - {id: c2g12, s: 2.9492}
+      - {id: c2g13, s: 3.1761}
+      - {id: c2g14, s: 3.4029}
     reference_points:
-      - {id: c2r1, s: 0.6558, clamp: kc2r1}
-      - {id: c2r2, s: 1.9674, clamp: kc2r2}
-      - {id: c2r3, s: 2.9511, clamp: kc2r3}
-      - {id: c2r4, s: 3.279, clamp: kc2r4}
-      - {id: c2r5, s: 3.6069, clamp: kc2r5}
+      - {id: c2r1, s: 0.4537, clamp: kc2r1}
+      - {id: c2r2, s: 0.9074, clamp: kc2r2}
+      - {id: c2r3, s: 1.3612, clamp: kc2r3}
+      - {id: c2r4, s: 2.2686, clamp: kc2r4}
+      - {id: c2r5, s: 2.7224, clamp: kc2r5}
+      - {id: c2r6, s: 3.1761, clamp: kc2r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.2726, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 0.2726, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 0.2726, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 0.2726, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.2426, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 0.2426, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 0.2426, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c3
-    length: 3.9349
-    bending_stiffness: 0.2983
-    torsional_stiffness: 0.2386
-    weight: 1.159
+    length: 3.6297
+    bending_stiffness: 1.4385
+    torsional_stiffness: 1.1508
+    weight: 3.5929
     grip_points:
-      - {id: c3g1, s: 0.6558}
-      - {id: c3g2, s: 0.4918}
-      - {id: c3g3, s: 0.8198}
-      - {id: c3g4, s: 1.9674}
-      - {id: c3g5, s: 1.8034}
-      - {id: c3g6, s: 2.1314}
-      - {id: c3g7, s: 2.9511}
-      - {id: c3g8, s: 2.7871}
-      - {id: c3g9, s: 3.1151}
-      - {id: c3g10, s: 3.279}
-      - {id: c3g11, s: 3.443}
-      - {id: c3g12, s: 3.6069}
-      - {id: c3g13, s: 3.7709}
+      - {id: c3g1, s: 0.4537}
+      - {id: c3g2, s: 0.2269}
+      - {id: c3g3, s: 0.6805}
+      - {id: c3g4, s: 0.9074}
+      - {id: c3g5, s: 1.1342}
+      - {id: c3g6, s: 1.3612}
+      - {id: c3g7, s: 1.588}
+      - {id: c3g8, s: 2.2686}
+      - {id: c3g9, s: 2.0418}
+      - {id: c3g10, s: 2.4954}
+      - {id: c3g11, s: 2.7224}
+      - {id: c3g12, s: 2.9492}
+      - {id: c3g13, s: 3.1761}
+      - {id: c3g14, s: 3.4029}
     reference_points:
-      - {id: c3r1, s: 0.6558, clamp: kc3r1}
-      - {id: c3r2, s: 1.9674, clamp: kc3r2}
-      - {id: c3r3, s: 2.9511, clamp: kc3r3}
-      - {id: c3r4, s: 3.279, clamp: kc3r4}
-      - {id: c3r5, s: 3.6069, clamp: kc3r5}
+      - {id: c3r1, s: 0.4537, clamp: kc3r1}
+      - {id: c3r2, s: 0.9074, clamp: kc3r2}
+      - {id: c3r3, s: 1.3612, clamp: kc3r3}
+      - {id: c3r4, s: 2.2686, clamp: kc3r4}
+      - {id: c3r5, s: 2.7224, clamp: kc3r5}
+      - {id: c3r6, s: 3.1761, clamp: kc3r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.5452, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 0.5452, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 0.5452, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 0.5452, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.4852, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 0.4852, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 0.4852, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c4
-    length: 3.9349
-    bending_stiffness: 0.2765
-    torsional_stiffness: 0.2212
-    weight: 1.4496
+    length: 3.6297
+    bending_stiffness: 1.433
+    torsional_stiffness: 1.1464
+    weight: 3.3458
     grip_points:
-      - {id: c4g1, s: 0.6558}
-      - {id: c4g2, s: 0.4918}
-      - {id: c4g3, s: 0.8198}
-      - {id: c4g4, s: 1.9674}
-      - {id: c4g5, s: 1.8034}
-      - {id: c4g6, s: 2.1314}
-      - {id: c4g7, s: 2.9511}
-      - {id: c4g8, s: 2.7871}
-      - {id: c4g9, s: 3.1151}
-      - {id: c4g10, s: 3.279}
-      - {id: c4g11, s: 3.443}
-      - {id: c4g12, s: 3.6069}
-      - {id: c4g13, s: 3.7709}
+      - {id: c4g1, s: 0.4537}
+      - {id: c4g2, s: 0.2269}
+      - {id: c4g3, s: 0.6805}
+      - {id: c4g4, s: 0.9074}
+      - {id: c4g5, s: 1.1342}
+      - {id: c4g6, s: 1.3612}
+      - {id: c4g7, s: 1.588}
+      - {id: c4g8, s: 2.2686}
+      - {id: c4g9, s: 2.0418}
+      - {id: c4g10, s: 2.4954}
+      - {id: c4g11, s: 2.7224}
+      - {id: c4g12, s: 2.9492}
+      - {id: c4g13, s: 3.1761}
+      - {id: c4g14, s: 3.4029}
     reference_points:
-      - {id: c4r1, s: 0.6558, clamp: kc4r1}
-      - {id: c4r2, s: 1.9674, clamp: kc4r2}
-      - {id: c4r3, s: 2.9511, clamp: kc4r3}
-      - {id: c4r4, s: 3.279, clamp: kc4r4}
-      - {id: c4r5, s: 3.6069, clamp: kc4r5}
+      - {id: c4r1, s: 0.4537, clamp: kc4r1}
+      - {id: c4r2, s: 0.9074, clamp: kc4r2}
+      - {id: c4r3, s: 1.3612, clamp: kc4r3}
+      - {id: c4r4, s: 2.2686, clamp: kc4r4}
+      - {id: c4r5, s: 2.7224, clamp: kc4r5}
+      - {id: c4r6, s: 3.1761, clamp: kc4r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.8178, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 0.8178, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 0.8178, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 0.8178, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.7278, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 0.7278, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 0.7278, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c5
-    length: 3.9349
-    bending_stiffness: 0.345
-    torsional_stiffness: 0.276
-    weight: 1.0829
+    length: 3.6297
+    bending_stiffness: 1.1645
+    torsional_stiffness: 0.9316
+    weight: 3.9449
     grip_points:
-      - {id: c5g1, s: 0.6558}
-      - {id: c5g2, s: 0.4918}
-      - {id: c5g3, s: 0.8198}
-      - {id: c5g4, s: 1.9674}
-      - {id: c5g5, s: 1.8034}
-      - {id: c5g6, s: 2.1314}
-      - {id: c5g7, s: 2.9511}
-      - {id: c5g8, s: 2.7871}
-      - {id: c5g9, s: 3.1151}
-      - {id: c5g10, s: 3.279}
-      - {id: c5g11, s: 3.443}
-      - {id: c5g12, s: 3.6069}
-      - {id: c5g13, s: 3.7709}
+      - {id: c5g1, s: 0.4537}
+      - {id: c5g2, s: 0.2269}
+      - {id: c5g3, s: 0.6805}
+      - {id: c5g4, s: 0.9074}
+      - {id: c5g5, s: 1.1342}
+      - {id: c5g6, s: 1.3612}
+      - {id: c5g7, s: 1.588}
+      - {id: c5g8, s: 2.2686}
+      - {id: c5g9, s: 2.0418}
+      - {id: c5g10, s: 2.4954}
+      - {id: c5g11, s: 2.7224}
+      - {id: c5g12, s: 2.9492}
+      - {id: c5g13, s: 3.1761}
+      - {id: c5g14, s: 3.4029}
     reference_points:
-      - {id: c5r1, s: 0.6558, clamp: kc5r1}
-      - {id: c5r2, s: 1.9674, clamp: kc5r2}
-      - {id: c5r3, s: 2.9511, clamp: kc5r3}
-      - {id: c5r4, s: 3.279, clamp: kc5r4}
-      - {id: c5r5, s: 3.6069, clamp: kc5r5}
+      - {id: c5r1, s: 0.4537, clamp: kc5r1}
+      - {id: c5r2, s: 0.9074, clamp: kc5r2}
+      - {id: c5r3, s: 1.3612, clamp: kc5r3}
+      - {id: c5r4, s: 2.2686, clamp: kc5r4}
+      - {id: c5r5, s: 2.7224, clamp: kc5r5}
+      - {id: c5r6, s: 3.1761, clamp: kc5r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.0904, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 1.0904, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 1.0904, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 1.0904, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.9704, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 0.9704, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 0.9704, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c6
-    length: 3.9349
-    bending_stiffness: 0.2882
-    torsional_stiffness: 0.2306
-    weight: 1.2672
+    length: 3.6297
+    bending_stiffness: 1.3665
+    torsional_stiffness: 1.0932
+    weight: 3.7553
     grip_points:
-      - {id: c6g1, s: 0.6558}
-      - {id: c6g2, s: 0.4918}
-      - {id: c6g3, s: 0.8198}
-      - {id: c6g4, s: 1.9674}
-      - {id: c6g5, s: 1.8034}
-      - {id: c6g6, s: 2.1314}
-      - {id: c6g7, s: 2.9511}
-      - {id: c6g8, s: 2.7871}
-      - {id: c6g9, s: 3.1151}
-      - {id: c6g10, s: 3.279}
-      - {id: c6g11, s: 3.443}
-      - {id: c6g12, s: 3.6069}
-      - {id: c6g13, s: 3.7709}
+      - {id: c6g1, s: 0.4537}
+      - {id: c6g2, s: 0.2269}
+      - {id: c6g3, s: 0.6805}
+      - {id: c6g4, s: 0.9074}
+      - {id: c6g5, s: 1.1342}
+      - {id: c6g6, s: 1.3612}
+      - {id: c6g7, s: 1.588}
+      - {id: c6g8, s: 2.2686}
+      - {id: c6g9, s: 2.0418}
+      - {id: c6g10, s: 2.4954}
+      - {id: c6g11, s: 2.7224}
+      - {id: c6g12, s: 2.9492}
+      - {id: c6g13, s: 3.1761}
+      - {id: c6g14, s: 3.4029}
     reference_points:
-      - {id: c6r1, s: 0.6558, clamp: kc6r1}
-      - {id: c6r2, s: 1.9674, clamp: kc6r2}
-      - {id: c6r3, s: 2.9511, clamp: kc6r3}
-      - {id: c6r4, s: 3.279, clamp: kc6r4}
-      - {id: c6r5, s: 3.6069, clamp: kc6r5}
+      - {id: c6r1, s: 0.4537, clamp: kc6r1}
+      - {id: c6r2, s: 0.9074, clamp: kc6r2}
+      - {id: c6r3, s: 1.3612, clamp: kc6r3}
+      - {id: c6r4, s: 2.2686, clamp: kc6r4}
+      - {id: c6r5, s: 2.7224, clamp: kc6r5}
+      - {id: c6r6, s: 3.1761, clamp: kc6r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.363, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 1.363, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 1.363, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 1.363, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.213, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 1.213, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 1.213, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c7
-    length: 3.9349
-    bending_stiffness: 0.2929
-    torsional_stiffness: 0.2343
-    weight: 1.4619
+    length: 3.6297
+    bending_stiffness: 1.1903
+    torsional_stiffness: 0.9522
+    weight: 4.0
     grip_points:
-      - {id: c7g1, s: 0.6558}
-      - {id: c7g2, s: 0.4918}
-      - {id: c7g3, s: 0.8198}
-      - {id: c7g4, s: 1.9674}
-      - {id: c7g5, s: 1.8034}
-      - {id: c7g6, s: 2.1314}
-      - {id: c7g7, s: 2.9511}
-      - {id: c7g8, s: 2.7871}
-      - {id: c7g9, s: 3.1151}
-      - {id: c7g10, s: 3.279}
-      - {id: c7g11, s: 3.443}
-      - {id: c7g12, s: 3.6069}
-      - {id: c7g13, s: 3.7709}
+      - {id: c7g1, s: 0.4537}
+      - {id: c7g2, s: 0.2269}
+      - {id: c7g3, s: 0.6805}
+      - {id: c7g4, s: 0.9074}
+      - {id: c7g5, s: 1.1342}
+      - {id: c7g6, s: 1.3612}
+      - {id: c7g7, s: 1.588}
+      - {id: c7g8, s: 2.2686}
+      - {id: c7g9, s: 2.0418}
+      - {id: c7g10, s: 2.4954}
+      - {id: c7g11, s: 2.7224}
+      - {id: c7g12, s: 2.9492}
+      - {id: c7g13, s: 3.1761}
+      - {id: c7g14, s: 3.4029}
     reference_points:
-      - {id: c7r1, s: 0.6558, clamp: kc7r1}
-      - {id: c7r2, s: 1.9674, clamp: kc7r2}
-      - {id: c7r3, s: 2.9511, clamp: kc7r3}
-      - {id: c7r4, s: 3.279, clamp: kc7r4}
-      - {id: c7r5, s: 3.6069, clamp: kc7r5}
+      - {id: c7r1, s: 0.4537, clamp: kc7r1}
+      - {id: c7r2, s: 0.9074, clamp: kc7r2}
+      - {id: c7r3, s: 1.3612, clamp: kc7r3}
+      - {id: c7r4, s: 2.2686, clamp: kc7r4}
+      - {id: c7r5, s: 2.7224, clamp: kc7r5}
+      - {id: c7r6, s: 3.1761, clamp: kc7r6}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.6356, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3116, pose: {position: [1.0674, 1.6356, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.6233, pose: {position: [2.1348, 1.6356, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 3.9349, pose: {position: [3.2022, 1.6356, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.4556, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 1.4556, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 1.4556, 1.0], tangent: [1.0, 0.0, 0.0]}}
+  - id: c8
+    length: 3.6297
+    bending_stiffness: 1.3798
+    torsional_stiffness: 1.1038
+    weight: 3.5971
+    grip_points:
+      - {id: c8g1, s: 0.4537}
+      - {id: c8g2, s: 0.2269}
+      - {id: c8g3, s: 0.6805}
+      - {id: c8g4, s: 0.9074}
+      - {id: c8g5, s: 1.1342}
+      - {id: c8g6, s: 1.3612}
+      - {id: c8g7, s: 1.588}
+      - {id: c8g8, s: 2.2686}
+      - {id: c8g9, s: 2.0418}
+      - {id: c8g10, s: 2.4954}
+      - {id: c8g11, s: 2.7224}
+      - {id: c8g12, s: 2.9492}
+      - {id: c8g13, s: 3.1761}
+      - {id: c8g14, s: 3.4029}
+    reference_points:
+      - {id: c8r1, s: 0.4537, clamp: kc8r1}
+      - {id: c8r2, s: 0.9074, clamp: kc8r2}
+      - {id: c8r3, s: 1.3612, clamp: kc8r3}
+      - {id: c8r4, s: 2.2686, clamp: kc8r4}
+      - {id: c8r5, s: 2.7224, clamp: kc8r5}
+      - {id: c8r6, s: 3.1761, clamp: kc8r6}
+    supports:
+      - {s: 0.0, pose: {position: [0.0, 1.6982, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8149, pose: {position: [1.537, 1.6982, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.6297, pose: {position: [3.074, 1.6982, 1.0], tangent: [1.0, 0.0, 0.0]}}
 manipulators:
   - id: m1
-    pose: {position: [0.8005, -0.6, 1.5889], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [0.8005, -0.6, 1.5889], radius: 3.9}
+    pose: {position: [0.3842, -0.6, 1.5739], tangent: [1.0, 0.0, 0.0]}
+    reach: {center: [0.3842, -0.6, 1.5739], radius: 4.1}
   - id: m2
-    pose: {position: [2.4017, 2.2356, 1.5889], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [2.4017, 2.2356, 1.5889], radius: 3.9}
+    pose: {position: [1.1527, 2.2982, 1.5739], tangent: [1.0, 0.0, 0.0]}
+    reach: {center: [1.1527, 2.2982, 1.5739], radius: 3.6}
+  - id: m3
+    pose: {position: [1.9212, -0.6, 1.5739], tangent: [1.0, 0.0, 0.0]}
+    reach: {center: [1.9212, -0.6, 1.5739], radius: 3.6}
+  - id: m4
+    pose: {position: [2.6898, 2.2982, 1.5739], tangent: [1.0, 0.0, 0.0]}
+    reach: {center: [2.6898, 2.2982, 1.5739], radius: 4.1}
 interlinks:
-  - {id: l1, between: [{cable: c1, s: 0.6558}, {cable: c2, s: 0.6558}], length: 0.5696}
-  - {id: l2, between: [{cable: c1, s: 1.9674}, {cable: c2, s: 1.9674}], length: 0.4861}
-  - {id: l3, between: [{cable: c1, s: 3.279}, {cable: c2, s: 3.279}], length: 0.3583}
-  - {id: l4, between: [{cable: c2, s: 0.6558}, {cable: c3, s: 0.6558}], length: 0.3214}
-  - {id: l5, between: [{cable: c2, s: 1.9674}, {cable: c3, s: 1.9674}], length: 0.3855}
-  - {id: l6, between: [{cable: c2, s: 3.279}, {cable: c3, s: 3.279}], length: 0.3446}
-  - {id: l7, between: [{cable: c3, s: 0.6558}, {cable: c4, s: 0.6558}], length: 0.5203}
-  - {id: l8, between: [{cable: c3, s: 1.9674}, {cable: c4, s: 1.9674}], length: 0.451}
-  - {id: l9, between: [{cable: c3, s: 2.9511}, {cable: c4, s: 2.9511}], length: 0.3476}
-  - {id: l10, between: [{cable: c4, s: 1.9674}, {cable: c5, s: 1.9674}], length: 0.3611}
-  - {id: l11, between: [{cable: c4, s: 2.9511}, {cable: c5, s: 2.9511}], length: 0.3357}
-  - {id: l12, between: [{cable: c4, s: 3.279}, {cable: c5, s: 3.279}], length: 0.353}
-  - {id: l13, between: [{cable: c4, s: 3.6069}, {cable: c5, s: 3.6069}], length: 0.3753}
-  - {id: l14, between: [{cable: c5, s: 1.9674}, {cable: c6, s: 1.9674}], length: 0.3357}
-  - {id: l15, between: [{cable: c5, s: 2.9511}, {cable: c6, s: 2.9511}], length: 0.4187}
-  - {id: l16, between: [{cable: c5, s: 3.279}, {cable: c6, s: 3.279}], length: 0.3501}
-  - {id: l17, between: [{cable: c5, s: 3.6069}, {cable: c6, s: 3.6069}], length: 0.5686}
-  - {id: l18, between: [{cable: c6, s: 0.6558}, {cable: c7, s: 0.6558}], length: 0.3356}
-  - {id: l19, between: [{cable: c6, s: 1.9674}, {cable: c7, s: 1.9674}], length: 0.5332}
-  - {id: l20, between: [{cable: c6, s: 3.279}, {cable: c7, s: 3.279}], length: 0.5862}
-  - {id: l21, between: [{cable: c6, s: 3.6069}, {cable: c7, s: 3.6069}], length: 0.5456}
+  - {id: l1, between: [{cable: c1, s: 0.9074}, {cable: c2, s: 1.0208}], length: 0.5835}
+  - {id: l2, between: [{cable: c1, s: 1.3612}, {cable: c2, s: 1.4746}], length: 0.3914}
+  - {id: l3, between: [{cable: c1, s: 2.7224}, {cable: c2, s: 2.8358}], length: 0.4296}
+  - {id: l4, between: [{cable: c1, s: 3.1761}, {cable: c2, s: 3.2895}], length: 0.3633}
+  - {id: l5, between: [{cable: c2, s: 0.4537}, {cable: c3, s: 0.5671}], length: 0.4976}
+  - {id: l6, between: [{cable: c2, s: 1.3612}, {cable: c3, s: 1.4746}], length: 0.3853}
+  - {id: l7, between: [{cable: c2, s: 2.2686}, {cable: c3, s: 2.382}], length: 0.4773}
+  - {id: l8, between: [{cable: c2, s: 2.7224}, {cable: c3, s: 2.8358}], length: 0.4869}
+  - {id: l9, between: [{cable: c2, s: 3.1761}, {cable: c3, s: 3.2895}], length: 0.4747}
+  - {id: l10, between: [{cable: c3, s: 0.4537}, {cable: c4, s: 0.5671}], length: 0.3346}
+  - {id: l11, between: [{cable: c3, s: 0.9074}, {cable: c4, s: 1.0208}], length: 0.5939}
+  - {id: l12, between: [{cable: c3, s: 1.3612}, {cable: c4, s: 1.4746}], length: 0.5228}
+  - {id: l13, between: [{cable: c3, s: 3.1761}, {cable: c4, s: 3.2895}], length: 0.372}
+  - {id: l14, between: [{cable: c4, s: 0.4537}, {cable: c5, s: 0.5671}], length: 0.4482}
+  - {id: l15, between: [{cable: c4, s: 1.3612}, {cable: c5, s: 1.4746}], length: 0.5491}
+  - {id: l16, between: [{cable: c4, s: 2.7224}, {cable: c5, s: 2.8358}], length: 0.5571}
+  - {id: l17, between: [{cable: c4, s: 3.1761}, {cable: c5, s: 3.2895}], length: 0.4553}
+  - {id: l18, between: [{cable: c5, s: 2.2686}, {cable: c6, s: 2.382}], length: 0.5279}
+  - {id: l19, between: [{cable: c5, s: 3.1761}, {cable: c6, s: 3.2895}], length: 0.3852}
+  - {id: l20, between: [{cable: c6, s: 1.3612}, {cable: c7, s: 1.4746}], length: 0.3515}
+  - {id: l21, between: [{cable: c6, s: 2.2686}, {cable: c7, s: 2.382}], length: 0.5649}
+  - {id: l22, between: [{cable: c6, s: 2.7224}, {cable: c7, s: 2.8358}], length: 0.356}
+  - {id: l23, between: [{cable: c6, s: 3.1761}, {cable: c7, s: 3.2895}], length: 0.3865}
+  - {id: l24, between: [{cable: c7, s: 0.4537}, {cable: c8, s: 0.5671}], length: 0.3359}
+  - {id: l25, between: [{cable: c7, s: 0.9074}, {cable: c8, s: 1.0208}], length: 0.341}
+  - {id: l26, between: [{cable: c7, s: 2.2686}, {cable: c8, s: 2.382}], length: 0.3484}
+  - {id: l27, between: [{cable: c7, s: 3.1761}, {cable: c8, s: 3.2895}], length: 0.417}
 metadata:
   family: bay
   seed: 100
   parameters:
-    bays: 3
-    bending_stiffness: 0.3001
-    cables: 7
-    interlinks: 21
-    length: 3.9349
-    lift: 0.2596
-    link_share: 0.5718
-    manipulators: 2
+    bays: 2
+    bending_stiffness: 1.3019
+    cables: 8
+    interlinks: 27
+    length: 3.6297
+    lift: 0.293
+    link_share: 0.565
+    manipulators: 4
     reach: true
-    references_per_bay: [1.0, 1.0, 3.0]
-    shifted: false
-    spacing: 0.2726
-    span_ratio: 0.8138
-    weight: 1.2733
-    attempt: 1
+    references_per_bay: [3.0, 3.0]
+    shifted: true
+    spacing: 0.2426
+    span_ratio: 0.8469
+    weight: 3.929
+    attempt: 2
   expected: null
   reason: null

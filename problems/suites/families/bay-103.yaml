@@ -100,7 +100,7 @@ manipulators:
     reach: {center: [2.2612, 1.298, 1.5], radius: 3.2}
 interlinks:
   - {id: l1, between: [{cable: c1, s: 0.5794}, {cable: c2, s: 0.7242}], length: 0.4272}
-  - {id: l2, between: [{cable: c2, s: 2.8968}, {cable: c3, s: 3.0416}], length: 0.4805}
+  - {id: l2, between: [{cable: c2, s: 2.8968}, {cable: c3, s: 3.0416}], length: 0.4845}
 metadata:
   family: bay
   seed: 103

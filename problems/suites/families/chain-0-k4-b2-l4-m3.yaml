@@ -93,13 +93,13 @@ manipulators:
     reach: {center: [2.3248, -0.6, 1.5], radius: 3.3}
 interlinks:
   - {id: l1, between: [{cable: c1, s: 3.2884}, {cable: c2, s: 3.3055}], length: 0.5991}
-  - {id: l2, between: [{cable: c1, s: 2.3804}, {cable: c2, s: 2.356}], length: 0.3487}
+  - {id: l2, between: [{cable: c1, s: 2.3804}, {cable: c2, s: 2.356}], length: 0.3486}
   - {id: l3, between: [{cable: c1, s: 0.5439}, {cable: c2, s: 0.4133}], length: 0.4317}
   - {id: l4, between: [{cable: c1, s: 2.7755}, {cable: c2, s: 2.8088}], length: 0.48}
-  - {id: l5, between: [{cable: c2, s: 2.6552}, {cable: c3, s: 2.7711}], length: 0.3483}
+  - {id: l5, between: [{cable: c2, s: 2.6552}, {cable: c3, s: 2.7711}], length: 0.35}
   - {id: l6, between: [{cable: c2, s: 1.4494}, {cable: c3, s: 1.5964}], length: 0.4784}
   - {id: l7, between: [{cable: c2, s: 1.4789}, {cable: c3, s: 1.347}], length: 0.449}
-  - {id: l8, between: [{cable: c2, s: 0.8908}, {cable: c3, s: 0.9092}], length: 0.3097}
+  - {id: l8, between: [{cable: c2, s: 0.8908}, {cable: c3, s: 0.9092}], length: 0.3103}
   - {id: l9, between: [{cable: c3, s: 3.3897}, {cable: c4, s: 3.2898}], length: 0.4441}
   - {id: l10, between: [{cable: c3, s: 0.5223}, {cable: c4, s: 0.3753}], length: 0.4109}
   - {id: l11, between: [{cable: c3, s: 0.9771}, {cable: c4, s: 1.0627}], length: 0.4532}

@@ -107,14 +107,14 @@ interlinks:
   - {id: l3, between: [{cable: c1, s: 2.8525}, {cable: c2, s: 2.7119}], length: 0.5467}
   - {id: l4, between: [{cable: c1, s: 2.3154}, {cable: c2, s: 2.3365}], length: 0.3443}
   - {id: l5, between: [{cable: c2, s: 3.3188}, {cable: c3, s: 3.1862}], length: 0.5206}
-  - {id: l6, between: [{cable: c2, s: 0.5547}, {cable: c3, s: 0.6213}], length: 0.3432}
+  - {id: l6, between: [{cable: c2, s: 0.5547}, {cable: c3, s: 0.6213}], length: 0.3511}
   - {id: l7, between: [{cable: c2, s: 1.4189}, {cable: c3, s: 1.5577}], length: 0.3728}
   - {id: l8, between: [{cable: c2, s: 4.1883}, {cable: c3, s: 4.2951}], length: 0.4432}
   - {id: l9, between: [{cable: c3, s: 2.2608}, {cable: c4, s: 2.2925}], length: 0.4197}
   - {id: l10, between: [{cable: c3, s: 0.3611}, {cable: c4, s: 0.3473}], length: 0.3668}
   - {id: l11, between: [{cable: c3, s: 0.8575}, {cable: c4, s: 0.868}], length: 0.456}
   - {id: l12, between: [{cable: c3, s: 2.1679}, {cable: c4, s: 2.2132}], length: 0.428}
-  - {id: l13, between: [{cable: c4, s: 4.3601}, {cable: c5, s: 4.4865}], length: 0.3728}
+  - {id: l13, between: [{cable: c4, s: 4.3601}, {cable: c5, s: 4.4865}], length: 0.389}
   - {id: l14, between: [{cable: c4, s: 3.0021}, {cable: c5, s: 3.0903}], length: 0.3566}
   - {id: l15, between: [{cable: c4, s: 2.4006}, {cable: c5, s: 2.4917}], length: 0.3438}
   - {id: l16, between: [{cable: c4, s: 2.1697}, {cable: c5, s: 2.2126}], length: 0.5702}

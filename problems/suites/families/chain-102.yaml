@@ -93,7 +93,7 @@ manipulators:
   - {id: m3, pose: {position: [1.9397, -0.6, 1.5585], tangent: [1.0, 0.0, 0.0]}}
 interlinks:
   - {id: l1, between: [{cable: c1, s: 0.7466}, {cable: c2, s: 0.5983}], length: 0.4862}
-  - {id: l2, between: [{cable: c1, s: 1.1489}, {cable: c2, s: 1.2818}], length: 0.3574}
+  - {id: l2, between: [{cable: c1, s: 1.1489}, {cable: c2, s: 1.2818}], length: 0.3573}
   - {id: l3, between: [{cable: c2, s: 0.1759}, {cable: c3, s: 0.2564}], length: 0.4565}
   - {id: l4, between: [{cable: c2, s: 0.6896}, {cable: c3, s: 0.584}], length: 0.514}
   - {id: l5, between: [{cable: c3, s: 1.0707}, {cable: c4, s: 1.028}], length: 0.4167}

@@ -3,768 +3,400 @@
 format: dlotamp-problem/1
 name: scale-101
 clamps:
-  - {id: kc1r1, pose: {position: [0.5456, 0.0, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r1, pose: {position: [0.5456, 0.1604, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r1, pose: {position: [0.5456, 0.3208, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r1, pose: {position: [0.5456, 0.4812, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r1, pose: {position: [0.5456, 0.6416, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r1, pose: {position: [0.5456, 0.802, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r1, pose: {position: [0.5456, 0.9624, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc8r1, pose: {position: [0.5456, 1.1228, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc9r1, pose: {position: [0.5456, 1.2832, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc10r1, pose: {position: [0.5456, 1.4436, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc11r1, pose: {position: [0.5456, 1.604, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc12r1, pose: {position: [0.5456, 1.7644, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc13r1, pose: {position: [0.5456, 1.9248, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc14r1, pose: {position: [0.5456, 2.0852, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc15r1, pose: {position: [0.5456, 2.2456, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc16r1, pose: {position: [0.5456, 2.406, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc17r1, pose: {position: [0.5456, 2.5664, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc18r1, pose: {position: [0.5456, 2.7268, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc19r1, pose: {position: [0.5456, 2.8872, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc20r1, pose: {position: [0.5456, 3.0476, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc21r1, pose: {position: [0.5456, 3.208, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc22r1, pose: {position: [0.5456, 3.3684, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc23r1, pose: {position: [0.5456, 3.5288, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc24r1, pose: {position: [0.5456, 3.6892, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc25r1, pose: {position: [0.5456, 3.8496, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc26r1, pose: {position: [0.5456, 4.01, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc27r1, pose: {position: [0.5456, 4.1704, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc28r1, pose: {position: [0.5456, 4.3308, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc29r1, pose: {position: [0.5456, 4.4912, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc30r1, pose: {position: [0.5456, 4.6516, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc31r1, pose: {position: [0.5456, 4.812, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc32r1, pose: {position: [0.5456, 4.9724, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc1r2, pose: {position: [1.6367, 0.0, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r2, pose: {position: [1.6367, 0.1604, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc3r2, pose: {position: [1.6367, 0.3208, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc4r2, pose: {position: [1.6367, 0.4812, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc5r2, pose: {position: [1.6367, 0.6416, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc6r2, pose: {position: [1.6367, 0.802, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc7r2, pose: {position: [1.6367, 0.9624, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc8r2, pose: {position: [1.6367, 1.1228, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc9r2, pose: {position: [1.6367, 1.2832, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc10r2, pose: {position: [1.6367, 1.4436, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc11r2, pose: {position: [1.6367, 1.604, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc12r2, pose: {position: [1.6367, 1.7644, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc13r2, pose: {position: [1.6367, 1.9248, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc14r2, pose: {position: [1.6367, 2.0852, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc15r2, pose: {position: [1.6367, 2.2456, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc16r2, pose: {position: [1.6367, 2.406, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc17r2, pose: {position: [1.6367, 2.5664, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc18r2, pose: {position: [1.6367, 2.7268, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc19r2, pose: {position: [1.6367, 2.8872, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc20r2, pose: {position: [1.6367, 3.0476, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc21r2, pose: {position: [1.6367, 3.208, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc22r2, pose: {position: [1.6367, 3.3684, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc23r2, pose: {position: [1.6367, 3.5288, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc24r2, pose: {position: [1.6367, 3.6892, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc25r2, pose: {position: [1.6367, 3.8496, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc26r2, pose: {position: [1.6367, 4.01, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc27r2, pose: {position: [1.6367, 4.1704, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc28r2, pose: {position: [1.6367, 4.3308, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc29r2, pose: {position: [1.6367, 4.4912, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc30r2, pose: {position: [1.6367, 4.6516, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc31r2, pose: {position: [1.6367, 4.812, 0.9417], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc32r2, pose: {position: [1.6367, 4.9724, 0.9417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r1, pose: {position: [0.7541, 0.0, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r1, pose: {position: [0.7541, 0.2485, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r1, pose: {position: [0.7541, 0.497, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r1, pose: {position: [0.7541, 0.7455, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r1, pose: {position: [0.7541, 0.994, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r1, pose: {position: [0.7541, 1.2425, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r1, pose: {position: [0.7541, 1.491, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r1, pose: {position: [0.7541, 1.7395, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc9r1, pose: {position: [0.7541, 1.988, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc10r1, pose: {position: [0.7541, 2.2365, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc11r1, pose: {position: [0.7541, 2.485, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc12r1, pose: {position: [0.7541, 2.7335, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc13r1, pose: {position: [0.7541, 2.982, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc14r1, pose: {position: [0.7541, 3.2305, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc15r1, pose: {position: [0.7541, 3.479, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc16r1, pose: {position: [0.7541, 3.7275, 0.7417], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r2, pose: {position: [2.2623, 0.0, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r2, pose: {position: [2.2623, 0.2485, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc3r2, pose: {position: [2.2623, 0.497, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc4r2, pose: {position: [2.2623, 0.7455, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc5r2, pose: {position: [2.2623, 0.994, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc6r2, pose: {position: [2.2623, 1.2425, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc7r2, pose: {position: [2.2623, 1.491, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc8r2, pose: {position: [2.2623, 1.7395, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc9r2, pose: {position: [2.2623, 1.988, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc10r2, pose: {position: [2.2623, 2.2365, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc11r2, pose: {position: [2.2623, 2.485, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc12r2, pose: {position: [2.2623, 2.7335, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc13r2, pose: {position: [2.2623, 2.982, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc14r2, pose: {position: [2.2623, 3.2305, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc15r2, pose: {position: [2.2623, 3.479, 0.7418], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc16r2, pose: {position: [2.2623, 3.7275, 0.7418], tangent: [1.0, 0.0, 0.0]}}
 cables:
   - id: c1
-    length: 2.661
-    bending_stiffness: 3.1403
-    torsional_stiffness: 2.5122
-    weight: 2.3952
+    length: 3.7507
+    bending_stiffness: 3.1753
+    torsional_stiffness: 2.5402
+    weight: 1.6864
     grip_points:
-      - {id: c1g1, s: 0.6653}
-      - {id: c1g2, s: 1.9958}
-      - {id: c1g3, s: 0.9979}
-      - {id: c1g4, s: 1.6632}
-      - {id: c1g5, s: 2.3284}
-      - {id: c1g6, s: 0.3327}
+      - {id: c1g1, s: 0.9377}
+      - {id: c1g2, s: 2.8131}
+      - {id: c1g3, s: 3.282}
+      - {id: c1g4, s: 2.3442}
+      - {id: c1g5, s: 1.4065}
+      - {id: c1g6, s: 0.4688}
     reference_points:
-      - {id: c1r1, s: 0.6653, clamp: kc1r1}
-      - {id: c1r2, s: 1.9958, clamp: kc1r2}
+      - {id: c1r1, s: 0.9377, clamp: kc1r1}
+      - {id: c1r2, s: 2.8131, clamp: kc1r2}
     supports:
       - {s: 0.0, pose: {position: [0.0, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 0.0, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c2
-    length: 2.661
-    bending_stiffness: 2.9358
-    torsional_stiffness: 2.3486
-    weight: 2.3377
+    length: 3.7507
+    bending_stiffness: 3.3702
+    torsional_stiffness: 2.6962
+    weight: 1.6339
     grip_points:
-      - {id: c2g1, s: 0.6653}
-      - {id: c2g2, s: 1.9958}
-      - {id: c2g3, s: 2.3284}
-      - {id: c2g4, s: 1.6632}
-      - {id: c2g5, s: 0.9979}
-      - {id: c2g6, s: 0.3327}
+      - {id: c2g1, s: 0.9377}
+      - {id: c2g2, s: 2.8131}
+      - {id: c2g3, s: 2.3442}
+      - {id: c2g4, s: 3.282}
+      - {id: c2g5, s: 0.4688}
+      - {id: c2g6, s: 1.4065}
     reference_points:
-      - {id: c2r1, s: 0.6653, clamp: kc2r1}
-      - {id: c2r2, s: 1.9958, clamp: kc2r2}
+      - {id: c2r1, s: 0.9377, clamp: kc2r1}
+      - {id: c2r2, s: 2.8131, clamp: kc2r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.1604, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.1604, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.1604, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.2485, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 0.2485, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 0.2485, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c3
-    length: 2.661
-    bending_stiffness: 3.0058
-    torsional_stiffness: 2.4046
-    weight: 1.987
+    length: 3.7507
+    bending_stiffness: 3.6838
+    torsional_stiffness: 2.947
+    weight: 1.5359
     grip_points:
-      - {id: c3g1, s: 0.6653}
-      - {id: c3g2, s: 1.9958}
-      - {id: c3g3, s: 0.3327}
-      - {id: c3g4, s: 1.6632}
-      - {id: c3g5, s: 2.3284}
-      - {id: c3g6, s: 0.9979}
+      - {id: c3g1, s: 0.9377}
+      - {id: c3g2, s: 2.8131}
+      - {id: c3g3, s: 2.3442}
+      - {id: c3g4, s: 3.282}
+      - {id: c3g5, s: 1.4065}
+      - {id: c3g6, s: 0.4688}
     reference_points:
-      - {id: c3r1, s: 0.6653, clamp: kc3r1}
-      - {id: c3r2, s: 1.9958, clamp: kc3r2}
+      - {id: c3r1, s: 0.9377, clamp: kc3r1}
+      - {id: c3r2, s: 2.8131, clamp: kc3r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.3208, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.3208, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.3208, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.497, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 0.497, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 0.497, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c4
-    length: 2.661
-    bending_stiffness: 3.0746
-    torsional_stiffness: 2.4597
-    weight: 2.3208
+    length: 3.7507
+    bending_stiffness: 3.563
+    torsional_stiffness: 2.8504
+    weight: 1.5868
     grip_points:
-      - {id: c4g1, s: 0.6653}
-      - {id: c4g2, s: 1.9958}
-      - {id: c4g3, s: 0.9979}
-      - {id: c4g4, s: 2.3284}
-      - {id: c4g5, s: 0.3327}
-      - {id: c4g6, s: 1.6632}
+      - {id: c4g1, s: 0.9377}
+      - {id: c4g2, s: 2.8131}
+      - {id: c4g3, s: 2.3442}
+      - {id: c4g4, s: 3.282}
+      - {id: c4g5, s: 0.4688}
+      - {id: c4g6, s: 1.4065}
     reference_points:
-      - {id: c4r1, s: 0.6653, clamp: kc4r1}
-      - {id: c4r2, s: 1.9958, clamp: kc4r2}
+      - {id: c4r1, s: 0.9377, clamp: kc4r1}
+      - {id: c4r2, s: 2.8131, clamp: kc4r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.4812, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.4812, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.4812, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.7455, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 0.7455, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 0.7455, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c5
-    length: 2.661
-    bending_stiffness: 2.8622
-    torsional_stiffness: 2.2898
-    weight: 2.1874
+    length: 3.7507
+    bending_stiffness: 3.7339
+    torsional_stiffness: 2.9871
+    weight: 1.6313
     grip_points:
-      - {id: c5g1, s: 0.6653}
-      - {id: c5g2, s: 1.9958}
-      - {id: c5g3, s: 0.9979}
-      - {id: c5g4, s: 1.6632}
-      - {id: c5g5, s: 2.3284}
-      - {id: c5g6, s: 0.3327}
+      - {id: c5g1, s: 0.9377}
+      - {id: c5g2, s: 2.8131}
+      - {id: c5g3, s: 1.4065}
+      - {id: c5g4, s: 0.4688}
+      - {id: c5g5, s: 2.3442}
+      - {id: c5g6, s: 3.282}
     reference_points:
-      - {id: c5r1, s: 0.6653, clamp: kc5r1}
-      - {id: c5r2, s: 1.9958, clamp: kc5r2}
+      - {id: c5r1, s: 0.9377, clamp: kc5r1}
+      - {id: c5r2, s: 2.8131, clamp: kc5r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.6416, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.6416, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.6416, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 0.994, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 0.994, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 0.994, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c6
-    length: 2.661
-    bending_stiffness: 2.7744
-    torsional_stiffness: 2.2195
-    weight: 2.2145
+    length: 3.7507
+    bending_stiffness: 3.2909
+    torsional_stiffness: 2.6327
+    weight: 1.6725
     grip_points:
-      - {id: c6g1, s: 0.6653}
-      - {id: c6g2, s: 1.9958}
-      - {id: c6g3, s: 0.3327}
-      - {id: c6g4, s: 0.9979}
-      - {id: c6g5, s: 1.6632}
-      - {id: c6g6, s: 2.3284}
+      - {id: c6g1, s: 0.9377}
+      - {id: c6g2, s: 2.8131}
+      - {id: c6g3, s: 1.4065}
+      - {id: c6g4, s: 0.4688}
+      - {id: c6g5, s: 2.3442}
+      - {id: c6g6, s: 3.282}
     reference_points:
-      - {id: c6r1, s: 0.6653, clamp: kc6r1}
-      - {id: c6r2, s: 1.9958, clamp: kc6r2}
+      - {id: c6r1, s: 0.9377, clamp: kc6r1}
+      - {id: c6r2, s: 2.8131, clamp: kc6r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.802, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.802, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.802, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.2425, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 1.2425, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 1.2425, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c7
-    length: 2.661
-    bending_stiffness: 3.2421
-    torsional_stiffness: 2.5937
-    weight: 2.2055
+    length: 3.7507
+    bending_stiffness: 3.1459
+    torsional_stiffness: 2.5167
+    weight: 1.5879
     grip_points:
-      - {id: c7g1, s: 0.6653}
-      - {id: c7g2, s: 1.9958}
-      - {id: c7g3, s: 0.3327}
-      - {id: c7g4, s: 1.6632}
-      - {id: c7g5, s: 0.9979}
-      - {id: c7g6, s: 2.3284}
+      - {id: c7g1, s: 0.9377}
+      - {id: c7g2, s: 2.8131}
+      - {id: c7g3, s: 3.282}
+      - {id: c7g4, s: 1.4065}
+      - {id: c7g5, s: 2.3442}
+      - {id: c7g6, s: 0.4688}
     reference_points:
-      - {id: c7r1, s: 0.6653, clamp: kc7r1}
-      - {id: c7r2, s: 1.9958, clamp: kc7r2}
+      - {id: c7r1, s: 0.9377, clamp: kc7r1}
+      - {id: c7r2, s: 2.8131, clamp: kc7r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 0.9624, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 0.9624, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 0.9624, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.491, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 1.491, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 1.491, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c8
-    length: 2.661
-    bending_stiffness: 2.9323
-    torsional_stiffness: 2.3458
-    weight: 2.1261
+    length: 3.7507
+    bending_stiffness: 3.1488
+    torsional_stiffness: 2.519
+    weight: 1.4854
     grip_points:
-      - {id: c8g1, s: 0.6653}
-      - {id: c8g2, s: 1.9958}
-      - {id: c8g3, s: 0.9979}
-      - {id: c8g4, s: 2.3284}
-      - {id: c8g5, s: 0.3327}
-      - {id: c8g6, s: 1.6632}
+      - {id: c8g1, s: 0.9377}
+      - {id: c8g2, s: 2.8131}
+      - {id: c8g3, s: 2.3442}
+      - {id: c8g4, s: 3.282}
+      - {id: c8g5, s: 0.4688}
+      - {id: c8g6, s: 1.4065}
     reference_points:
-      - {id: c8r1, s: 0.6653, clamp: kc8r1}
-      - {id: c8r2, s: 1.9958, clamp: kc8r2}
+      - {id: c8r1, s: 0.9377, clamp: kc8r1}
+      - {id: c8r2, s: 2.8131, clamp: kc8r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.1228, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.1228, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.1228, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.7395, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 1.7395, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 1.7395, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c9
-    length: 2.661
-    bending_stiffness: 3.0907
-    torsional_stiffness: 2.4726
-    weight: 2.079
+    length: 3.7507
+    bending_stiffness: 3.4428
+    torsional_stiffness: 2.7542
+    weight: 1.7744
     grip_points:
-      - {id: c9g1, s: 0.6653}
-      - {id: c9g2, s: 1.9958}
-      - {id: c9g3, s: 0.9979}
-      - {id: c9g4, s: 0.3327}
-      - {id: c9g5, s: 1.6632}
-      - {id: c9g6, s: 2.3284}
+      - {id: c9g1, s: 0.9377}
+      - {id: c9g2, s: 2.8131}
+      - {id: c9g3, s: 0.4688}
+      - {id: c9g4, s: 3.282}
+      - {id: c9g5, s: 1.4065}
+      - {id: c9g6, s: 2.3442}
     reference_points:
-      - {id: c9r1, s: 0.6653, clamp: kc9r1}
-      - {id: c9r2, s: 1.9958, clamp: kc9r2}
+      - {id: c9r1, s: 0.9377, clamp: kc9r1}
+      - {id: c9r2, s: 2.8131, clamp: kc9r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.2832, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.2832, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.2832, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 1.988, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 1.988, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 1.988, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c10
-    length: 2.661
-    bending_stiffness: 2.8109
-    torsional_stiffness: 2.2487
-    weight: 1.9675
+    length: 3.7507
+    bending_stiffness: 3.5645
+    torsional_stiffness: 2.8516
+    weight: 1.6836
     grip_points:
-      - {id: c10g1, s: 0.6653}
-      - {id: c10g2, s: 1.9958}
-      - {id: c10g3, s: 0.9979}
-      - {id: c10g4, s: 0.3327}
-      - {id: c10g5, s: 2.3284}
-      - {id: c10g6, s: 1.6632}
+      - {id: c10g1, s: 0.9377}
+      - {id: c10g2, s: 2.8131}
+      - {id: c10g3, s: 1.4065}
+      - {id: c10g4, s: 2.3442}
+      - {id: c10g5, s: 3.282}
+      - {id: c10g6, s: 0.4688}
     reference_points:
-      - {id: c10r1, s: 0.6653, clamp: kc10r1}
-      - {id: c10r2, s: 1.9958, clamp: kc10r2}
+      - {id: c10r1, s: 0.9377, clamp: kc10r1}
+      - {id: c10r2, s: 2.8131, clamp: kc10r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.4436, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.4436, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.4436, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 2.2365, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 2.2365, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 2.2365, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c11
-    length: 2.661
-    bending_stiffness: 2.7838
-    torsional_stiffness: 2.227
-    weight: 2.1805
+    length: 3.7507
+    bending_stiffness: 3.4018
+    torsional_stiffness: 2.7214
+    weight: 1.5212
     grip_points:
-      - {id: c11g1, s: 0.6653}
-      - {id: c11g2, s: 1.9958}
-      - {id: c11g3, s: 1.6632}
-      - {id: c11g4, s: 0.3327}
-      - {id: c11g5, s: 2.3284}
-      - {id: c11g6, s: 0.9979}
+      - {id: c11g1, s: 0.9377}
+      - {id: c11g2, s: 2.8131}
+      - {id: c11g3, s: 3.282}
+      - {id: c11g4, s: 2.3442}
+      - {id: c11g5, s: 0.4688}
+      - {id: c11g6, s: 1.4065}
     reference_points:
-      - {id: c11r1, s: 0.6653, clamp: kc11r1}
-      - {id: c11r2, s: 1.9958, clamp: kc11r2}
+      - {id: c11r1, s: 0.9377, clamp: kc11r1}
+      - {id: c11r2, s: 2.8131, clamp: kc11r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.604, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.604, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.604, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 2.485, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 2.485, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 2.485, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c12
-    length: 2.661
-    bending_stiffness: 3.2855
-    torsional_stiffness: 2.6284
-    weight: 2.0666
+    length: 3.7507
+    bending_stiffness: 3.5171
+    torsional_stiffness: 2.8137
+    weight: 1.7334
     grip_points:
-      - {id: c12g1, s: 0.6653}
-      - {id: c12g2, s: 1.9958}
-      - {id: c12g3, s: 0.3327}
-      - {id: c12g4, s: 0.9979}
-      - {id: c12g5, s: 1.6632}
-      - {id: c12g6, s: 2.3284}
+      - {id: c12g1, s: 0.9377}
+      - {id: c12g2, s: 2.8131}
+      - {id: c12g3, s: 1.4065}
+      - {id: c12g4, s: 3.282}
+      - {id: c12g5, s: 0.4688}
+      - {id: c12g6, s: 2.3442}
     reference_points:
-      - {id: c12r1, s: 0.6653, clamp: kc12r1}
-      - {id: c12r2, s: 1.9958, clamp: kc12r2}
+      - {id: c12r1, s: 0.9377, clamp: kc12r1}
+      - {id: c12r2, s: 2.8131, clamp: kc12r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.7644, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.7644, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.7644, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 2.7335, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 2.7335, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 2.7335, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c13
-    length: 2.661
-    bending_stiffness: 3.0231
-    torsional_stiffness: 2.4185
-    weight: 2.062
+    length: 3.7507
+    bending_stiffness: 3.5514
+    torsional_stiffness: 2.8411
+    weight: 1.7427
     grip_points:
-      - {id: c13g1, s: 0.6653}
-      - {id: c13g2, s: 1.9958}
-      - {id: c13g3, s: 0.3327}
-      - {id: c13g4, s: 0.9979}
-      - {id: c13g5, s: 1.6632}
-      - {id: c13g6, s: 2.3284}
+      - {id: c13g1, s: 0.9377}
+      - {id: c13g2, s: 2.8131}
+      - {id: c13g3, s: 2.3442}
+      - {id: c13g4, s: 0.4688}
+      - {id: c13g5, s: 1.4065}
+      - {id: c13g6, s: 3.282}
     reference_points:
-      - {id: c13r1, s: 0.6653, clamp: kc13r1}
-      - {id: c13r2, s: 1.9958, clamp: kc13r2}
+      - {id: c13r1, s: 0.9377, clamp: kc13r1}
+      - {id: c13r2, s: 2.8131, clamp: kc13r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 1.9248, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 1.9248, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 1.9248, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 2.982, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 2.982, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 2.982, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c14
-    length: 2.661
-    bending_stiffness: 3.077
-    torsional_stiffness: 2.4616
-    weight: 2.2385
+    length: 3.7507
+    bending_stiffness: 3.6426
+    torsional_stiffness: 2.9141
+    weight: 1.6027
     grip_points:
-      - {id: c14g1, s: 0.6653}
-      - {id: c14g2, s: 1.9958}
-      - {id: c14g3, s: 2.3284}
-      - {id: c14g4, s: 0.3327}
-      - {id: c14g5, s: 1.6632}
-      - {id: c14g6, s: 0.9979}
+      - {id: c14g1, s: 0.9377}
+      - {id: c14g2, s: 2.8131}
+      - {id: c14g3, s: 3.282}
+      - {id: c14g4, s: 2.3442}
+      - {id: c14g5, s: 0.4688}
+      - {id: c14g6, s: 1.4065}
     reference_points:
-      - {id: c14r1, s: 0.6653, clamp: kc14r1}
-      - {id: c14r2, s: 1.9958, clamp: kc14r2}
+      - {id: c14r1, s: 0.9377, clamp: kc14r1}
+      - {id: c14r2, s: 2.8131, clamp: kc14r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 2.0852, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.0852, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.0852, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 3.2305, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 3.2305, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 3.2305, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c15
-    length: 2.661
-    bending_stiffness: 2.894
-    torsional_stiffness: 2.3152
-    weight: 2.3415
+    length: 3.7507
+    bending_stiffness: 3.5469
+    torsional_stiffness: 2.8375
+    weight: 1.6084
     grip_points:
-      - {id: c15g1, s: 0.6653}
-      - {id: c15g2, s: 1.9958}
-      - {id: c15g3, s: 2.3284}
-      - {id: c15g4, s: 1.6632}
-      - {id: c15g5, s: 0.9979}
-      - {id: c15g6, s: 0.3327}
+      - {id: c15g1, s: 0.9377}
+      - {id: c15g2, s: 2.8131}
+      - {id: c15g3, s: 2.3442}
+      - {id: c15g4, s: 0.4688}
+      - {id: c15g5, s: 3.282}
+      - {id: c15g6, s: 1.4065}
     reference_points:
-      - {id: c15r1, s: 0.6653, clamp: kc15r1}
-      - {id: c15r2, s: 1.9958, clamp: kc15r2}
+      - {id: c15r1, s: 0.9377, clamp: kc15r1}
+      - {id: c15r2, s: 2.8131, clamp: kc15r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 2.2456, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.2456, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.2456, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 3.479, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 3.479, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 3.479, 1.0], tangent: [1.0, 0.0, 0.0]}}
   - id: c16
-    length: 2.661
-    bending_stiffness: 2.8002
-    torsional_stiffness: 2.2402
-    weight: 2.1067
-    grip_points:
-      - {id: c16g1, s: 0.6653}
-      - {id: c16g2, s: 1.9958}
-      - {id: c16g3, s: 1.6632}
-      - {id: c16g4, s: 0.9979}
-      - {id: c16g5, s: 2.3284}
-      - {id: c16g6, s: 0.3327}
+    length: 3.7507
+    bending_stiffness: 3.4764
+    torsional_stiffness: 2.7811
+    weight: 1.6779
+    grip_points: [{id: c16g1, s: 0.9377}, {id: c16g2, s: 2.8131}]
     reference_points:
-      - {id: c16r1, s: 0.6653, clamp: kc16r1}
-      - {id: c16r2, s: 1.9958, clamp: kc16r2}
+      - {id: c16r1, s: 0.9377, clamp: kc16r1}
+      - {id: c16r2, s: 2.8131, clamp: kc16r2}
     supports:
-      - {s: 0.0, pose: {position: [0.0, 2.406, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.406, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.406, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c17
-    length: 2.661
-    bending_stiffness: 2.8102
-    torsional_stiffness: 2.2482
-    weight: 2.0942
-    grip_points:
-      - {id: c17g1, s: 0.6653}
-      - {id: c17g2, s: 1.9958}
-      - {id: c17g3, s: 1.6632}
-      - {id: c17g4, s: 0.9979}
-      - {id: c17g5, s: 2.3284}
-      - {id: c17g6, s: 0.3327}
-    reference_points:
-      - {id: c17r1, s: 0.6653, clamp: kc17r1}
-      - {id: c17r2, s: 1.9958, clamp: kc17r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 2.5664, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.5664, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.5664, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c18
-    length: 2.661
-    bending_stiffness: 3.0244
-    torsional_stiffness: 2.4195
-    weight: 2.227
-    grip_points:
-      - {id: c18g1, s: 0.6653}
-      - {id: c18g2, s: 1.9958}
-      - {id: c18g3, s: 0.3327}
-      - {id: c18g4, s: 2.3284}
-      - {id: c18g5, s: 1.6632}
-      - {id: c18g6, s: 0.9979}
-    reference_points:
-      - {id: c18r1, s: 0.6653, clamp: kc18r1}
-      - {id: c18r2, s: 1.9958, clamp: kc18r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 2.7268, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.7268, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.7268, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c19
-    length: 2.661
-    bending_stiffness: 2.8154
-    torsional_stiffness: 2.2523
-    weight: 2.0389
-    grip_points:
-      - {id: c19g1, s: 0.6653}
-      - {id: c19g2, s: 1.9958}
-      - {id: c19g3, s: 2.3284}
-      - {id: c19g4, s: 0.3327}
-      - {id: c19g5, s: 1.6632}
-      - {id: c19g6, s: 0.9979}
-    reference_points:
-      - {id: c19r1, s: 0.6653, clamp: kc19r1}
-      - {id: c19r2, s: 1.9958, clamp: kc19r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 2.8872, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 2.8872, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 2.8872, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c20
-    length: 2.661
-    bending_stiffness: 2.8138
-    torsional_stiffness: 2.251
-    weight: 2.0112
-    grip_points:
-      - {id: c20g1, s: 0.6653}
-      - {id: c20g2, s: 1.9958}
-      - {id: c20g3, s: 2.3284}
-      - {id: c20g4, s: 0.9979}
-      - {id: c20g5, s: 0.3327}
-      - {id: c20g6, s: 1.6632}
-    reference_points:
-      - {id: c20r1, s: 0.6653, clamp: kc20r1}
-      - {id: c20r2, s: 1.9958, clamp: kc20r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.0476, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.0476, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.0476, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c21
-    length: 2.661
-    bending_stiffness: 3.1097
-    torsional_stiffness: 2.4878
-    weight: 2.146
-    grip_points:
-      - {id: c21g1, s: 0.6653}
-      - {id: c21g2, s: 1.9958}
-      - {id: c21g3, s: 0.3327}
-      - {id: c21g4, s: 2.3284}
-      - {id: c21g5, s: 0.9979}
-      - {id: c21g6, s: 1.6632}
-    reference_points:
-      - {id: c21r1, s: 0.6653, clamp: kc21r1}
-      - {id: c21r2, s: 1.9958, clamp: kc21r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.208, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.208, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.208, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c22
-    length: 2.661
-    bending_stiffness: 2.7581
-    torsional_stiffness: 2.2065
-    weight: 2.1133
-    grip_points:
-      - {id: c22g1, s: 0.6653}
-      - {id: c22g2, s: 1.9958}
-      - {id: c22g3, s: 2.3284}
-      - {id: c22g4, s: 0.9979}
-      - {id: c22g5, s: 0.3327}
-      - {id: c22g6, s: 1.6632}
-    reference_points:
-      - {id: c22r1, s: 0.6653, clamp: kc22r1}
-      - {id: c22r2, s: 1.9958, clamp: kc22r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.3684, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.3684, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.3684, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c23
-    length: 2.661
-    bending_stiffness: 2.8303
-    torsional_stiffness: 2.2642
-    weight: 2.1498
-    grip_points:
-      - {id: c23g1, s: 0.6653}
-      - {id: c23g2, s: 1.9958}
-      - {id: c23g3, s: 0.3327}
-      - {id: c23g4, s: 1.6632}
-      - {id: c23g5, s: 0.9979}
-      - {id: c23g6, s: 2.3284}
-    reference_points:
-      - {id: c23r1, s: 0.6653, clamp: kc23r1}
-      - {id: c23r2, s: 1.9958, clamp: kc23r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.5288, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.5288, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.5288, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c24
-    length: 2.661
-    bending_stiffness: 2.9963
-    torsional_stiffness: 2.397
-    weight: 1.9743
-    grip_points:
-      - {id: c24g1, s: 0.6653}
-      - {id: c24g2, s: 1.9958}
-      - {id: c24g3, s: 2.3284}
-      - {id: c24g4, s: 0.9979}
-      - {id: c24g5, s: 1.6632}
-      - {id: c24g6, s: 0.3327}
-    reference_points:
-      - {id: c24r1, s: 0.6653, clamp: kc24r1}
-      - {id: c24r2, s: 1.9958, clamp: kc24r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.6892, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.6892, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.6892, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c25
-    length: 2.661
-    bending_stiffness: 3.0317
-    torsional_stiffness: 2.4254
-    weight: 2.3495
-    grip_points:
-      - {id: c25g1, s: 0.6653}
-      - {id: c25g2, s: 1.9958}
-      - {id: c25g3, s: 2.3284}
-      - {id: c25g4, s: 0.3327}
-      - {id: c25g5, s: 0.9979}
-      - {id: c25g6, s: 1.6632}
-    reference_points:
-      - {id: c25r1, s: 0.6653, clamp: kc25r1}
-      - {id: c25r2, s: 1.9958, clamp: kc25r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 3.8496, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 3.8496, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 3.8496, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c26
-    length: 2.661
-    bending_stiffness: 3.0682
-    torsional_stiffness: 2.4546
-    weight: 2.1695
-    grip_points:
-      - {id: c26g1, s: 0.6653}
-      - {id: c26g2, s: 1.9958}
-      - {id: c26g3, s: 0.3327}
-      - {id: c26g4, s: 1.6632}
-      - {id: c26g5, s: 2.3284}
-      - {id: c26g6, s: 0.9979}
-    reference_points:
-      - {id: c26r1, s: 0.6653, clamp: kc26r1}
-      - {id: c26r2, s: 1.9958, clamp: kc26r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.01, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.01, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.01, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c27
-    length: 2.661
-    bending_stiffness: 2.7282
-    torsional_stiffness: 2.1826
-    weight: 2.0794
-    grip_points:
-      - {id: c27g1, s: 0.6653}
-      - {id: c27g2, s: 1.9958}
-      - {id: c27g3, s: 0.3327}
-      - {id: c27g4, s: 2.3284}
-      - {id: c27g5, s: 0.9979}
-      - {id: c27g6, s: 1.6632}
-    reference_points:
-      - {id: c27r1, s: 0.6653, clamp: kc27r1}
-      - {id: c27r2, s: 1.9958, clamp: kc27r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.1704, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.1704, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.1704, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c28
-    length: 2.661
-    bending_stiffness: 2.8761
-    torsional_stiffness: 2.3009
-    weight: 2.2474
-    grip_points:
-      - {id: c28g1, s: 0.6653}
-      - {id: c28g2, s: 1.9958}
-      - {id: c28g3, s: 1.6632}
-      - {id: c28g4, s: 0.9979}
-      - {id: c28g5, s: 0.3327}
-      - {id: c28g6, s: 2.3284}
-    reference_points:
-      - {id: c28r1, s: 0.6653, clamp: kc28r1}
-      - {id: c28r2, s: 1.9958, clamp: kc28r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.3308, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.3308, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.3308, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c29
-    length: 2.661
-    bending_stiffness: 3.1854
-    torsional_stiffness: 2.5483
-    weight: 2.3433
-    grip_points:
-      - {id: c29g1, s: 0.6653}
-      - {id: c29g2, s: 1.9958}
-      - {id: c29g3, s: 0.9979}
-      - {id: c29g4, s: 2.3284}
-      - {id: c29g5, s: 1.6632}
-      - {id: c29g6, s: 0.3327}
-    reference_points:
-      - {id: c29r1, s: 0.6653, clamp: kc29r1}
-      - {id: c29r2, s: 1.9958, clamp: kc29r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.4912, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.4912, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.4912, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c30
-    length: 2.661
-    bending_stiffness: 3.2259
-    torsional_stiffness: 2.5807
-    weight: 2.2256
-    grip_points:
-      - {id: c30g1, s: 0.6653}
-      - {id: c30g2, s: 1.9958}
-      - {id: c30g3, s: 1.6632}
-      - {id: c30g4, s: 0.3327}
-      - {id: c30g5, s: 2.3284}
-      - {id: c30g6, s: 0.9979}
-    reference_points:
-      - {id: c30r1, s: 0.6653, clamp: kc30r1}
-      - {id: c30r2, s: 1.9958, clamp: kc30r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.6516, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.6516, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.6516, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c31
-    length: 2.661
-    bending_stiffness: 2.8651
-    torsional_stiffness: 2.2921
-    weight: 2.1935
-    grip_points:
-      - {id: c31g1, s: 0.6653}
-      - {id: c31g2, s: 1.9958}
-      - {id: c31g3, s: 2.3284}
-      - {id: c31g4, s: 0.3327}
-      - {id: c31g5, s: 0.9979}
-      - {id: c31g6, s: 1.6632}
-    reference_points:
-      - {id: c31r1, s: 0.6653, clamp: kc31r1}
-      - {id: c31r2, s: 1.9958, clamp: kc31r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.812, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.812, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.812, 1.0], tangent: [1.0, 0.0, 0.0]}}
-  - id: c32
-    length: 2.661
-    bending_stiffness: 3.1633
-    torsional_stiffness: 2.5306
-    weight: 2.2946
-    grip_points: [{id: c32g1, s: 0.6653}, {id: c32g2, s: 1.9958}]
-    reference_points:
-      - {id: c32r1, s: 0.6653, clamp: kc32r1}
-      - {id: c32r2, s: 1.9958, clamp: kc32r2}
-    supports:
-      - {s: 0.0, pose: {position: [0.0, 4.9724, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 1.3305, pose: {position: [1.0911, 4.9724, 1.0], tangent: [1.0, 0.0, 0.0]}}
-      - {s: 2.661, pose: {position: [2.1822, 4.9724, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 0.0, pose: {position: [0.0, 3.7275, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 1.8754, pose: {position: [1.5082, 3.7275, 1.0], tangent: [1.0, 0.0, 0.0]}}
+      - {s: 3.7507, pose: {position: [3.0164, 3.7275, 1.0], tangent: [1.0, 0.0, 0.0]}}
 manipulators:
-  - id: m1
-    pose: {position: [0.2728, -0.6, 1.5], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [0.2728, -0.6, 1.5], radius: 6.5}
-  - id: m2
-    pose: {position: [0.8183, 5.5724, 1.5], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [0.8183, 5.5724, 1.5], radius: 6.3}
-  - id: m3
-    pose: {position: [1.3639, -0.6, 1.5], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [1.3639, -0.6, 1.5], radius: 6.3}
-  - id: m4
-    pose: {position: [1.9094, 5.5724, 1.5], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [1.9094, 5.5724, 1.5], radius: 6.5}
+  - {id: m1, pose: {position: [0.377, -0.6, 1.5], tangent: [1.0, 0.0, 0.0]}}
+  - {id: m2, pose: {position: [1.1311, 4.3275, 1.5], tangent: [1.0, 0.0, 0.0]}}
+  - {id: m3, pose: {position: [1.8853, -0.6, 1.5], tangent: [1.0, 0.0, 0.0]}}
+  - {id: m4, pose: {position: [2.6393, 4.3275, 1.5], tangent: [1.0, 0.0, 0.0]}}
 interlinks:
-  - {id: l1, between: [{cable: c8, s: 1.9958}, {cable: c9, s: 1.9958}], length: 0.2409}
-  - {id: l2, between: [{cable: c4, s: 0.9979}, {cable: c5, s: 0.9979}], length: 0.2381}
-  - {id: l3, between: [{cable: c12, s: 0.3327}, {cable: c13, s: 0.3327}], length: 0.4817}
-  - {id: l4, between: [{cable: c15, s: 0.6653}, {cable: c16, s: 0.6653}], length: 0.5467}
-  - {id: l5, between: [{cable: c26, s: 0.3327}, {cable: c27, s: 0.3327}], length: 0.5196}
-  - {id: l6, between: [{cable: c23, s: 0.3327}, {cable: c24, s: 0.3327}], length: 0.2478}
-  - {id: l7, between: [{cable: c22, s: 2.3284}, {cable: c23, s: 2.3284}], length: 0.4894}
-  - {id: l8, between: [{cable: c4, s: 2.3284}, {cable: c5, s: 2.3284}], length: 0.436}
-  - {id: l9, between: [{cable: c21, s: 0.3327}, {cable: c22, s: 0.3327}], length: 0.2451}
-  - {id: l10, between: [{cable: c11, s: 1.9958}, {cable: c12, s: 1.9958}], length: 0.388}
-  - {id: l11, between: [{cable: c23, s: 0.6653}, {cable: c24, s: 0.6653}], length: 0.5032}
-  - {id: l12, between: [{cable: c18, s: 0.3327}, {cable: c19, s: 0.3327}], length: 0.3195}
-  - {id: l13, between: [{cable: c17, s: 0.6653}, {cable: c18, s: 0.6653}], length: 0.2733}
-  - {id: l14, between: [{cable: c31, s: 2.3284}, {cable: c32, s: 2.3284}], length: 0.4962}
-  - {id: l15, between: [{cable: c15, s: 2.3284}, {cable: c16, s: 2.3284}], length: 0.5927}
-  - {id: l16, between: [{cable: c14, s: 2.3284}, {cable: c15, s: 2.3284}], length: 0.3416}
-  - {id: l17, between: [{cable: c25, s: 0.6653}, {cable: c26, s: 0.6653}], length: 0.4209}
-  - {id: l18, between: [{cable: c12, s: 0.9979}, {cable: c13, s: 0.9979}], length: 0.471}
-  - {id: l19, between: [{cable: c1, s: 0.9979}, {cable: c2, s: 0.9979}], length: 0.5012}
-  - {id: l20, between: [{cable: c31, s: 0.3327}, {cable: c32, s: 0.3327}], length: 0.2461}
-  - {id: l21, between: [{cable: c13, s: 0.3327}, {cable: c14, s: 0.3327}], length: 0.448}
-  - {id: l22, between: [{cable: c18, s: 2.3284}, {cable: c19, s: 2.3284}], length: 0.5127}
-  - {id: l23, between: [{cable: c4, s: 0.6653}, {cable: c5, s: 0.6653}], length: 0.4532}
-  - {id: l24, between: [{cable: c24, s: 2.3284}, {cable: c25, s: 2.3284}], length: 0.5941}
-  - {id: l25, between: [{cable: c5, s: 0.9979}, {cable: c6, s: 0.9979}], length: 0.3158}
-  - {id: l26, between: [{cable: c11, s: 1.6632}, {cable: c12, s: 1.6632}], length: 0.3412}
-  - {id: l27, between: [{cable: c3, s: 0.3327}, {cable: c4, s: 0.3327}], length: 0.4899}
-  - {id: l28, between: [{cable: c23, s: 1.9958}, {cable: c24, s: 1.9958}], length: 0.4433}
-  - {id: l29, between: [{cable: c5, s: 0.6653}, {cable: c6, s: 0.6653}], length: 0.2094}
-  - {id: l30, between: [{cable: c1, s: 1.9958}, {cable: c2, s: 1.9958}], length: 0.5592}
-  - {id: l31, between: [{cable: c14, s: 0.6653}, {cable: c15, s: 0.6653}], length: 0.2319}
-  - {id: l32, between: [{cable: c3, s: 1.9958}, {cable: c4, s: 1.9958}], length: 0.4455}
-  - {id: l33, between: [{cable: c11, s: 0.6653}, {cable: c12, s: 0.6653}], length: 0.4489}
-  - {id: l34, between: [{cable: c22, s: 0.9979}, {cable: c23, s: 0.9979}], length: 0.2161}
-  - {id: l35, between: [{cable: c16, s: 1.6632}, {cable: c17, s: 1.6632}], length: 0.3923}
-  - {id: l36, between: [{cable: c29, s: 0.9979}, {cable: c30, s: 0.9979}], length: 0.2209}
-  - {id: l37, between: [{cable: c6, s: 0.3327}, {cable: c7, s: 0.3327}], length: 0.3516}
-  - {id: l38, between: [{cable: c27, s: 0.6653}, {cable: c28, s: 0.6653}], length: 0.5204}
-  - {id: l39, between: [{cable: c27, s: 0.3327}, {cable: c28, s: 0.3327}], length: 0.5219}
-  - {id: l40, between: [{cable: c30, s: 1.6632}, {cable: c31, s: 1.6632}], length: 0.2661}
-  - {id: l41, between: [{cable: c26, s: 0.6653}, {cable: c27, s: 0.6653}], length: 0.2681}
-  - {id: l42, between: [{cable: c25, s: 2.3284}, {cable: c26, s: 2.3284}], length: 0.4891}
-  - {id: l43, between: [{cable: c16, s: 0.9979}, {cable: c17, s: 0.9979}], length: 0.4126}
-  - {id: l44, between: [{cable: c2, s: 2.3284}, {cable: c3, s: 2.3284}], length: 0.3786}
-  - {id: l45, between: [{cable: c10, s: 0.6653}, {cable: c11, s: 0.6653}], length: 0.4156}
-  - {id: l46, between: [{cable: c21, s: 2.3284}, {cable: c22, s: 2.3284}], length: 0.3096}
-  - {id: l47, between: [{cable: c30, s: 1.9958}, {cable: c31, s: 1.9958}], length: 0.4933}
-  - {id: l48, between: [{cable: c21, s: 0.6653}, {cable: c22, s: 0.6653}], length: 0.3059}
-  - {id: l49, between: [{cable: c17, s: 1.9958}, {cable: c18, s: 1.9958}], length: 0.2693}
-  - {id: l50, between: [{cable: c23, s: 1.6632}, {cable: c24, s: 1.6632}], length: 0.3279}
-  - {id: l51, between: [{cable: c18, s: 0.6653}, {cable: c19, s: 0.6653}], length: 0.4206}
-  - {id: l52, between: [{cable: c21, s: 0.9979}, {cable: c22, s: 0.9979}], length: 0.5352}
-  - {id: l53, between: [{cable: c19, s: 2.3284}, {cable: c20, s: 2.3284}], length: 0.3726}
-  - {id: l54, between: [{cable: c2, s: 1.6632}, {cable: c3, s: 1.6632}], length: 0.3142}
-  - {id: l55, between: [{cable: c29, s: 2.3284}, {cable: c30, s: 2.3284}], length: 0.27}
-  - {id: l56, between: [{cable: c7, s: 0.3327}, {cable: c8, s: 0.3327}], length: 0.3683}
-  - {id: l57, between: [{cable: c2, s: 1.9958}, {cable: c3, s: 1.9958}], length: 0.406}
-  - {id: l58, between: [{cable: c10, s: 0.9979}, {cable: c11, s: 0.9979}], length: 0.4797}
-  - {id: l59, between: [{cable: c1, s: 1.6632}, {cable: c2, s: 1.6632}], length: 0.2538}
-  - {id: l60, between: [{cable: c22, s: 0.3327}, {cable: c23, s: 0.3327}], length: 0.2942}
-  - {id: l61, between: [{cable: c3, s: 1.6632}, {cable: c4, s: 1.6632}], length: 0.4145}
-  - {id: l62, between: [{cable: c6, s: 1.9958}, {cable: c7, s: 1.9958}], length: 0.4946}
-  - {id: l63, between: [{cable: c9, s: 0.9979}, {cable: c10, s: 0.9979}], length: 0.3982}
-  - {id: l64, between: [{cable: c20, s: 2.3284}, {cable: c21, s: 2.3284}], length: 0.2699}
-  - {id: l65, between: [{cable: c8, s: 0.9979}, {cable: c9, s: 0.9979}], length: 0.4257}
-  - {id: l66, between: [{cable: c11, s: 0.3327}, {cable: c12, s: 0.3327}], length: 0.4793}
+  - {id: l1, between: [{cable: c5, s: 0.9377}, {cable: c6, s: 0.9377}], length: 0.319}
+  - {id: l2, between: [{cable: c14, s: 3.282}, {cable: c15, s: 3.282}], length: 0.4002}
+  - {id: l3, between: [{cable: c10, s: 1.4065}, {cable: c11, s: 1.4065}], length: 0.4188}
+  - {id: l4, between: [{cable: c11, s: 3.282}, {cable: c12, s: 3.282}], length: 0.5}
+  - {id: l5, between: [{cable: c10, s: 0.9377}, {cable: c11, s: 0.9377}], length: 0.5889}
+  - {id: l6, between: [{cable: c12, s: 0.9377}, {cable: c13, s: 0.9377}], length: 0.4544}
+  - {id: l7, between: [{cable: c4, s: 2.3442}, {cable: c5, s: 2.3442}], length: 0.2898}
+  - {id: l8, between: [{cable: c2, s: 0.9377}, {cable: c3, s: 0.9377}], length: 0.4718}
+  - {id: l9, between: [{cable: c12, s: 1.4065}, {cable: c13, s: 1.4065}], length: 0.5956}
+  - {id: l10, between: [{cable: c5, s: 2.8131}, {cable: c6, s: 2.8131}], length: 0.3244}
+  - {id: l11, between: [{cable: c15, s: 2.3442}, {cable: c16, s: 2.3442}], length: 0.3326}
+  - {id: l12, between: [{cable: c6, s: 1.4065}, {cable: c7, s: 1.4065}], length: 0.5061}
+  - {id: l13, between: [{cable: c15, s: 0.4688}, {cable: c16, s: 0.4688}], length: 0.2989}
+  - {id: l14, between: [{cable: c12, s: 3.282}, {cable: c13, s: 3.282}], length: 0.4779}
+  - {id: l15, between: [{cable: c10, s: 2.8131}, {cable: c11, s: 2.8131}], length: 0.4568}
+  - {id: l16, between: [{cable: c11, s: 2.3442}, {cable: c12, s: 2.3442}], length: 0.4194}
+  - {id: l17, between: [{cable: c14, s: 0.9377}, {cable: c15, s: 0.9377}], length: 0.5094}
+  - {id: l18, between: [{cable: c8, s: 0.9377}, {cable: c9, s: 0.9377}], length: 0.4169}
+  - {id: l19, between: [{cable: c3, s: 2.3442}, {cable: c4, s: 2.3442}], length: 0.531}
+  - {id: l20, between: [{cable: c6, s: 2.8131}, {cable: c7, s: 2.8131}], length: 0.3603}
+  - {id: l21, between: [{cable: c7, s: 2.8131}, {cable: c8, s: 2.8131}], length: 0.2901}
+  - {id: l22, between: [{cable: c2, s: 2.3442}, {cable: c3, s: 2.3442}], length: 0.3056}
+  - {id: l23, between: [{cable: c2, s: 3.282}, {cable: c3, s: 3.282}], length: 0.5574}
+  - {id: l24, between: [{cable: c4, s: 3.282}, {cable: c5, s: 3.282}], length: 0.3561}
+  - {id: l25, between: [{cable: c15, s: 3.282}, {cable: c16, s: 3.282}], length: 0.3311}
+  - {id: l26, between: [{cable: c9, s: 0.4688}, {cable: c10, s: 0.4688}], length: 0.5834}
+  - {id: l27, between: [{cable: c8, s: 2.3442}, {cable: c9, s: 2.3442}], length: 0.5726}
+  - {id: l28, between: [{cable: c6, s: 0.4688}, {cable: c7, s: 0.4688}], length: 0.4555}
+  - {id: l29, between: [{cable: c3, s: 0.9377}, {cable: c4, s: 0.9377}], length: 0.3626}
+  - {id: l30, between: [{cable: c13, s: 2.3442}, {cable: c14, s: 2.3442}], length: 0.5431}
+  - {id: l31, between: [{cable: c9, s: 2.8131}, {cable: c10, s: 2.8131}], length: 0.4694}
+  - {id: l32, between: [{cable: c8, s: 2.8131}, {cable: c9, s: 2.8131}], length: 0.3387}
+  - {id: l33, between: [{cable: c4, s: 0.4688}, {cable: c5, s: 0.4688}], length: 0.4889}
+  - {id: l34, between: [{cable: c5, s: 1.4065}, {cable: c6, s: 1.4065}], length: 0.5353}
+  - {id: l35, between: [{cable: c3, s: 2.8131}, {cable: c4, s: 2.8131}], length: 0.296}
+  - {id: l36, between: [{cable: c9, s: 3.282}, {cable: c10, s: 3.282}], length: 0.5865}
+  - {id: l37, between: [{cable: c8, s: 3.282}, {cable: c9, s: 3.282}], length: 0.3518}
+  - {id: l38, between: [{cable: c1, s: 2.3442}, {cable: c2, s: 2.3442}], length: 0.4826}
+  - {id: l39, between: [{cable: c8, s: 0.4688}, {cable: c9, s: 0.4688}], length: 0.3262}
+  - {id: l40, between: [{cable: c8, s: 1.4065}, {cable: c9, s: 1.4065}], length: 0.5376}
+  - {id: l41, between: [{cable: c2, s: 0.4688}, {cable: c3, s: 0.4688}], length: 0.4126}
 metadata:
   family: scale
   seed: 101
   parameters:
     bays: 2
-    bending_stiffness: 3.0263
-    cables: 32
-    interlinks: 66
-    length: 2.661
-    lift: 0.2801
+    bending_stiffness: 3.4906
+    cables: 16
+    interlinks: 41
+    length: 3.7507
+    lift: 0.2366
     manipulators: 4
-    reach: true
-    spacing: 0.1604
-    span_ratio: 0.8201
-    target_interlinks: 66
-    weight: 2.1808
+    reach: false
+    spacing: 0.2485
+    span_ratio: 0.8042
+    target_interlinks: 41
+    weight: 1.6457
+    attempt: 1
   expected: null
   reason: null

@@ -850,8 +850,8 @@ interlinks:
   - {id: l3, between: [{cable: c34, s: 2.6301}, {cable: c35, s: 2.6301}], length: 0.3433}
   - {id: l4, between: [{cable: c27, s: 1.3151}, {cable: c28, s: 1.3151}], length: 0.4557}
   - {id: l5, between: [{cable: c10, s: 0.4384}, {cable: c11, s: 0.4384}], length: 0.4136}
-  - {id: l6, between: [{cable: c4, s: 1.3151}, {cable: c5, s: 1.3151}], length: 0.3056}
-  - {id: l7, between: [{cable: c18, s: 3.0685}, {cable: c19, s: 3.0685}], length: 0.2757}
+  - {id: l6, between: [{cable: c4, s: 1.3151}, {cable: c5, s: 1.3151}], length: 0.3057}
+  - {id: l7, between: [{cable: c18, s: 3.0685}, {cable: c19, s: 3.0685}], length: 0.2758}
   - {id: l8, between: [{cable: c39, s: 0.8767}, {cable: c40, s: 0.8767}], length: 0.2691}
   - {id: l9, between: [{cable: c22, s: 0.8767}, {cable: c23, s: 0.8767}], length: 0.4324}
   - {id: l10, between: [{cable: c1, s: 1.3151}, {cable: c2, s: 1.3151}], length: 0.4645}
@@ -859,16 +859,16 @@ interlinks:
   - {id: l12, between: [{cable: c39, s: 1.3151}, {cable: c40, s: 1.3151}], length: 0.296}
   - {id: l13, between: [{cable: c24, s: 0.8767}, {cable: c25, s: 0.8767}], length: 0.5987}
   - {id: l14, between: [{cable: c13, s: 0.8767}, {cable: c14, s: 0.8767}], length: 0.5784}
-  - {id: l15, between: [{cable: c25, s: 3.0685}, {cable: c26, s: 3.0685}], length: 0.2827}
+  - {id: l15, between: [{cable: c25, s: 3.0685}, {cable: c26, s: 3.0685}], length: 0.2829}
   - {id: l16, between: [{cable: c15, s: 0.4384}, {cable: c16, s: 0.4384}], length: 0.5988}
   - {id: l17, between: [{cable: c17, s: 0.8767}, {cable: c18, s: 0.8767}], length: 0.2642}
   - {id: l18, between: [{cable: c9, s: 2.1917}, {cable: c10, s: 2.1917}], length: 0.3338}
-  - {id: l19, between: [{cable: c21, s: 1.3151}, {cable: c22, s: 1.3151}], length: 0.4747}
+  - {id: l19, between: [{cable: c21, s: 1.3151}, {cable: c22, s: 1.3151}], length: 0.4886}
   - {id: l20, between: [{cable: c13, s: 3.0685}, {cable: c14, s: 3.0685}], length: 0.5317}
   - {id: l21, between: [{cable: c36, s: 2.1917}, {cable: c37, s: 2.1917}], length: 0.5888}
-  - {id: l22, between: [{cable: c29, s: 1.3151}, {cable: c30, s: 1.3151}], length: 0.2869}
+  - {id: l22, between: [{cable: c29, s: 1.3151}, {cable: c30, s: 1.3151}], length: 0.4679}
   - {id: l23, between: [{cable: c9, s: 0.8767}, {cable: c10, s: 0.8767}], length: 0.2988}
-  - {id: l24, between: [{cable: c19, s: 1.3151}, {cable: c20, s: 1.3151}], length: 0.3899}
+  - {id: l24, between: [{cable: c19, s: 1.3151}, {cable: c20, s: 1.3151}], length: 0.4875}
   - {id: l25, between: [{cable: c3, s: 3.0685}, {cable: c4, s: 3.0685}], length: 0.5119}
   - {id: l26, between: [{cable: c2, s: 0.4384}, {cable: c3, s: 0.4384}], length: 0.3676}
   - {id: l27, between: [{cable: c28, s: 2.6301}, {cable: c29, s: 2.6301}], length: 0.3579}
@@ -882,13 +882,13 @@ interlinks:
   - {id: l35, between: [{cable: c1, s: 2.6301}, {cable: c2, s: 2.6301}], length: 0.4014}
   - {id: l36, between: [{cable: c38, s: 2.6301}, {cable: c39, s: 2.6301}], length: 0.4055}
   - {id: l37, between: [{cable: c7, s: 0.8767}, {cable: c8, s: 0.8767}], length: 0.3545}
-  - {id: l38, between: [{cable: c12, s: 0.4384}, {cable: c13, s: 0.4384}], length: 0.2716}
+  - {id: l38, between: [{cable: c12, s: 0.4384}, {cable: c13, s: 0.4384}], length: 0.2717}
   - {id: l39, between: [{cable: c28, s: 2.1917}, {cable: c29, s: 2.1917}], length: 0.4066}
   - {id: l40, between: [{cable: c22, s: 0.4384}, {cable: c23, s: 0.4384}], length: 0.267}
   - {id: l41, between: [{cable: c30, s: 1.3151}, {cable: c31, s: 1.3151}], length: 0.2976}
   - {id: l42, between: [{cable: c3, s: 2.6301}, {cable: c4, s: 2.6301}], length: 0.3992}
   - {id: l43, between: [{cable: c7, s: 2.1917}, {cable: c8, s: 2.1917}], length: 0.4714}
-  - {id: l44, between: [{cable: c24, s: 0.4384}, {cable: c25, s: 0.4384}], length: 0.2885}
+  - {id: l44, between: [{cable: c24, s: 0.4384}, {cable: c25, s: 0.4384}], length: 0.2886}
   - {id: l45, between: [{cable: c4, s: 0.4384}, {cable: c5, s: 0.4384}], length: 0.5764}
   - {id: l46, between: [{cable: c9, s: 3.0685}, {cable: c10, s: 3.0685}], length: 0.3244}
   - {id: l47, between: [{cable: c24, s: 2.1917}, {cable: c25, s: 2.1917}], length: 0.4951}

@@ -307,18 +307,18 @@ interlinks:
   - {id: l23, between: [{cable: c4, s: 0.7634}, {cable: c5, s: 0.7634}], length: 0.5966}
   - {id: l24, between: [{cable: c7, s: 2.6719}, {cable: c8, s: 2.6719}], length: 0.3931}
   - {id: l25, between: [{cable: c9, s: 4.1987}, {cable: c10, s: 4.1987}], length: 0.4566}
-  - {id: l26, between: [{cable: c3, s: 1.1451}, {cable: c4, s: 1.1451}], length: 0.2926}
-  - {id: l27, between: [{cable: c9, s: 3.4353}, {cable: c10, s: 3.4353}], length: 0.3028}
+  - {id: l26, between: [{cable: c3, s: 1.1451}, {cable: c4, s: 1.1451}], length: 0.2927}
+  - {id: l27, between: [{cable: c9, s: 3.4353}, {cable: c10, s: 3.4353}], length: 0.3029}
   - {id: l28, between: [{cable: c7, s: 1.9085}, {cable: c8, s: 1.9085}], length: 0.3262}
   - {id: l29, between: [{cable: c7, s: 0.3817}, {cable: c8, s: 0.3817}], length: 0.53}
   - {id: l30, between: [{cable: c4, s: 4.1987}, {cable: c5, s: 4.1987}], length: 0.5541}
   - {id: l31, between: [{cable: c8, s: 3.4353}, {cable: c9, s: 3.4353}], length: 0.3704}
   - {id: l32, between: [{cable: c1, s: 0.7634}, {cable: c2, s: 0.7634}], length: 0.5575}
   - {id: l33, between: [{cable: c3, s: 2.6719}, {cable: c4, s: 2.6719}], length: 0.3872}
-  - {id: l34, between: [{cable: c8, s: 0.3817}, {cable: c9, s: 0.3817}], length: 0.2917}
-  - {id: l35, between: [{cable: c3, s: 0.3817}, {cable: c4, s: 0.3817}], length: 0.2964}
+  - {id: l34, between: [{cable: c8, s: 0.3817}, {cable: c9, s: 0.3817}], length: 0.2918}
+  - {id: l35, between: [{cable: c3, s: 0.3817}, {cable: c4, s: 0.3817}], length: 0.2966}
   - {id: l36, between: [{cable: c7, s: 2.2902}, {cable: c8, s: 2.2902}], length: 0.4639}
-  - {id: l37, between: [{cable: c5, s: 1.1451}, {cable: c6, s: 1.1451}], length: 0.3235}
+  - {id: l37, between: [{cable: c5, s: 1.1451}, {cable: c6, s: 1.1451}], length: 0.3236}
   - {id: l38, between: [{cable: c8, s: 3.817}, {cable: c9, s: 3.817}], length: 0.3392}
   - {id: l39, between: [{cable: c7, s: 0.7634}, {cable: c8, s: 0.7634}], length: 0.3231}
   - {id: l40, between: [{cable: c1, s: 3.4353}, {cable: c2, s: 3.4353}], length: 0.487}
@@ -328,7 +328,7 @@ interlinks:
   - {id: l44, between: [{cable: c5, s: 2.2902}, {cable: c6, s: 2.2902}], length: 0.5946}
   - {id: l45, between: [{cable: c8, s: 2.6719}, {cable: c9, s: 2.6719}], length: 0.3345}
   - {id: l46, between: [{cable: c2, s: 3.817}, {cable: c3, s: 3.817}], length: 0.3344}
-  - {id: l47, between: [{cable: c1, s: 1.1451}, {cable: c2, s: 1.1451}], length: 0.3287}
+  - {id: l47, between: [{cable: c1, s: 1.1451}, {cable: c2, s: 1.1451}], length: 0.3288}
   - {id: l48, between: [{cable: c5, s: 0.7634}, {cable: c6, s: 0.7634}], length: 0.316}
   - {id: l49, between: [{cable: c6, s: 1.1451}, {cable: c7, s: 1.1451}], length: 0.3343}
   - {id: l50, between: [{cable: c5, s: 1.9085}, {cable: c6, s: 1.9085}], length: 0.5027}
@@ -340,7 +340,7 @@ interlinks:
   - {id: l56, between: [{cable: c6, s: 1.9085}, {cable: c7, s: 1.9085}], length: 0.5798}
   - {id: l57, between: [{cable: c9, s: 1.1451}, {cable: c10, s: 1.1451}], length: 0.3934}
   - {id: l58, between: [{cable: c8, s: 1.9085}, {cable: c9, s: 1.9085}], length: 0.3116}
-  - {id: l59, between: [{cable: c5, s: 2.6719}, {cable: c6, s: 2.6719}], length: 0.3024}
+  - {id: l59, between: [{cable: c5, s: 2.6719}, {cable: c6, s: 2.6719}], length: 0.3025}
 metadata:
   family: scale
   seed: 0

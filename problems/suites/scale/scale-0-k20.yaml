@@ -554,7 +554,7 @@ manipulators:
 interlinks:
   - {id: l1, between: [{cable: c4, s: 1.1451}, {cable: c5, s: 1.1451}], length: 0.3193}
   - {id: l2, between: [{cable: c7, s: 3.817}, {cable: c8, s: 3.817}], length: 0.5946}
-  - {id: l3, between: [{cable: c3, s: 3.4353}, {cable: c4, s: 3.4353}], length: 0.3345}
+  - {id: l3, between: [{cable: c3, s: 3.4353}, {cable: c4, s: 3.4353}], length: 0.3346}
   - {id: l4, between: [{cable: c9, s: 2.2902}, {cable: c10, s: 2.2902}], length: 0.3344}
   - {id: l5, between: [{cable: c16, s: 3.817}, {cable: c17, s: 3.817}], length: 0.3287}
   - {id: l6, between: [{cable: c14, s: 3.817}, {cable: c15, s: 3.817}], length: 0.316}
@@ -567,7 +567,7 @@ interlinks:
   - {id: l13, between: [{cable: c10, s: 1.9085}, {cable: c11, s: 1.9085}], length: 0.3355}
   - {id: l14, between: [{cable: c10, s: 4.1987}, {cable: c11, s: 4.1987}], length: 0.5798}
   - {id: l15, between: [{cable: c17, s: 3.4353}, {cable: c18, s: 3.4353}], length: 0.3934}
-  - {id: l16, between: [{cable: c19, s: 2.6719}, {cable: c20, s: 2.6719}], length: 0.3116}
+  - {id: l16, between: [{cable: c19, s: 2.6719}, {cable: c20, s: 2.6719}], length: 0.3117}
   - {id: l17, between: [{cable: c19, s: 0.7634}, {cable: c20, s: 0.7634}], length: 0.3024}
   - {id: l18, between: [{cable: c9, s: 0.7634}, {cable: c10, s: 0.7634}], length: 0.4901}
   - {id: l19, between: [{cable: c19, s: 2.2902}, {cable: c20, s: 2.2902}], length: 0.2932}

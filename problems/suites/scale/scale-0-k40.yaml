@@ -1118,8 +1118,8 @@ interlinks:
   - {id: l24, between: [{cable: c21, s: 2.2902}, {cable: c22, s: 2.2902}], length: 0.5754}
   - {id: l25, between: [{cable: c7, s: 0.3817}, {cable: c8, s: 0.3817}], length: 0.3196}
   - {id: l26, between: [{cable: c6, s: 4.1987}, {cable: c7, s: 4.1987}], length: 0.4882}
-  - {id: l27, between: [{cable: c19, s: 1.1451}, {cable: c20, s: 1.1451}], length: 0.3348}
-  - {id: l28, between: [{cable: c15, s: 1.1451}, {cable: c16, s: 1.1451}], length: 0.3009}
+  - {id: l27, between: [{cable: c19, s: 1.1451}, {cable: c20, s: 1.1451}], length: 0.3349}
+  - {id: l28, between: [{cable: c15, s: 1.1451}, {cable: c16, s: 1.1451}], length: 0.301}
   - {id: l29, between: [{cable: c6, s: 0.7634}, {cable: c7, s: 0.7634}], length: 0.436}
   - {id: l30, between: [{cable: c18, s: 2.2902}, {cable: c19, s: 2.2902}], length: 0.4755}
   - {id: l31, between: [{cable: c1, s: 3.817}, {cable: c2, s: 3.817}], length: 0.5619}
@@ -1132,14 +1132,14 @@ interlinks:
   - {id: l38, between: [{cable: c31, s: 2.6719}, {cable: c32, s: 2.6719}], length: 0.4927}
   - {id: l39, between: [{cable: c25, s: 0.7634}, {cable: c26, s: 0.7634}], length: 0.4629}
   - {id: l40, between: [{cable: c33, s: 1.1451}, {cable: c34, s: 1.1451}], length: 0.5788}
-  - {id: l41, between: [{cable: c10, s: 0.3817}, {cable: c11, s: 0.3817}], length: 0.3281}
+  - {id: l41, between: [{cable: c10, s: 0.3817}, {cable: c11, s: 0.3817}], length: 0.3282}
   - {id: l42, between: [{cable: c4, s: 2.2902}, {cable: c5, s: 2.2902}], length: 0.3586}
   - {id: l43, between: [{cable: c24, s: 2.6719}, {cable: c25, s: 2.6719}], length: 0.532}
   - {id: l44, between: [{cable: c16, s: 1.9085}, {cable: c17, s: 1.9085}], length: 0.3129}
   - {id: l45, between: [{cable: c26, s: 3.817}, {cable: c27, s: 3.817}], length: 0.3365}
   - {id: l46, between: [{cable: c18, s: 1.9085}, {cable: c19, s: 1.9085}], length: 0.4278}
   - {id: l47, between: [{cable: c2, s: 3.4353}, {cable: c3, s: 3.4353}], length: 0.4115}
-  - {id: l48, between: [{cable: c26, s: 1.1451}, {cable: c27, s: 1.1451}], length: 0.3355}
+  - {id: l48, between: [{cable: c26, s: 1.1451}, {cable: c27, s: 1.1451}], length: 0.3356}
   - {id: l49, between: [{cable: c16, s: 0.7634}, {cable: c17, s: 0.7634}], length: 0.4043}
   - {id: l50, between: [{cable: c6, s: 1.9085}, {cable: c7, s: 1.9085}], length: 0.3193}
   - {id: l51, between: [{cable: c23, s: 2.2902}, {cable: c24, s: 2.2902}], length: 0.5758}
