@@ -26,7 +26,7 @@ from tamp.cli.commands import (
 from tamp.cli.generate import cmd_generate
 from tamp.cli.generate import configure as setup_generate
 from tamp.cli.interrupts import Interrupts, Terminated, stdout_closed
-from tamp.cli.output import progress
+from tamp.cli.output import int_between, progress
 from tamp.cli.robust import margin_metres, robust_flags
 from tamp.cli.simulate import cmd_simulate, setup_simulate
 from tamp.cli.suite import cmd_bench, cmd_report, decompose_flag, setup_bench, setup_report
@@ -42,28 +42,6 @@ def _positive_seconds(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if math.isnan(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"must be a number of seconds > 0 (or inf), got {text}")
-    return value
-
-
-def _count(text: str) -> int:
-    """argparse type of --motion-samples: an integer in [0, MAX_MOTION_SAMPLES]."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 0 <= value <= MAX_MOTION_SAMPLES:
-        raise argparse.ArgumentTypeError(f"must be between 0 and {MAX_MOTION_SAMPLES}, got {value}")
-    return value
-
-
-def _nonnegative(text: str) -> int:
-    """argparse type of --members and --robust-jobs: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
     return value
 
 
@@ -144,12 +122,12 @@ def build_parser() -> argparse.ArgumentParser:
     json_flag(p, "the report")
     p.add_argument(
         "--motion-samples",
-        type=_count,
+        type=int_between(0, MAX_MOTION_SAMPLES),
         default=0,
         metavar="N",
         help="also check N-1 states along each set's motion (default 0: end of set only)",
     )
-    robust_flags(p, _nonnegative)
+    robust_flags(p, int_between(0))
     p = command("plan", cmd_plan, "plan a problem and write the plan file")
     p.add_argument("problem")
     p.add_argument(
@@ -189,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(fewest action sets, then fewest actions)",
     )
     decompose_flag(p)
-    robust_flags(p, _nonnegative, seed=False)
+    robust_flags(p, int_between(0), seed=False)
     p.add_argument(
         "--margin",
         type=margin_metres,

@@ -10,21 +10,11 @@ import sys
 from pathlib import Path
 
 from domain import load_problem, validate_plan
-from tamp.cli.output import info, print_json, refuse_inputs, writing
+from tamp.cli.output import info, int_between, print_json, refuse_inputs, writing
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ELEMENTS = 1000
 MAX_SPEED = 10.0
-
-
-def _elements(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 2 <= value <= MAX_ELEMENTS:
-        raise argparse.ArgumentTypeError(f"must be between 2 and {MAX_ELEMENTS}, got {value}")
-    return value
 
 
 def _speed(text: str) -> float:
@@ -51,7 +41,7 @@ def setup_simulate(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--elements",
-        type=_elements,
+        type=int_between(2, MAX_ELEMENTS),
         default=DEFAULT_ELEMENTS,
         metavar="N",
         help=f"elements per cable at least (default {DEFAULT_ELEMENTS}; more where that puts "

@@ -13,6 +13,7 @@ from typing import Any
 from domain import InputError
 from tamp.cli.output import (
     info,
+    int_between,
     plain,
     print_json,
     refuse_inputs,
@@ -58,7 +59,7 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         choices=list(EXECUTORS),
         help="where tasks run (default serial; dask needs dlotamp[dask])",
     )
-    p.add_argument("--jobs", type=_jobs, default=1, metavar="N", help="worker processes")
+    p.add_argument("--jobs", type=int_between(1), default=1, metavar="N", help="worker processes")
     p.add_argument(
         "--scheduler", metavar="ADDR", help="an existing Dask scheduler (tcp://HOST:PORT)"
     )
@@ -72,7 +73,7 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
     )
     p.add_argument(
         "--memory-limit",
-        type=_jobs,
+        type=int_between(1),
         metavar="MB",
         help="memory bound of each worker [MB] (process, dask)",
     )
@@ -91,7 +92,11 @@ def setup_bench(p: argparse.ArgumentParser, seconds: Callable[[str], float]) -> 
         "default EI +-20%%, w +-5%%: 4 corners + --members samples): robust share, worst slack",
     )
     p.add_argument(
-        "--members", type=_jobs, default=16, metavar="K", help="samples of --robust (default 16)"
+        "--members",
+        type=int_between(1),
+        default=16,
+        metavar="K",
+        help="samples of --robust (default 16)",
     )
     p.add_argument(
         "--simulate",
@@ -131,16 +136,6 @@ def setup_report(p: argparse.ArgumentParser) -> None:
     """The arguments of ``dlotamp report``."""
     p.add_argument("results", metavar="RESULTS.jsonl")
     p.add_argument("-o", "--output", required=True, metavar="DIR")
-
-
-def _jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
-    return value
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
