@@ -242,10 +242,9 @@ class _Run:
         duration = max((_duration(a, b, opts.speed) for _, a, b, on in motions if on), default=0.0)
         n_motion = math.ceil(duration / TIMESTEP)
         self._starts.append(self.time)
-        rec = _Recorder(self, probe, k)
         # a set of grasps and releases only changes its boundary conditions at once: the
         # cables then move towards their new equilibrium as they settle, which is no snap
-        rec.energy_rule = n_motion > 0
+        rec = _Recorder(self, probe, k, energy_rule=n_motion > 0)
         for i in range(1, n_motion + 1):
             tau = i / n_motion
             u = tau * tau * (3 - 2 * tau)
@@ -341,8 +340,10 @@ class _Run:
 class _Recorder:
     """The measurements of one set, step by step."""
 
-    def __init__(self, run: _Run, probe: _Probe, k: int) -> None:
+    def __init__(self, run: _Run, probe: _Probe, k: int, energy_rule: bool) -> None:
         self.run, self.probe, self.k = run, probe, k
+        self.energy_rule = energy_rule
+        """whether a kinetic-energy spike while settling counts as a snap-through"""
         p = run.problem
         self.limits = np.array(
             [link.length - p.tolerances.interlink_margin for link in p.interlinks]
@@ -359,8 +360,6 @@ class _Recorder:
         length = max(c.length for c in p.cables)
         self.ke_floor = KE_FLOOR * run.sim.mass * GRAVITY * length
         self._steps = 0
-        self.energy_rule = False
-        """whether a kinetic-energy spike while settling counts as a snap-through"""
 
     def _event(
         self, kind: EventKind, key: str, ids: tuple[str, ...], msg: str, **values: float

@@ -167,13 +167,14 @@ def build_scene(problem: Problem, elements: int = DEFAULT_ELEMENTS) -> Scene:
         for name, p in mocaps.items()
     ]
     weld_xml = []
+    names = {c: element_names(lay) for c, lay in layouts.items()}
     for w in welds:
         lay = layouts[w.cable]
         index, offset = lay.locate(w.s)
         k, at = int(index[0]), float(offset[0])
         if w.before:
             k, at = k - 1, 0.5 * float(lay.node_ds[k - 1])
-        body = element_names(lay)[k]
+        body = names[w.cable][k]
         active = "true" if w.kind == WeldKind.SUPPORT else "false"
         weld_xml.append(
             f'<weld name="{w.name}" body1="{w.mocap}" body2="{body}" '
