@@ -9,7 +9,11 @@ The shapes are made in memory with ``tamp.generate`` (the same problems as
 -o DIR``). For every shape, seed and planner it runs ``--repeats`` times and prints one row
 per shape and planner: problems solved, the answer kinds (``tamp.planner.Answer``), and
 medians over seeds (of each seed's median over the repeats) of action sets, lower bound
-and gap (over the solved seeds), wall time and CPU time of the process (over all seeds).
+and gap (over the solved seeds), wall time and CPU time of the process (over all seeds),
+the wall time to the first plan (``first s``: ``stats["first_plan_ms"]``, for tamp the
+heuristic's plan once it is replayed with motion samples) and its ratio to the heuristic's
+wall time on the seeds where the heuristic's plan is valid with motion samples
+(``first/h``, the issue's target is <= 3).
 Planners: ``heuristic`` (the paper's), ``tamp`` (the search with the heuristic's plan as
 incumbent, the default) and ``alone`` (the search alone:
 ``SearchOptions(portfolio=False)``). Every plan is replayed by the validator with 5 motion
@@ -101,6 +105,13 @@ def seed_row(problem: Problem, planner: str, repeats: int, limit: float) -> dict
         "gap": last.stats.get("gap"),
         "wall": median([r.wall for r in runs]),
         "cpu": median([r.cpu for r in runs]),
+        "first": median(
+            [
+                r.result.stats["first_plan_ms"] / 1000
+                for r in runs
+                if "first_plan_ms" in r.result.stats
+            ]
+        ),
     }
 
 
@@ -121,6 +132,7 @@ def summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "gap": med("gap"),
         "wall": median([r["wall"] for r in rows]),
         "cpu": median([r["cpu"] for r in rows]),
+        "first": median([r["first"] for r in rows if not math.isnan(r["first"])]),
     }
 
 
@@ -132,18 +144,34 @@ def shapes_table(seeds: list[int], repeats: int, limit: float) -> None:
     print(f"dense shapes, seeds {seeds}, {repeats} repeat(s), time limit {limit:g} s")
     print(
         f"{'shape':<25} {'planner':<9} {'solved':>6} {'ok':>5} {'sets':>5} {'lb':>5} "
-        f"{'gap':>4} {'wall s':>7} {'cpu s':>6}  answers"
+        f"{'gap':>4} {'wall s':>7} {'cpu s':>6} {'first s':>7} {'first/h':>7}  answers"
     )
     for label, (family, options) in SHAPES.items():
         problems = [make(family, options, seed) for seed in seeds]
+        heuristic: list[dict[str, Any]] = []
         for planner in PLANNERS:
-            s = summary([seed_row(p, planner, repeats, limit) for p in problems])
+            rows = [seed_row(p, planner, repeats, limit) for p in problems]
+            heuristic = rows if planner == "heuristic" else heuristic
+            s = summary(rows)
+            ratio = first_ratio(rows, heuristic) if planner != "heuristic" else math.nan
             print(
                 f"{label:<25} {planner:<9} {s['solved']:>3}/{s['n']:<2} {s['ok']:>5} "
                 f"{num(s['sets']):>5} {num(s['lower_bound']):>5} {num(s['gap']):>4} "
-                f"{num(s['wall'], 2):>7} {num(s['cpu'], 2):>6}  {s['answers']}",
+                f"{num(s['wall'], 2):>7} {num(s['cpu'], 2):>6} {num(s['first'], 2):>7} "
+                f"{num(ratio, 2):>7}  {s['answers']}",
                 flush=True,
             )
+
+
+def first_ratio(rows: list[dict[str, Any]], heuristic: list[dict[str, Any]]) -> float:
+    """The median over seeds, where the heuristic's plan is valid with motion samples, of
+    a planner's time to its first plan over the heuristic's wall time (issue 19: <= 3)."""
+    ratios = [
+        r["first"] / h["wall"]
+        for r, h in zip(rows, heuristic, strict=True)
+        if h["valid"] and not math.isnan(r["first"])
+    ]
+    return median(ratios)
 
 
 def growth_table(links: list[int], seeds: list[int], repeats: int, limit: float) -> None:

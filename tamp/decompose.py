@@ -275,7 +275,11 @@ def _optimized(
     ):
         best = whole
     bounds = [r.stats["lower_bound"] for r in (first, whole) if "lower_bound" in r.stats]
-    return _marked(best, len(parts), int(best is whole), max(bounds, default=None))
+    marked = _marked(best, len(parts), int(best is whole), max(bounds, default=None))
+    if best is whole and "first_plan_ms" in first.stats:
+        # the first whole plan was the components' (whole's own counts from its start)
+        _first_plan(marked.stats, first.stats, 0)
+    return marked
 
 
 def _limit_s(deadline: Deadline, share: float = 1.0) -> float:
@@ -305,7 +309,9 @@ def _by_parts(
     trace: list[str] = []
     # smallest first: a component without a plan is usually found out soonest there
     by_size = sorted(range(len(parts)), key=lambda i: (len(parts[i]), i))
+    last_start = t0
     for done, k in enumerate(by_size):
+        last_start = time.perf_counter()
         cables = parts[k]
         share = 1.0 / (len(parts) - done) if config.optimize else 1.0
         sub_config = replace(config, time_limit_s=_limit_s(deadline, share))
@@ -318,6 +324,7 @@ def _by_parts(
             trace += [f"component {k + 1}/{len(parts)}: {names}", *result.trace]
         if result.status is not PlanStatus.SOLVED or result.plan is None:
             combined = _finish(combined_stats(stats), len(parts), t0, None)
+            _first_plan(combined, {}, 0)  # no whole plan
             reason = f"component {k + 1}/{len(parts)} ({names}): {result.reason}"
             return PlanResult(None, result.status, reason, combined, tuple(trace), result.proof)
         plans.append((sub, result.plan))
@@ -334,6 +341,7 @@ def _by_parts(
         fallback = 1
     combined = _finish(combined_stats(stats), len(parts), t0, merged)
     combined["merge_fallbacks"] = fallback
+    _first_plan(combined, stats[-1], round(1000 * (last_start - t0)))
     return PlanResult(
         Plan(problem.name, merged.action_sets, combined),
         PlanStatus.SOLVED,
@@ -341,6 +349,17 @@ def _by_parts(
         combined,
         tuple(trace),
     )
+
+
+def _first_plan(combined: dict[str, Any], last: dict[str, Any], before_ms: int) -> None:
+    """Set ``combined['first_plan_ms']``: a whole plan exists once the last component has its
+    first plan, ``before_ms`` after the run started (the components run one after the
+    other). The components' own ``incumbent_ms`` and ``search_plan_ms`` count from their own
+    starts, so a sum of them means nothing: they are dropped."""
+    for key in ("first_plan_ms", "incumbent_ms", "search_plan_ms"):
+        combined.pop(key, None)
+    if "first_plan_ms" in last:
+        combined["first_plan_ms"] = before_ms + last["first_plan_ms"]
 
 
 def _finish(stats: dict[str, Any], n: int, t0: float, plan: Plan | None) -> dict[str, Any]:

@@ -179,6 +179,16 @@ def test_merged_plan_validates_and_runs_components_side_by_side() -> None:
         assert _same_up_to_renaming(_cables_of(result.plan, problem, cables), r.plan)
 
 
+def test_a_merged_plans_first_plan_counts_from_the_start_of_the_whole_run() -> None:
+    result = plan(two_pairs(), "tamp", PlannerConfig(time_limit_s=60))
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    stats = result.stats
+    assert stats["components"] == 2
+    # the components' own clocks start with each of them: their sums would mean nothing
+    assert "incumbent_ms" not in stats and "search_plan_ms" not in stats
+    assert 0 < stats["first_plan_ms"] <= 1000 * stats["time_s"] + 1
+
+
 def test_a_components_plan_does_not_depend_on_the_others() -> None:
     """Component A planned inside the two-pair problem equals A planned as a problem of
     its own (built from the file alone), up to manipulator names."""

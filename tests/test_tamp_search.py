@@ -74,6 +74,27 @@ def test_tamp_solves_shipped_problem_and_the_plan_validates(name: str, samples: 
     assert result.stats["oracle_calls"] >= 1 or result.stats["incumbent"] == "heuristic"
 
 
+def test_the_first_plan_is_the_heuristics_once_it_replays_with_motion_samples() -> None:
+    """With an incumbent, tamp holds a valid plan as soon as the heuristic's replays (issue
+    19: the first plan comes in at the heuristic's time plus one replay); the search's own
+    first plan, when it finds one, comes later."""
+    prob = problem("six_cables")  # the heuristic's plan is valid with motion samples
+    result = plan_tamp(prob, QUICK)
+    stats = result.stats
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert stats["first_plan_ms"] == stats["incumbent_ms"] <= 1000 * stats["time_s"] + 1
+    if "search_plan_ms" in stats:
+        assert stats["first_plan_ms"] <= stats["search_plan_ms"]
+
+
+def test_without_an_incumbent_the_first_plan_is_the_searchs() -> None:
+    result = plan_tamp(problem("two_cables"), QUICK, SEARCH_ALONE)
+    stats = result.stats
+    assert result.status is PlanStatus.SOLVED, result.reason
+    assert "incumbent_ms" not in stats
+    assert stats["first_plan_ms"] == stats["search_plan_ms"] <= 1000 * stats["time_s"] + 1
+
+
 @pytest.mark.slow
 def test_tamp_solves_paper_3x2_with_fewer_sets_than_the_heuristic() -> None:
     prob = problem("paper_3x2")

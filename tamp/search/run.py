@@ -53,6 +53,7 @@ def plan_tamp(
     deadline = config.deadline()
     use_incumbent = opts.portfolio and opts.robust is None  # the heuristic plans nominally
     incumbent = heuristic_incumbent(problem, config, opts, deadline) if use_incumbent else None
+    incumbent_ms = round(1000 * (time.perf_counter() - t0))  # the heuristic's plan in hand
     first_bound = None
     search_deadline = deadline
     if incumbent is not None:
@@ -63,6 +64,9 @@ def plan_tamp(
             search_deadline = Deadline(min(deadline.end, time.perf_counter() + patience))
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
+        if first_bound is not None:
+            search.counters["incumbent_ms"] = incumbent_ms
+            search.counters["first_plan_ms"] = incumbent_ms
         if opts.prove_no_plan:
             search.proof = refutation(problem, root.state, search.oracle.mech)
             if search.proof is not None:
@@ -88,7 +92,8 @@ def plan_tamp(
                 search.lower_bound = first_bound.sets  # nothing beats the incumbent
             return None
         search.counters["plans_found"] += 1
-        search.counters["first_plan_ms"] = round(1000 * (time.perf_counter() - search.started))
+        search.counters["search_plan_ms"] = round(1000 * (time.perf_counter() - search.started))
+        search.counters.setdefault("first_plan_ms", search.counters["search_plan_ms"])
         search.note(f"first plan: {found.g} action sets, {found.n_actions} actions")
         best = found
         while optimize and not search.out_of_time() and best.g > search.lower_bound:
