@@ -101,8 +101,14 @@ class Search:
         return self.node(state, None, None, remaining_sets(self.problem, state.clamped, holding))
 
     def blocking_reason(self) -> str:
-        """Why no plan was found: the interlinks and cables the rejected sets broke, counted,
-        and the goal references no accepted state clamped."""
+        """Why no plan was found, in words (:meth:`blockers`, or that no candidate set
+        applied when there are none)."""
+        return "; ".join(self.blockers()) or "no candidate action set applies"
+
+    def blockers(self) -> list[str]:
+        """What blocked the search: the interlinks and cables the rejected sets broke,
+        counted, and the goal references no accepted state clamped (empty when no candidate
+        set was ever judged and every reference was clamped)."""
         parts = []
         top = self.oracle.blocking.most_common(6)
         if top:
@@ -113,7 +119,7 @@ class Search:
         never = [g.reference for g in self.problem.goal if g.reference not in self.clamped_ever]
         if never:
             parts.append("references never clamped: " + ", ".join(never))
-        return "; ".join(parts) or "no candidate action set applies"
+        return parts
 
 
 def describe_set(actions: tuple[Action, ...], labels: tuple[str, ...] = ()) -> str:

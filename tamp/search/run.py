@@ -233,8 +233,7 @@ def _failure(search: Search, t0: float) -> PlanResult:
         return _result(search, None, PlanStatus.TIMEOUT, reason, t0)
     blocks = search.blocking_reason()
     if search.proof is not None:
-        proof = search.proof[1]
-        blocks = proof + ("" if blocks.startswith("no candidate") else f"; {blocks}")
+        blocks = "; ".join([search.proof[1], *search.blockers()])
         search.counters["proved_before_search"] = 1
     reason = f"no plan within the strategy set: {blocks}"
     search.note(reason)
