@@ -39,7 +39,7 @@ from typing import Any
 
 from domain.model import Problem
 from domain.problem_io import problem_from_data
-from domain.validate import validate_plan
+from domain.validate import MOTION_SAMPLES, validate_plan
 from tamp import PlannerConfig, PlanResult, plan
 from tamp.generate import Options, generate_problem
 from tamp.search import SearchOptions, plan_tamp
@@ -83,7 +83,10 @@ def run(problem: Problem, planner: str, limit: float) -> Run:
     else:
         result = plan_tamp(problem, config, SearchOptions(portfolio=planner == "tamp"))
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    valid = result.plan is not None and validate_plan(problem, result.plan, motion_samples=5).valid
+    valid = (
+        result.plan is not None
+        and validate_plan(problem, result.plan, motion_samples=MOTION_SAMPLES).valid
+    )
     return Run(result, wall, cpu, valid)
 
 

@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from domain.model import Problem
-from domain.validate import validate_plan
+from domain.validate import MOTION_SAMPLES, validate_plan
 from tamp import PlannerConfig, PlanResult, plan
 from tamp.decompose import plan_by_components
 from tamp.search import SearchOptions, plan_tamp
@@ -59,7 +59,9 @@ def main() -> int:
     for path, problem in zip(files, load_suites(files), strict=True):
         label = f"{path.parent.name}/{path.name}"
         found = plan(problem, "heuristic", config)
-        if found.plan is None or not validate_plan(problem, found.plan, motion_samples=5).valid:
+        if found.plan is None:
+            continue
+        if not validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES).valid:
             continue
         heuristic, first, source = [], [], ""
         for _ in range(max(args.repeats, 1)):

@@ -24,9 +24,9 @@ from pathlib import Path
 from domain import load_problem, validate_plan
 from domain.perturb import perturbed
 from domain.plan import plan_to_data
+from domain.validate import MOTION_SAMPLES
 from tamp import plan
 from tamp.planner import PlannerConfig
-from tamp.suite.rows import MOTION_SAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITES = ("paper", "smoke", "needs-two")

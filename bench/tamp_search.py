@@ -31,6 +31,7 @@ from typing import Any
 from domain import load_problem, validate_plan
 from domain.model import Problem
 from domain.problem_io import problem_from_data
+from domain.validate import MOTION_SAMPLES
 from tamp import PlannerConfig, PlanResult, plan
 from tamp.search import SearchOptions, plan_tamp
 
@@ -61,7 +62,7 @@ def row(problem: Problem, planner: str, repeats: int, limit: float) -> dict[str,
     assert result is not None
     ok = "-"
     if result.plan is not None:
-        report = validate_plan(problem, result.plan, motion_samples=5)
+        report = validate_plan(problem, result.plan, motion_samples=MOTION_SAMPLES)
         valid, moving = report.valid_at_set_ends, report.valid
         ok = "yes" if valid and moving else ("ends" if valid else "NO")
     return {

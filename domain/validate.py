@@ -56,6 +56,12 @@ class Report:
         }
 
 
+MOTION_SAMPLES = 5
+"""The motion samples plans are checked with wherever a planner or a benchmark checks them
+inside their motions (tamp's oracle and replays, the suite rows' ``motion_valid``, the
+generators' witnesses, the benchmarks): 4 states inside every set's motion and its end.
+``validate_plan`` itself defaults to 0, the set ends only, as the paper checks plans."""
+
 MAX_MOTION_SAMPLES = 1000
 """Largest ``motion_samples`` of :func:`validate_plan`: a state every 0.1 % of each motion."""
 

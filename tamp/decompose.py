@@ -43,6 +43,7 @@ _NOT_ADDITIVE: dict[str, str] = {
     "shape_memo_size": "max",
     "planner": "first",
     "lower_bound": "max",
+    "motion_samples": "max",
     "gap": "max",
 }
 """Stats keys that are not summed over components: how each is combined instead (a merged

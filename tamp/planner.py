@@ -19,6 +19,8 @@ from typing import Any
 
 from domain.model import Problem
 from domain.plan import Plan
+from domain.validate import MAX_MOTION_SAMPLES
+from geometry.arguments import integer
 
 NO_LIMIT_S = 1e6
 """A time limit [s] beyond this (about 11.6 days) means "no limit": engines get no timeout."""
@@ -79,6 +81,11 @@ class PlannerConfig:
     ``decompose``: plan each component of the interlink graph alone and merge the plans
     into shared action sets (:mod:`tamp.decompose`); a problem of one component is planned
     as it is either way.
+    ``motion_samples``: the motion samples a planner that checks inside motions (``tamp``:
+    its oracle, its replays, its incumbent) uses, from 0 to
+    :data:`domain.validate.MAX_MOTION_SAMPLES`; it overrides
+    ``SearchOptions.motion_samples``. None (default): each planner's own
+    (:data:`domain.validate.MOTION_SAMPLES` for tamp). The heuristic checks set ends only.
 
     Raises TypeError for a value of the wrong type (a bool is not a number here) and
     ValueError for one out of range (NaN included).
@@ -92,6 +99,7 @@ class PlannerConfig:
     compact: bool = True
     optimize: bool = False
     decompose: bool = True
+    motion_samples: int | None = None
 
     def __post_init__(self) -> None:
         for name, kind, what in _FIELD_KINDS:
@@ -109,6 +117,12 @@ class PlannerConfig:
             raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
         if not (self.rigidity >= 0 and math.isfinite(self.rigidity)):
             raise ValueError(f"rigidity must be finite and >= 0, got {self.rigidity}")
+        if self.motion_samples is not None:
+            object.__setattr__(
+                self,
+                "motion_samples",
+                integer(self.motion_samples, "motion_samples", 0, MAX_MOTION_SAMPLES),
+            )
 
     def deadline(self) -> Deadline:
         """The :class:`Deadline` of a run starting now."""

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 from pathlib import Path
 
 import pytest
 from conftest import ROOT, CliRunner
+
+from domain.validate import MOTION_SAMPLES
 
 PROBLEMS = ROOT / "problems"
 EXAMPLE = PROBLEMS / "two_cables.yaml"
@@ -152,6 +155,23 @@ def test_plan_exit_codes(run_cli: CliRunner, tmp_path: Path) -> None:
     none = run_cli("plan", PROBLEMS / "infeasible.yaml", "--time-limit", "20")
     assert none.returncode == 1, none.stdout + none.stderr
     assert "no plan found for infeasible" in none.stdout and "manipulator" in none.stdout
+
+
+def test_plan_motion_samples_reach_tamp_and_the_validator(
+    run_cli: CliRunner, tmp_path: Path
+) -> None:
+    out = tmp_path / "plan.json"
+    proc = run_cli(
+        "plan", EXAMPLE, "--planner", "tamp", "--motion-samples", "3", "-o", out, "--json"
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["stats"]["motion_samples"] == 3
+    assert data["validator"]["valid"] is True
+    default = json.loads(run_cli("plan", EXAMPLE, "--planner", "tamp", "-o", out, "--json").stdout)
+    assert default["stats"]["motion_samples"] == MOTION_SAMPLES
+    bad = run_cli("plan", EXAMPLE, "--motion-samples", "-1")
+    assert_bad_input(bad, "--motion-samples")
 
 
 def test_render_and_pddl_commands(run_cli: CliRunner, tmp_path: Path) -> None:

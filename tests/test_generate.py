@@ -17,11 +17,11 @@ from domain.initial import check_initial_state
 from domain.model import Metadata
 from domain.problem_io import problem_from_data
 from domain.state import interlink_status
-from domain.validate import validate_plan
+from domain.validate import MOTION_SAMPLES, validate_plan
 from tamp import plan
 from tamp.cli.main import main
 from tamp.generate import FAMILIES, GenerationError, Options, generate_problem
-from tamp.generate.needs_two import MOTION_SAMPLES, kind_of, witness
+from tamp.generate.needs_two import kind_of, witness
 from tamp.generate.writer import problem_text
 from tamp.planner import PlannerConfig, PlanStatus
 

@@ -11,10 +11,10 @@ import pytest
 
 from domain import load_problem, validate_plan
 from domain.perturb import perturbed
+from domain.validate import MOTION_SAMPLES
 from tamp import plan
 from tamp.planner import PlannerConfig, PlanStatus
 from tamp.search.successors import RANK_DIGITS, rank
-from tamp.suite.rows import MOTION_SAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITES = ROOT / "problems" / "suites"

@@ -19,6 +19,7 @@ from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.symbolic.operators import Primitive
+from domain.validate import MOTION_SAMPLES
 from tamp import PlannerConfig, plan
 from tamp.decompose import component_problem
 from tamp.planner import PlanStatus
@@ -36,6 +37,7 @@ from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.index import ProblemIndex
 from tamp.search.macros import MACROS, Expansion
 from tamp.search.node import Node
+from tamp.search.options import search_options
 from tamp.search.oracle import Oracle
 from tamp.search.scoring import Scorer
 from tamp.search.successors import candidates, priority, rank, symbolic_child
@@ -85,6 +87,19 @@ def test_the_first_plan_is_the_heuristics_once_it_replays_with_motion_samples() 
     assert stats["first_plan_ms"] == stats["incumbent_ms"] <= 1000 * stats["time_s"] + 1
     if "search_plan_ms" in stats:
         assert stats["first_plan_ms"] <= stats["search_plan_ms"]
+
+
+def test_the_configs_motion_samples_override_the_search_options() -> None:
+    assert search_options(None, PlannerConfig()).motion_samples == MOTION_SAMPLES
+    assert search_options(SearchOptions(motion_samples=2), PlannerConfig()).motion_samples == 2
+    config = PlannerConfig(motion_samples=0)
+    assert search_options(SearchOptions(motion_samples=2), config).motion_samples == 0
+    result = plan_tamp(problem("two_cables"), config, SEARCH_ALONE)
+    assert result.stats["motion_samples"] == 0
+    with pytest.raises(ValueError, match="motion_samples"):
+        PlannerConfig(motion_samples=-1)
+    with pytest.raises(TypeError, match="motion_samples"):
+        PlannerConfig(motion_samples=True)
 
 
 def test_without_an_incumbent_the_first_plan_is_the_searchs() -> None:

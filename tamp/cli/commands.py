@@ -239,6 +239,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         trace=args.trace,
         optimize=args.optimize,
         decompose=args.decompose,
+        motion_samples=args.motion_samples,
     )
     info(args, f"planning {problem.name} with {args.planner} (time limit {args.time_limit:g} s)")
     robust = None
@@ -248,7 +249,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         result, robust = plan_robustly(args, problem, config)
     else:
         result = plan(problem, planner=args.planner, config=config)
-    report = None if result.plan is None else validate_plan(problem, result.plan)
+    samples = args.motion_samples or 0
+    report = (
+        None if result.plan is None else validate_plan(problem, result.plan, motion_samples=samples)
+    )
     if result.plan is not None and args.format == "pddl":
         write_bytes(out, _pddl_plan_text(problem, result, args.planner).encode())
     elif result.plan is not None:

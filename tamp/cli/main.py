@@ -161,6 +161,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--trace", action="store_true", help="print the planner's decisions")
     p.add_argument(
+        "--motion-samples",
+        type=int_between(0, MAX_MOTION_SAMPLES),
+        default=None,
+        metavar="N",
+        help="states along each set's motion that tamp checks its sets and plans with, and "
+        "the validator the returned plan (default: tamp 5, the validator 0: set ends only)",
+    )
+    p.add_argument(
         "--optimize",
         action="store_true",
         help="anytime planners (tamp): keep improving the plan until the time limit "

@@ -25,7 +25,7 @@ from domain.goal import goal_state
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan
 from domain.state import interlink_status
-from domain.validate import validate_plan
+from domain.validate import MOTION_SAMPLES, validate_plan
 from tamp.generate import Draft, Options
 from tamp.generate.builder import (
     SUPPORT_Z,
@@ -46,9 +46,6 @@ KIND_BLOCK = 1000
 
 WITNESS_TIME_LIMIT_S = 20.0
 """Time budget [s] of the TAMP search that finds the witness of a planner-checked kind."""
-
-MOTION_SAMPLES = 5
-"""Intermediate states checked per action set when the witness is validated."""
 
 
 def kind_of(seed: int) -> str:

@@ -21,6 +21,7 @@ from domain.model import Problem, Uncertainty
 from domain.plan import ActionSet
 from domain.shapes import Mechanics
 from domain.state import State, initial_state
+from domain.validate import MOTION_SAMPLES
 
 
 @dataclass
@@ -32,7 +33,7 @@ class CornerJudge:
 
     problem: Problem
     uncertainty: Uncertainty
-    motion_samples: int = 5
+    motion_samples: int = MOTION_SAMPLES
     members: tuple[Member, ...] = field(init=False)
     mechs: tuple[Mechanics, ...] = field(init=False)
     calls: int = 0

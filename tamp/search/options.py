@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
+
+from domain.validate import MOTION_SAMPLES
 
 if TYPE_CHECKING:
     from domain.model import Uncertainty
+    from tamp.planner import PlannerConfig
 
 
 @dataclass(frozen=True, slots=True)
@@ -19,6 +22,8 @@ class SearchOptions:
     ``blend``: how far (0 to 1) the first search's estimate moves from the relaxed bound
     to the rounded one (:func:`tamp.search.estimate.blended`) on problems with at least
     ``blend_from`` manipulators; with fewer it orders by the relaxed bound alone.
+    ``motion_samples`` is overridden by ``PlannerConfig.motion_samples`` when that is set
+    (:func:`search_options`; ``plan --motion-samples``).
     ``optimize``: after the first plan keep searching (A*, w = 1) until the time limit for
     plans with fewer action sets, then fewer actions; None takes
     ``PlannerConfig.optimize``. ``motion_samples``: intermediate states checked
@@ -51,7 +56,7 @@ class SearchOptions:
     blend: float = 0.5
     blend_from: int = 3
     optimize: bool | None = None
-    motion_samples: int = 5
+    motion_samples: int = MOTION_SAMPLES
     line_fractions: tuple[float, ...] = (0.5,)
     lift_fractions: tuple[float, ...] = (0.9,)
     max_repositions: int = 2
@@ -101,3 +106,12 @@ class SearchOptions:
             )
         if self.max_expansions < 0:
             raise ValueError(f"max_expansions must be >= 0, got {self.max_expansions}")
+
+
+def search_options(options: SearchOptions | None, config: PlannerConfig) -> SearchOptions:
+    """``options`` (the defaults when None) with what ``config`` overrides: its
+    ``motion_samples`` when set (``plan --motion-samples``)."""
+    opts = options if options is not None else SearchOptions()
+    if config.motion_samples is not None and config.motion_samples != opts.motion_samples:
+        opts = replace(opts, motion_samples=config.motion_samples)
+    return opts

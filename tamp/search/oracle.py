@@ -16,6 +16,7 @@ from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
 from domain.shapes import Mechanics
 from domain.state import State
+from domain.validate import MOTION_SAMPLES
 from tamp.search.conflicts import ConflictMemo, boundary_motion
 
 if TYPE_CHECKING:
@@ -79,7 +80,7 @@ class Oracle:
 
     problem: Problem
     mech: Mechanics
-    motion_samples: int = 5
+    motion_samples: int = MOTION_SAMPLES
     calls: int = 0
     memo_hits: int = 0
     pruned: Counter[str] = field(default_factory=Counter)

@@ -28,7 +28,7 @@ from tamp.search.context import Search
 from tamp.search.estimate import unreachable_refs
 from tamp.search.necessary import refutation
 from tamp.search.node import Node
-from tamp.search.options import SearchOptions
+from tamp.search.options import SearchOptions, search_options
 from tamp.search.oracle import Oracle
 
 Strategy = Callable[[Search, Node, Callable[[Node], bool]], "Node | None"]
@@ -47,7 +47,7 @@ def plan_tamp(
     ``options.prove_no_plan``) or the search space is exhausted; TIMEOUT when the time
     limit comes first.
     """
-    opts = options if options is not None else SearchOptions()
+    opts = search_options(options, config)
     optimize = opts.optimize if opts.optimize is not None else config.optimize
     t0 = time.perf_counter()
     deadline = config.deadline()
@@ -179,7 +179,7 @@ def run_search(
     """Set up a search (oracle, root, early verdicts), run ``strategy`` until ``deadline``
     (the config's when None) and report; ``t0``: when the run started (now when None)."""
     t0 = time.perf_counter() if t0 is None else t0
-    options = options if options is not None else SearchOptions()
+    options = search_options(options, config)
     mech = Mechanics(problem)
     oracle = Oracle(problem, mech, options.motion_samples, robust=options.robust)
     deadline = config.deadline() if deadline is None else deadline
@@ -250,6 +250,7 @@ def _result(
         "time_s": round(time.perf_counter() - t0, 4),
         "action_sets": len(plan.action_sets) if plan else 0,
         "actions": plan.n_actions if plan else 0,
+        "motion_samples": search.options.motion_samples,
         "expansions": search.counters["expansions"],
         "generated": search.counters["generated"],
         "pruned_by_oracle": dict(sorted(oracle.pruned.items())),

@@ -40,11 +40,6 @@ class RowStatus(enum.Enum):
     INFEASIBLE = PlanStatus.INFEASIBLE.value
 
 
-MOTION_SAMPLES = 5
-"""Motion samples of the replay that validates a row's plan (``Row.motion_valid``; its
-verdict at the set ends is ``Row.valid``)."""
-
-
 @dataclass(frozen=True, slots=True)
 class Row:
     """One benchmark result (pickles; a worker returns it).
@@ -52,8 +47,9 @@ class Row:
     ``file`` is the problem file as the suite named it, ``problem`` its name; ``planner``
     and ``seed`` say what ran. ``status`` is a :class:`RowStatus`; ``success`` is True when
     a plan was returned and ``valid`` is the validator's verdict on it (False without a
-    plan); ``motion_valid`` is its verdict with :data:`MOTION_SAMPLES` states checked
-    inside every set's motion as well (docs/format.md; the paper checks only set ends).
+    plan); ``motion_valid`` is its verdict with :data:`domain.validate.MOTION_SAMPLES`
+    states checked inside every set's motion as well (docs/format.md; the paper checks only
+    set ends).
     ``time_s`` is the planner's wall time [s] (for a task killed at its hard limit, the time
     until it was killed). ``action_sets`` / ``actions`` count the plan (0 without
     one); ``shape_solves`` and ``oracle_calls`` are the planner's counters (0 when it does

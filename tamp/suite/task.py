@@ -17,9 +17,10 @@ from typing import Any
 from domain import InputError, validate_plan
 from domain.initial import check_initial_state
 from domain.model import Problem, Uncertainty
+from domain.validate import MOTION_SAMPLES
 from tamp.planner import PLANNERS, Answer, PlannerConfig, PlanResult, PlanStatus, get_planner
 from tamp.sim import DEFAULT_ELEMENTS, DEFAULT_SPEED
-from tamp.suite.rows import MOTION_SAMPLES, Row, RowStatus
+from tamp.suite.rows import Row, RowStatus
 
 log = logging.getLogger(__name__)
 
