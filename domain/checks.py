@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -118,3 +119,17 @@ def state_violations(problem: Problem, state: State, step: int | None = INITIAL)
                 )
             )
     return out
+
+
+def describe(violations: Iterable[Violation], limit: int = 3) -> str:
+    """A short human summary of violations: 'l2 taut (0.41 >= 0.40 m); …'."""
+    parts = []
+    for v in violations:
+        if v.kind == "interlink":
+            parts.append(
+                f"{v.ids[0]} taut ({v.values['distance']:.3f} m >= {v.values['limit']:.3f} m)"
+            )
+        else:
+            parts.append(v.message)
+    extra = f" (+{len(parts) - limit} more)" if len(parts) > limit else ""
+    return "; ".join(parts[:limit]) + extra

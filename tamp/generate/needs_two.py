@@ -12,7 +12,8 @@ The kind is chosen by the seed's block of :data:`KIND_BLOCK` seeds (:func:`kind_
   others must be held half-way up while one of them is clamped.
 
 The two planner-checked kinds are kept only when the heuristic planner does not solve them
-and the TAMP search's plan validates with motion samples (:func:`planner_witness`).
+and the TAMP search's plan validates with motion samples
+(:func:`tamp.generate.witness.planner_witness`).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from domain.goal import goal_state
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable, Plan
 from domain.state import interlink_status
-from domain.validate import MOTION_SAMPLES, validate_plan
+from domain.validate import validate_plan
 from tamp.generate import Draft, Options
 from tamp.generate.builder import (
     SUPPORT_Z,
@@ -43,9 +44,6 @@ KINDS = ("ring", "two-on-one", "hold-part-way")
 KIND_BLOCK = 1000
 """Seeds per block: block ``b`` (seed // KIND_BLOCK, negative seeds in block 0) makes kind
 ``KINDS[b % 3]``."""
-
-WITNESS_TIME_LIMIT_S = 20.0
-"""Time budget [s] of the TAMP search that finds the witness of a planner-checked kind."""
 
 
 def kind_of(seed: int) -> str:
@@ -69,27 +67,6 @@ def needs_two(rng: random.Random, name: str, options: Options, seed: int) -> Dra
 
         return hold_part_way(rng, name)
     return _ring_kind(rng, name)
-
-
-def planner_witness(problem: Problem) -> Plan:
-    """Check that the paper's heuristic planner does not solve ``problem`` and that the TAMP
-    search (:data:`WITNESS_TIME_LIMIT_S`) finds a plan that validates with
-    :data:`MOTION_SAMPLES` motion samples; returns that plan. Its length is a search outcome
-    that another machine's last bits may change, so the generator does not write it into the
-    problem file. Raises Reject naming the check that fails."""
-    from tamp import plan
-    from tamp.planner import PlannerConfig, PlanStatus
-
-    heuristic = plan(problem, "heuristic")
-    if heuristic.status is PlanStatus.SOLVED:
-        raise Reject("the heuristic planner solves it")
-    found = plan(problem, "tamp", PlannerConfig(time_limit_s=WITNESS_TIME_LIMIT_S))
-    if found.status is not PlanStatus.SOLVED or found.plan is None:
-        raise Reject(f"the TAMP search finds no witness ({found.status.name}: {found.reason})")
-    report = validate_plan(problem, found.plan, motion_samples=MOTION_SAMPLES)
-    if not report.valid:
-        raise Reject(f"the TAMP witness fails: {report.violations[0].message}")
-    return found.plan
 
 
 RING_SIZES = (3, 4)

@@ -28,6 +28,7 @@ from tamp.generate.builder import (
     require_goal_state,
     uniform,
 )
+from tamp.generate.witness import planner_witness
 
 SPAN_RATIO = 0.8
 """Span over cable length of every cable's bay (as in the template)."""
@@ -54,9 +55,7 @@ def hold_part_way(rng: random.Random, name: str) -> Draft:
     plan as witness (its length is a search outcome, so it is not recorded). Raises Reject
     when the draw breaks a loader rule, the goal state has a fault, clamping one cable with
     the others at rest tears no link, the heuristic planner solves it or the witness fails
-    (:func:`~tamp.generate.needs_two.planner_witness`)."""
-    from tamp.generate.needs_two import planner_witness
-
+    (:func:`~tamp.generate.witness.planner_witness`)."""
     params = part_way_params(rng)
     data = ProblemData(name)
     build(data, params)

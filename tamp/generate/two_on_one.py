@@ -18,6 +18,7 @@ import numpy as np
 
 from tamp.generate import Draft
 from tamp.generate.builder import ProblemData, load, r, require_goal_state, uniform
+from tamp.generate.witness import planner_witness
 
 TEMPLATE_LENGTH = 4.0
 """Length [m] of c2 in the template; the draw scales the template's x coordinates by
@@ -51,9 +52,7 @@ def two_on_one(rng: random.Random, name: str) -> Draft:
     """A two-on-one scenario (module docstring), expected feasible with the TAMP search's
     plan as witness (its length is a search outcome, so it is not recorded). Raises Reject
     when the draw breaks a loader rule, the goal state has a fault, the heuristic planner
-    solves it or the witness fails (:func:`~tamp.generate.needs_two.planner_witness`)."""
-    from tamp.generate.needs_two import planner_witness
-
+    solves it or the witness fails (:func:`~tamp.generate.witness.planner_witness`)."""
     params = two_on_one_params(rng)
     data = ProblemData(name)
     build(data, params)

@@ -11,8 +11,9 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Iterable
 
+from domain.checks import describe
 from tamp.heuristic.align import align_reference_point
-from tamp.heuristic.memory import Attempt, Context, Memory, Replay, describe, simulate
+from tamp.heuristic.memory import Attempt, Context, Memory, Replay, simulate
 from tamp.heuristic.resolve import resolve_interlink_conflict
 
 

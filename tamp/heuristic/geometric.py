@@ -26,13 +26,13 @@ from collections.abc import Iterable
 import numpy as np
 
 from domain.actions import STEP_ANGLE, STEP_LENGTH, apply_set
-from domain.checks import Violation, state_violations
+from domain.checks import Violation, describe, state_violations
 from domain.plan import RepositionManipulator
 from domain.state import InterlinkStatus, State, interlink_status
 from geometry import Pose
 from geometry.rotations import roll_of_frames
 from tamp.heuristic.corresponding import CorrespondingCable
-from tamp.heuristic.memory import Attempt, Context, Memory, Step, describe, simulate
+from tamp.heuristic.memory import Attempt, Context, Memory, Step, simulate
 
 BUFFER = 0.1
 """Fraction of an interlink's usable length kept as safety margin by the control law."""

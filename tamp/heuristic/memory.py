@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
 from domain.actions import apply_set
-from domain.checks import Violation, state_violations
+from domain.checks import Violation, describe, state_violations
 from domain.model import Problem
 from domain.plan import Action, ActionSet
 from domain.shapes import Mechanics
@@ -250,17 +250,3 @@ def simulate(ctx: Context, memory: Memory, sets: Iterable[ActionSet]) -> Trial:
         last = state_violations(ctx.problem, state, len(done) - 1)
         found += last
     return Trial(replace(memory, state=state, sets=tuple(done)), tuple(found), tuple(last))
-
-
-def describe(violations: Iterable[Violation], limit: int = 3) -> str:
-    """A short human summary of violations: 'l2 taut (0.41 >= 0.40 m); …'."""
-    parts = []
-    for v in violations:
-        if v.kind == "interlink":
-            parts.append(
-                f"{v.ids[0]} taut ({v.values['distance']:.3f} m >= {v.values['limit']:.3f} m)"
-            )
-        else:
-            parts.append(v.message)
-    extra = f" (+{len(parts) - limit} more)" if len(parts) > limit else ""
-    return "; ".join(parts[:limit]) + extra

@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 
+from domain.checks import describe
 from domain.plan import GraspCable, ReleaseManipulator
 from tamp.heuristic.corresponding import CorrespondingCable, attachment
 from tamp.heuristic.geometric import compute_geometric_resolution
-from tamp.heuristic.memory import Attempt, Context, Memory, Step, describe, simulate
+from tamp.heuristic.memory import Attempt, Context, Memory, Step, simulate
 from tamp.heuristic.ref_points import determine_ref_points_to_align
 
 

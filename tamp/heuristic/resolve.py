@@ -12,11 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from domain.checks import describe
 from domain.model import Problem
 from domain.state import State
 from tamp.heuristic.align import Alignment, align_reference_point
 from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cables
-from tamp.heuristic.memory import Attempt, Context, Memory, Step, Trial, describe, simulate
+from tamp.heuristic.memory import Attempt, Context, Memory, Step, Trial, simulate
 from tamp.heuristic.reposition import attempt_reposition_resolution
 
 

@@ -11,14 +11,14 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from domain.checks import state_violations
+from domain.checks import describe, state_violations
 from domain.model import Problem
 from domain.plan import ActionSet, Plan
 from domain.progress import stage
 from domain.validate import end_violations, validate_plan
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
-from tamp.heuristic.memory import Context, Memory, Replay, describe
+from tamp.heuristic.memory import Context, Memory, Replay
 from tamp.planner import PlannerConfig, PlanResult, PlanStatus
 
 

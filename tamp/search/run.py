@@ -14,14 +14,13 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from domain.checks import state_violations
+from domain.checks import describe, state_violations
 from domain.model import Problem
 from domain.plan import Plan
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.validate import validate_plan
 from tamp.heuristic import plan_heuristic
-from tamp.heuristic.memory import describe
 from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus, Proof
 from tamp.search.best_first import Bound, best_first
 from tamp.search.context import Search
