@@ -31,7 +31,7 @@ from domain.graph import components
 from domain.model import Problem
 from domain.plan import Action, ActionSet, Plan, held_spans
 from domain.validate import validate_plan
-from tamp.planner import Deadline, Planner, PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import Deadline, Planner, PlannerConfig, PlanResult, PlanStatus
 
 log = logging.getLogger(__name__)
 

@@ -7,7 +7,7 @@ import os
 import time
 
 from domain.model import Problem
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import PlannerConfig, PlanResult, PlanStatus
 
 
 def sleep_forever(problem: Problem, config: PlannerConfig) -> PlanResult:

@@ -15,7 +15,7 @@ from conftest import CliRunner
 import tamp.suite
 from domain import Plan, Problem, ReleaseManipulator
 from tamp.cli import main
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import PlannerConfig, PlanResult, PlanStatus
 
 
 @pytest.fixture

@@ -23,7 +23,7 @@ from tamp.cli.main import main
 from tamp.generate import FAMILIES, GenerationError, Options, generate_problem
 from tamp.generate.needs_two import kind_of, witness
 from tamp.generate.writer import problem_text
-from tamp.planner import PlannerConfig, PlanStatus
+from tamp.planning import PlannerConfig, PlanStatus
 
 ROOT = Path(__file__).parents[1]
 SUITES = ROOT / "problems" / "suites"

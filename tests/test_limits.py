@@ -23,12 +23,12 @@ from types import SimpleNamespace
 
 import pytest
 
-import tamp.planner
+import tamp.planning
 from domain import load_problem
 from domain.model import Problem
 from domain.progress import reporting
 from tamp import PlannerConfig, PlanStatus, plan
-from tamp.planner import NO_LIMIT_S, Deadline
+from tamp.planning import NO_LIMIT_S, Deadline
 from tamp.symbolic.certify import export_pddl
 from tamp.symbolic.oracle import GeometricOracle
 
@@ -153,7 +153,7 @@ def test_certification_stops_at_the_deadline(
     # a clock that moves one second per oracle call: the 10 s limit passes after 10 calls,
     # and the certification loop must stop there, long before the 43 candidates are judged
     now = [0.0]
-    monkeypatch.setattr(tamp.planner, "time", SimpleNamespace(perf_counter=lambda: now[0]))
+    monkeypatch.setattr(tamp.planning, "time", SimpleNamespace(perf_counter=lambda: now[0]))
     certify = GeometricOracle.certify
 
     def ticking(self: GeometricOracle, cert):  # type: ignore[no-untyped-def]

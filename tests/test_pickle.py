@@ -14,7 +14,7 @@ import tamp
 from domain import Problem, Violation, load_plan, load_problem, validate_plan
 from domain.validate import Report
 from geometry import Pose, RodParams, Shape, ShapeCache, SolverOptions, solve_hanging, solve_segment
-from tamp.planner import PlanResult, PlanStatus
+from tamp.planning import PlanResult, PlanStatus
 
 PROBLEMS = Path(__file__).parents[1] / "problems"
 ROD = RodParams(2.0, 0.2, 0.15, 1.0)

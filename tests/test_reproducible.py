@@ -13,7 +13,7 @@ from domain import load_problem, validate_plan
 from domain.perturb import perturbed
 from domain.validate import MOTION_SAMPLES
 from tamp import plan
-from tamp.planner import PlannerConfig, PlanStatus
+from tamp.planning import PlannerConfig, PlanStatus
 from tamp.search.successors import RANK_DIGITS, rank
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -165,7 +165,7 @@ def test_members_replay_alike_in_worker_processes(two: Problem) -> None:
 
 
 def test_a_margin_plan_has_at_least_that_slack_everywhere(two: Problem) -> None:
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.robust.plan import plan_robust, with_margin
 
     margin = 0.08
@@ -179,7 +179,7 @@ def test_a_margin_plan_has_at_least_that_slack_everywhere(two: Problem) -> None:
 
 
 def test_a_margin_beyond_the_initial_slack_finds_no_plan(two: Problem) -> None:
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.robust.plan import plan_robust
 
     out = plan_robust(two, "heuristic", PlannerConfig(), uncertainty=None, margin=0.15)
@@ -188,7 +188,7 @@ def test_a_margin_beyond_the_initial_slack_finds_no_plan(two: Problem) -> None:
 
 @pytest.mark.parametrize("planner", ["tamp", "heuristic"])
 def test_a_robust_plan_holds_at_every_corner(two: Problem, planner: str) -> None:
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.robust.plan import plan_robust
 
     out = plan_robust(two, planner, PlannerConfig(), uncertainty=ALL, members=0)
@@ -204,7 +204,7 @@ def test_a_robust_plan_holds_at_every_corner(two: Problem, planner: str) -> None
 
 
 def test_no_robust_plan_names_the_corner(two: Problem) -> None:
-    from tamp.planner import PlannerConfig, PlanStatus
+    from tamp.planning import PlannerConfig, PlanStatus
     from tamp.robust.plan import plan_robust
 
     # l1 0.15 m shorter at its shortest: the initial 0.3 m tears it (0.25 m usable)

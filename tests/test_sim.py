@@ -309,7 +309,7 @@ def test_bench_simulate_runs_the_plan_in_mujoco_in_the_worker(
 
 
 def test_a_simulation_task_pickles_and_extends_the_hard_limit() -> None:
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.suite.executors import ExecutorOptions
     from tamp.suite.task import SimCheck, make_task
 

@@ -137,7 +137,7 @@ def test_eager_certification_is_the_default_and_plans_in_one_round(two_cables: P
 _RUN = """
 import json, math, warnings; warnings.simplefilter("ignore")
 from domain import load_problem
-from tamp.planner import PlannerConfig
+from tamp.planning import PlannerConfig
 from tamp.symbolic.planner import plan_symbolic
 from tamp.symbolic.refinement import RefinementOptions
 p = load_problem("problems/single_step.yaml")

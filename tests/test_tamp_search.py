@@ -22,7 +22,7 @@ from domain.symbolic.operators import Primitive
 from domain.validate import MOTION_SAMPLES
 from tamp import PlannerConfig, plan
 from tamp.decompose import component_problem
-from tamp.planner import PlanStatus
+from tamp.planning import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.beam import identities, set_signature
 from tamp.search.context import Search

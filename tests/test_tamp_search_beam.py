@@ -17,7 +17,7 @@ from domain.state import initial_state
 from tamp import PlannerConfig
 from tamp.decompose import component_problem
 from tamp.generate import Options, generate_problem
-from tamp.planner import PlanStatus
+from tamp.planning import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.context import Search
 from tamp.search.oracle import Oracle

@@ -15,7 +15,7 @@ from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from tamp import PlannerConfig, plan
-from tamp.planner import Answer, PlanStatus, Proof
+from tamp.planning import Answer, PlanStatus, Proof
 from tamp.search import SearchOptions, plan_tamp
 from tamp.search.exhaustive import plan_exhaustive
 from tamp.search.necessary import first_clamp_need, no_plan_reason, pins, taut_goal_segment

@@ -14,7 +14,7 @@ from domain.model import Problem
 from domain.plan import Plan
 from domain.state import InterlinkStatus, interlink_status
 from tamp.cli.output import info, print_json, refuse_inputs, write_bytes, write_plan
-from tamp.planner import PlanResult
+from tamp.planning import PlanResult
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_SIGINT, EXIT_BROKEN_PIPE, EXIT_SIGTERM = 130, 141, 143
@@ -358,7 +358,7 @@ def _render_schedule(
 
 def cmd_pddl(args: argparse.Namespace) -> int:
     """Write the symbolic domain and problem as PDDL."""
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.symbolic.certify import export_pddl
     from tamp.symbolic.rules import heuristic_oracle
 

@@ -8,7 +8,7 @@ from collections.abc import Callable
 
 from domain.ensemble import default_uncertainty
 from domain.model import Problem, Uncertainty
-from tamp.planner import PlannerConfig, PlanResult
+from tamp.planning import PlannerConfig, PlanResult
 from tamp.robust.validate import RobustReport
 
 

@@ -21,7 +21,7 @@ from domain.model import Problem
 from domain.plan import Action, ActionSet
 from domain.shapes import Mechanics
 from domain.state import State, initial_state
-from tamp.planner import Deadline, PlannerConfig
+from tamp.planning import Deadline, PlannerConfig
 
 log = logging.getLogger("tamp.heuristic")
 

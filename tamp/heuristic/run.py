@@ -19,7 +19,7 @@ from domain.validate import end_violations, validate_plan
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
 from tamp.heuristic.memory import Context, Memory, Replay
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import PlannerConfig, PlanResult, PlanStatus
 
 
 def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:

@@ -22,6 +22,7 @@ from domain.ensemble import Member
 from domain.margins import Margins
 from domain.plan import Plan
 from domain.validate import validate_plan
+from tamp.workers import die_with_parent
 
 log = logging.getLogger(__name__)
 
@@ -58,10 +59,8 @@ def replay_member(job: tuple[Member, Plan, int]) -> MemberResult:
 
 def _init_worker() -> None:
     """A worker ignores SIGINT (the parent handles it) and dies with its parent."""
-    from tamp.suite.pool import _die_with_parent
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
+    die_with_parent()
     logging.basicConfig(level=logging.ERROR)
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
-from tamp.planner import Deadline, PlannerConfig, Proof
+from tamp.planning import Deadline, PlannerConfig, Proof
 from tamp.search.estimate import remaining_sets
 from tamp.search.index import ProblemIndex
 from tamp.search.node import Node, state_key

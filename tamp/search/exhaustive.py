@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 from domain.model import Problem
 from domain.progress import stage
-from tamp.planner import PlannerConfig, PlanResult
+from tamp.planning import PlannerConfig, PlanResult
 from tamp.search.context import Search, describe_set
 from tamp.search.node import Key, Node
 from tamp.search.options import SearchOptions

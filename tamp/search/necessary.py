@@ -45,7 +45,7 @@ from domain.goal import goal_violations
 from domain.model import Problem
 from domain.shapes import Mechanics
 from domain.state import State
-from tamp.planner import Proof
+from tamp.planning import Proof
 
 SLACK = 1e-6
 """Distance [m] beyond the usable length a pinned link must reach: a clamped point matches

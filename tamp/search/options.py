@@ -9,7 +9,7 @@ from domain.validate import MOTION_SAMPLES
 
 if TYPE_CHECKING:
     from domain.model import Uncertainty
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,7 +13,7 @@ from dataclasses import replace
 
 from domain.plan import ActionSet, ClampCable, ReleaseManipulator, RepositionManipulator
 from domain.shapes import Mechanics
-from tamp.planner import Deadline, PlannerConfig
+from tamp.planning import Deadline, PlannerConfig
 from tamp.search.options import SearchOptions
 from tamp.search.oracle import Judgement
 from tamp.search.samplers import control_law_set, influenced_links, partner_pose

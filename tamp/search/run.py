@@ -21,7 +21,7 @@ from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.validate import validate_plan
 from tamp.heuristic import plan_heuristic
-from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus, Proof
+from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus, Proof
 from tamp.search.best_first import Bound, best_first
 from tamp.search.context import Search
 from tamp.search.estimate import unreachable_refs

@@ -31,7 +31,7 @@ from geometry import Pose
 from tamp.heuristic.corresponding import CorrespondingCable
 from tamp.heuristic.geometric import BUFFER, compute_geometric_resolution, lift_target
 from tamp.heuristic.memory import Context, Memory, Step
-from tamp.planner import Deadline, PlannerConfig
+from tamp.planning import Deadline, PlannerConfig
 
 NEAR_TAUT = 0.5
 """An interlink at distance ≥ NEAR_TAUT · limit is one a lift should make room for."""

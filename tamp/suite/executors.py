@@ -26,7 +26,7 @@ from types import TracebackType
 from typing import Protocol
 
 from domain.progress import stage
-from tamp.planner import NO_LIMIT_S
+from tamp.planning import NO_LIMIT_S
 from tamp.suite.rows import Row
 from tamp.suite.task import Task, run_task
 

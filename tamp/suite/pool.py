@@ -14,7 +14,6 @@ import contextlib
 import logging
 import multiprocessing
 import signal
-import sys
 import time
 from collections import deque
 from collections.abc import Iterator, Sequence
@@ -24,6 +23,7 @@ from typing import Any
 from tamp.suite.executors import ExecutorOptions
 from tamp.suite.rows import Row, RowStatus
 from tamp.suite.task import Task, failed_row, run_task
+from tamp.workers import die_with_parent
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +35,7 @@ def worker_main(conn: Connection, memory_mb: int | None) -> None:
     """A worker's loop: receive a task, send its row, until told to stop (None) or the
     parent is gone. Ignores SIGINT (the parent handles Ctrl-C and stops its workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
+    die_with_parent()
     logging.basicConfig(level=logging.ERROR)
     if memory_mb is not None:
         import resource
@@ -55,18 +55,6 @@ def worker_main(conn: Connection, memory_mb: int | None) -> None:
             conn.send(row)
         except OSError:
             return
-
-
-def _die_with_parent() -> None:
-    """On Linux, have the kernel kill this worker when its parent dies (a killed run leaves
-    no orphan still planning); elsewhere the worker ends at its next pipe read."""
-    if not sys.platform.startswith("linux"):
-        return
-    with contextlib.suppress(OSError, AttributeError):
-        import ctypes
-
-        pr_set_pdeathsig = 1
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(pr_set_pdeathsig, signal.SIGKILL)
 
 
 class _Worker:

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from domain.plan import Plan
-from tamp.planner import Answer, PlanStatus
+from tamp.planning import Answer, PlanStatus
 
 BENCH_FORMAT = "dlotamp-bench/1"
 """The ``format`` of a results document (``dlotamp bench -o RESULTS.json``)."""

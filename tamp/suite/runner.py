@@ -12,7 +12,7 @@ from pathlib import Path
 
 from domain.model import Problem
 from domain.progress import stage
-from tamp.planner import PlannerConfig
+from tamp.planning import PlannerConfig
 from tamp.suite.executors import Executor, ExecutorOptions, get_executor
 from tamp.suite.results import task_key
 from tamp.suite.rows import Row, RowStatus

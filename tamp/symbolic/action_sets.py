@@ -131,7 +131,7 @@ def load_pddl_plan(
     of the wrong type) or the steps do not form action sets (an open set left open, a
     reposition without a target).
     """
-    from tamp.planner import PlannerConfig
+    from tamp.planning import PlannerConfig
     from tamp.symbolic.rules import heuristic_oracle
 
     steps, lines = read_pddl_plan(problem, path)

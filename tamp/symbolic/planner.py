@@ -34,7 +34,7 @@ from unified_planning.io import PDDLWriter
 
 from domain.model import Problem
 from domain.symbolic.operators import Step
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
 
 log = logging.getLogger(__name__)

@@ -35,7 +35,7 @@ from domain.symbolic.model import build_up_problem
 from domain.symbolic.operators import Step
 from domain.symbolic.streams import GEOMETRIC, Certificate
 from domain.validate import validate_plan
-from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic.action_sets import to_action_sets
 from tamp.symbolic.certify import all_candidates
 from tamp.symbolic.oracle import GeometricOracle

@@ -23,7 +23,7 @@ from tamp.heuristic.corresponding import CorrespondingCable, corresponding_cable
 from tamp.heuristic.geometric import compute_geometric_resolution
 from tamp.heuristic.memory import Context, Memory, Step, simulate
 from tamp.heuristic.ref_points import determine_ref_points_to_align
-from tamp.planner import Deadline, PlannerConfig
+from tamp.planning import Deadline, PlannerConfig
 from tamp.symbolic.oracle import GeometricOracle, ListRule, RepositionRule
 
 
