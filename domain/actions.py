@@ -20,7 +20,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from domain.checks import Violation, state_violations
+from domain.checks import Violation, ViolationKind, state_violations
 from domain.model import Problem
 from domain.plan import (
     Action,
@@ -75,7 +75,7 @@ def preconditions(problem: Problem, state: State, actions: ActionSet, step: int)
     def fail(action: Action, ids: tuple[str, ...], msg: str) -> None:
         out.append(
             Violation(
-                "precondition",
+                ViolationKind.PRECONDITION,
                 f"{action.action}({action.manipulator}): {msg}",
                 step,
                 (action.manipulator, *ids),
@@ -87,7 +87,7 @@ def preconditions(problem: Problem, state: State, actions: ActionSet, step: int)
         if n > 1:
             out.append(
                 Violation(
-                    "precondition",
+                    ViolationKind.PRECONDITION,
                     f"manipulator {m_id} appears {n} times in one set",
                     step,
                     (m_id,),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
@@ -16,29 +17,48 @@ INITIAL = -1
 """The ``step`` of a violation found in the initial state."""
 
 
+class ViolationKind(enum.StrEnum):
+    """What rule a :class:`Violation` breaks (a str: it equals its value, and JSON writes it
+    as that). TAUT is the physical verdict on a piece (chord >= taut_ratio x arc),
+    NO_EQUILIBRIUM the numerical one (the shape solver found none); docs/format.md makes
+    both equally wrong."""
+
+    PRECONDITION = "precondition"
+    TAUT = "taut"
+    NO_EQUILIBRIUM = "no_equilibrium"
+    INTERLINK = "interlink"
+    REACH = "reach"
+    GOAL = "goal"
+    HOLDING = "holding"
+    UNSTABLE = "unstable"
+
+
 @dataclass(frozen=True, slots=True)
 class Violation:
     """One broken rule.
 
-    ``kind``: 'precondition', 'taut', 'no_equilibrium', 'interlink', 'reach', 'goal',
-    'holding', 'unstable'. docs/format.md makes a segment without equilibrium as wrong as a taut
-    one; 'taut' is the physical verdict (chord ≥ taut_ratio · arc), 'no_equilibrium' the
-    numerical one (the shape solver found none: did not converge, or parameters beyond
+    ``kind``: a :class:`ViolationKind` (a str of the vocabulary is converted; any other
+    raises ValueError). docs/format.md makes a segment without equilibrium as wrong as a
+    taut one; 'taut' is the physical verdict (chord ≥ taut_ratio · arc), 'no_equilibrium'
+    the numerical one (the shape solver found none: did not converge, or parameters beyond
     its range).
     ``step``: the action-set index (0-based), :data:`INITIAL` (−1) for the initial state, or
     None for the end of the plan. ``ids``: the problem ids involved. ``values``: the numbers
     behind the message.
     """
 
-    kind: str
+    kind: ViolationKind
     message: str
     step: int | None = None
     ids: tuple[str, ...] = ()
     values: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", ViolationKind(self.kind))
+
     def to_data(self) -> dict[str, Any]:
         return {
-            "kind": self.kind,
+            "kind": self.kind.value,
             "step": self.step,
             "ids": list(self.ids),
             "message": self.message,
@@ -67,7 +87,7 @@ def _piece_violation(cable: str, piece: Piece, step: int | None) -> Violation:
             f"cable {cable} is taut between s={piece.a:g} and s={piece.b:g}: "
             f"chord {piece.chord:.3f} m, arc {arc:.3f} m ({piece.reason})"
         )
-    kind = "no_equilibrium" if piece.no_equilibrium else "taut"
+    kind = ViolationKind.NO_EQUILIBRIUM if piece.no_equilibrium else ViolationKind.TAUT
     return Violation(kind, msg, step, (cable,), values)
 
 
@@ -80,7 +100,7 @@ def state_violations(problem: Problem, state: State, step: int | None = INITIAL)
             if piece.shape is not None and piece.shape.stable is False:
                 out.append(
                     Violation(
-                        "unstable",
+                        ViolationKind.UNSTABLE,
                         f"cable {cable.id} [{piece.a:g}, {piece.b:g}] "
                         "is at an unstable equilibrium",
                         step,
@@ -96,7 +116,7 @@ def state_violations(problem: Problem, state: State, step: int | None = INITIAL)
             ends = f"{a.cable}@{a.s:g} and {b.cable}@{b.s:g}"
             out.append(
                 Violation(
-                    "interlink",
+                    ViolationKind.INTERLINK,
                     f"interlink {st.id} ({ends}) is taut: {st.distance:.3f} m >= {st.limit:.3f} m",
                     step,
                     (st.id, link.ends[0].cable, link.ends[1].cable),
@@ -110,7 +130,7 @@ def state_violations(problem: Problem, state: State, step: int | None = INITIAL)
             d = float(np.linalg.norm(pos - np.asarray(m.reach.center)))
             out.append(
                 Violation(
-                    "reach",
+                    ViolationKind.REACH,
                     f"manipulator {m.id} is out of reach: {d:.3f} m > "
                     f"{m.reach.radius:.3f} m from its center",
                     step,
@@ -125,7 +145,7 @@ def describe(violations: Iterable[Violation], limit: int = 3) -> str:
     """A short human summary of violations: 'l2 taut (0.41 >= 0.40 m); …'."""
     parts = []
     for v in violations:
-        if v.kind == "interlink":
+        if v.kind is ViolationKind.INTERLINK:
             parts.append(
                 f"{v.ids[0]} taut ({v.values['distance']:.3f} m >= {v.values['limit']:.3f} m)"
             )

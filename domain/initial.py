@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from domain.checks import state_violations
+from domain.checks import ViolationKind, state_violations
 from domain.errors import InputError
 from domain.model import Problem
 from domain.shapes import Mechanics
@@ -21,7 +21,7 @@ def check_initial_state(problem: Problem, mechanics: Mechanics | None = None) ->
     order = {"taut": 0, "no_equilibrium": 0, "unstable": 1, "interlink": 2}
     found = sorted(state_violations(problem, state), key=lambda v: order.get(v.kind, 3))
     for v in found:
-        if v.kind == "interlink":
+        if v.kind is ViolationKind.INTERLINK:
             i = [link.id for link in problem.interlinks].index(v.ids[0])
             raise InputError(
                 problem.source,
@@ -29,7 +29,7 @@ def check_initial_state(problem: Problem, mechanics: Mechanics | None = None) ->
                 f"interlink {v.ids[0]} is taut in the initial state: "
                 f"{v.values['distance']:.3f} m >= {v.values['limit']:.3f} m",
             )
-        if v.kind in ("taut", "no_equilibrium", "unstable"):
+        if v.kind in (ViolationKind.TAUT, ViolationKind.NO_EQUILIBRIUM, ViolationKind.UNSTABLE):
             i = [c.id for c in problem.cables].index(v.ids[0])
             raise InputError(
                 problem.source, f"cables[{i}].supports", f"infeasible initial state: {v.message}"

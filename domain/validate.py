@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from domain.actions import apply_set
-from domain.checks import INITIAL, Violation, state_violations
+from domain.checks import INITIAL, Violation, ViolationKind, state_violations
 from domain.errors import InputError
 from domain.margins import Margins, state_margins
 from domain.model import Problem
@@ -190,7 +190,7 @@ def end_violations(problem: Problem, state: State) -> list[Violation]:
         if g.reference not in state.clamped:
             out.append(
                 Violation(
-                    "goal",
+                    ViolationKind.GOAL,
                     f"goal reference {g.reference} of {g.cable} is not clamped",
                     None,
                     (g.cable, g.reference),
@@ -200,7 +200,7 @@ def end_violations(problem: Problem, state: State) -> list[Violation]:
         if m.holding is not None:
             out.append(
                 Violation(
-                    "holding",
+                    ViolationKind.HOLDING,
                     f"manipulator {m.id} still holds {m.holding[1]} of {m.holding[0]}",
                     None,
                     (m.id, m.holding[1]),

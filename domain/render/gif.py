@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from domain.atomic import write_bytes_atomic
-from domain.checks import INITIAL, Violation
+from domain.checks import INITIAL, Violation, ViolationKind
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, RepositionManipulator
 from domain.render import draw_state, state_figure
@@ -199,7 +199,7 @@ def _verdict(violations: Sequence[Violation]) -> str:
     return f"✗ plan INVALID: {len(violations)} violations ({', '.join(where)})"
 
 
-_END_KINDS = ("goal", "holding")
+_END_KINDS = (ViolationKind.GOAL, ViolationKind.HOLDING)
 _WIDTH = 100
 
 
@@ -207,15 +207,15 @@ def _summary(violations: Sequence[Violation]) -> str:
     """A line "✗ …" naming what ``violations`` broke, or '' when there are none."""
     notes: list[str] = []
     for v in violations:
-        if v.kind == "precondition":
+        if v.kind is ViolationKind.PRECONDITION:
             note = f"not applied: {v.message}"
-        elif v.kind == "interlink":
+        elif v.kind is ViolationKind.INTERLINK:
             note = f"interlink {v.ids[0]} taut"
-        elif v.kind == "reach":
+        elif v.kind is ViolationKind.REACH:
             note = f"{v.ids[0]} out of reach"
-        elif v.kind == "goal":
+        elif v.kind is ViolationKind.GOAL:
             note = f"{v.ids[1]} not clamped"
-        elif v.kind == "holding":
+        elif v.kind is ViolationKind.HOLDING:
             note = f"{v.ids[0]} still holds {v.ids[1]}"
         else:
             note = f"{v.ids[0]} {v.kind}"

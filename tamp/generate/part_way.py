@@ -16,7 +16,7 @@ import itertools
 import random
 from typing import Any
 
-from domain.checks import state_violations
+from domain.checks import ViolationKind, state_violations
 from domain.goal import goal_state
 from tamp.generate import Draft
 from tamp.generate.builder import (
@@ -63,7 +63,9 @@ def hold_part_way(rng: random.Random, name: str) -> Draft:
     require_goal_state(problem)
     for ref in (item.reference for item in problem.goal):
         state = goal_state(problem, references=[ref])
-        if not any(v.kind == "interlink" for v in state_violations(problem, state, None)):
+        if not any(
+            v.kind is ViolationKind.INTERLINK for v in state_violations(problem, state, None)
+        ):
             raise Reject(f"clamping only {ref} tears no interlink")
     planner_witness(problem)
     reason = (

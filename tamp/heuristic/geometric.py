@@ -26,7 +26,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from domain.actions import STEP_ANGLE, STEP_LENGTH, apply_set
-from domain.checks import Violation, describe, state_violations
+from domain.checks import Violation, ViolationKind, describe, state_violations
 from domain.plan import RepositionManipulator
 from domain.state import InterlinkStatus, State, interlink_status
 from geometry import Pose
@@ -205,7 +205,7 @@ def _advance(
         faults = [
             v
             for v in state_violations(ctx.problem, out.state)
-            if v.kind != "interlink" and set(v.ids) & cables
+            if v.kind is not ViolationKind.INTERLINK and set(v.ids) & cables
         ]
         if not faults:
             return out.state
@@ -249,7 +249,7 @@ def _cable_faults(
     return [
         v
         for v in state_violations(ctx.problem, chain)
-        if v.kind != "interlink" and set(v.ids) & cables
+        if v.kind is not ViolationKind.INTERLINK and set(v.ids) & cables
     ]
 
 

@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
 from domain.actions import apply_set
-from domain.checks import Violation, describe, state_violations
+from domain.checks import Violation, ViolationKind, describe, state_violations
 from domain.model import Problem
 from domain.plan import Action, ActionSet
 from domain.shapes import Mechanics
@@ -104,11 +104,11 @@ class Trial:
 
     def taut_links(self) -> tuple[str, ...]:
         """Ids of the interlinks taut in the final state."""
-        return tuple(v.ids[0] for v in self.last if v.kind == "interlink")
+        return tuple(v.ids[0] for v in self.last if v.kind is ViolationKind.INTERLINK)
 
     def other_faults(self) -> tuple[Violation, ...]:
         """Violations that are not taut interlinks (taut cables, reach, instability…)."""
-        return tuple(v for v in self.violations if v.kind != "interlink")
+        return tuple(v for v in self.violations if v.kind is not ViolationKind.INTERLINK)
 
 
 @dataclass

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from domain.checks import describe
+from domain.checks import ViolationKind, describe
 from domain.model import Problem
 from domain.state import State
 from tamp.heuristic.align import Alignment, align_reference_point
@@ -158,8 +158,8 @@ def single_step(
         bad = [
             v
             for v in trial.last
-            if (v.kind == "interlink" and v.ids[0] in links_here)
-            or (v.kind != "interlink" and cc.cable in v.ids)
+            if (v.kind is ViolationKind.INTERLINK and v.ids[0] in links_here)
+            or (v.kind is not ViolationKind.INTERLINK and cc.cable in v.ids)
         ]
         if not bad:
             ctx.note(f"single-step on {cc.cable}: {ref} resolves {', '.join(cc.links)}")

@@ -14,7 +14,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-from domain.checks import Violation
+from domain.checks import Violation, ViolationKind
 from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
 from domain.state import State
@@ -92,14 +92,14 @@ def end_signature(state: State, motion: Motion, cable_id: str, s: float) -> Key:
 def conflict_key(problem: Problem, state: State, motion: Motion, v: Violation) -> Key | None:
     """The memo key of violation ``v`` of a set with ``motion`` from ``state``; None for a
     violation the memo does not learn (preconditions, reach)."""
-    if v.kind == "interlink":
+    if v.kind is ViolationKind.INTERLINK:
         link = problem.interlink(v.ids[0])
         return (
             "interlink",
             link.id,
             *(end_signature(state, motion, e.cable, e.s) for e in link.ends),
         )
-    if v.kind == "taut" and "a" in v.values:
+    if v.kind is ViolationKind.TAUT and "a" in v.values:
         c = v.ids[0]
         mid = 0.5 * (float(v.values["a"]) + float(v.values["b"]))
         return ("taut", c, *(adjacent(x, mid) for x in motion[c]))

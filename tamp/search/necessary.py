@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from domain.checks import ViolationKind
 from domain.goal import goal_violations
 from domain.model import Problem
 from domain.shapes import Mechanics
@@ -181,8 +182,10 @@ def solved_goal_conflict(problem: Problem, mech: Mechanics | None = None) -> str
     '' when it breaks none. A piece the solver leaves unsolved proves nothing here (the
     search decides), nor does a manipulator out of reach (it may move)."""
     for v in goal_violations(problem, mech):
-        torn = v.kind == "interlink" and v.values["distance"] >= v.values["limit"] + SLACK
-        if torn or v.kind == "taut":
+        torn = (
+            v.kind is ViolationKind.INTERLINK and v.values["distance"] >= v.values["limit"] + SLACK
+        )
+        if torn or v.kind is ViolationKind.TAUT:
             return f"{v.message} at the goal state (its supports and goal clamps, solved once)"
     return ""
 

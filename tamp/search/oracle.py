@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from domain.actions import apply_set
-from domain.checks import Violation, state_violations
+from domain.checks import Violation, ViolationKind, state_violations
 from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
 from domain.shapes import Mechanics
@@ -141,5 +141,14 @@ class Oracle:
         for kind in {v.kind for v in violations}:
             self.pruned[kind] += 1
         for v in violations:
-            if v.kind in ("interlink", "taut", "unstable", "reach") and v.ids:
+            if (
+                v.kind
+                in (
+                    ViolationKind.INTERLINK,
+                    ViolationKind.TAUT,
+                    ViolationKind.UNSTABLE,
+                    ViolationKind.REACH,
+                )
+                and v.ids
+            ):
                 self.blocking[(v.kind, v.ids[0])] += 1

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from domain.checks import ViolationKind
 from domain.plan import ActionSet, ClampCable, ReleaseManipulator, RepositionManipulator
 from domain.shapes import Mechanics
 from tamp.planning import Deadline, PlannerConfig
@@ -38,7 +39,7 @@ def repair_candidates(
     if reached is None or cand.actions is None or depth >= MAX_REPAIR_DEPTH:
         return []
     problem = mech.problem
-    taut = [v.ids[0] for v in verdict.violations if v.kind == "interlink"]
+    taut = [v.ids[0] for v in verdict.violations if v.kind is ViolationKind.INTERLINK]
     if not taut:
         return []
     node = cand.parent

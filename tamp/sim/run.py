@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from domain.actions import interpolate_pose, roll_change
-from domain.checks import INITIAL
+from domain.checks import INITIAL, ViolationKind
 from domain.model import Manipulator, Problem
 from domain.plan import (
     ActionSet,
@@ -124,7 +124,7 @@ def simulate_plan(
     run.initial()
     if on_set_end is not None:
         on_set_end(INITIAL, sim)
-    skipped = {v.step for v in rep.violations if v.kind == "precondition"}
+    skipped = {v.step for v in rep.violations if v.kind is ViolationKind.PRECONDITION}
     for k, actions in enumerate(plan.action_sets):
         if run.stopped:
             break
@@ -323,7 +323,12 @@ class _Run:
     def plan_events(self) -> list[SimEvent]:
         out = []
         for v in self.report.violations:
-            if v.kind in ("precondition", "goal", "holding", "reach"):
+            if v.kind in (
+                ViolationKind.PRECONDITION,
+                ViolationKind.GOAL,
+                ViolationKind.HOLDING,
+                ViolationKind.REACH,
+            ):
                 out.append(SimEvent(EventKind.PLAN, v.step, v.ids, v.message))
         return out
 
@@ -479,7 +484,13 @@ class _Recorder:
                     c.id, self.max_chord[c.id], self.end_chord[c.id], vchord, float(diff.max())
                 )
             )
-        geometric = {"taut", "interlink", "no_equilibrium", "unstable", "reach"}
+        geometric = {
+            ViolationKind.TAUT,
+            ViolationKind.INTERLINK,
+            ViolationKind.NO_EQUILIBRIUM,
+            ViolationKind.UNSTABLE,
+            ViolationKind.REACH,
+        }
         vok = not any(v.step == self.k and v.kind in geometric for v in run.report.violations)
         return SetRow(
             self.k,

@@ -27,7 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from domain.checks import state_violations
+from domain.checks import ViolationKind, state_violations
 from domain.model import Problem
 from domain.plan import Plan
 from domain.progress import stage
@@ -291,7 +291,9 @@ def _check(
     first = min(v.step for v in report.violations if v.step is not None)
     bad = [v for v in report.violations if v.step == first]
     blamed = {c for s in converted.origin[first] for c in s.certificates}
-    if any(v.kind != "reach" and v.kind != "precondition" for v in bad):
+    if any(
+        v.kind is not ViolationKind.REACH and v.kind is not ViolationKind.PRECONDITION for v in bad
+    ):
         blamed = {c for c in blamed if c.stream in GEOMETRIC} or blamed
     why = f"set {first} of the plan: {bad[0].message}"
     if not blamed:
