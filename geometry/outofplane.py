@@ -141,45 +141,72 @@ def _check_function(n_segments: int) -> CompiledFunction:
 
 
 def _check_graph(n_seg: int) -> ca.Function:
-    theta, lam, par = ca.SX.sym("theta", n_seg + 1), ca.SX.sym("lam", 2), ca.SX.sym("par", 2)
-    inv_h, b, grav = ca.SX.sym("ih", n_seg), ca.SX.sym("b", n_seg + 1), ca.SX.sym("g", n_seg + 1)
-    # the element Hessians by a mapped call: a loop in the generated code, not n_seg copies
+    """The check as a loop over the free nodes (``mapaccum``), so its generated code is a few
+    kB whatever ``n_seg`` (unrolled, it was 250 kB at N = 80: a cold solve spent more time
+    fetching it than running it). ``H_⊥`` is block tridiagonal in the nodes' ``(a_k, c_k)``:
+    with ``A_k`` the diagonal blocks and ``C_k`` the coupling of node ``k`` to ``k − 1``,
+    the Schur blocks ``S_k = A_k − C_k S_{k−1}⁻¹ C_kᵀ`` are what the scalar LDLᵀ without
+    pivoting leaves of each node, so their own pivots (``S₀₀``, ``det S / S₀₀``) are its
+    pivots, and ``s = Σ y_kᵀ S_k⁻¹ y_k`` with ``y_k = J_k − C_k S_{k−1}⁻¹ y_{k−1}``."""
+    theta = ca.MX.sym("theta", n_seg + 1)
+    lam, par = ca.MX.sym("lam", 2), ca.MX.sym("par", 2)
+    inv_h, b, grav = ca.MX.sym("ih", n_seg), ca.MX.sym("b", n_seg + 1), ca.MX.sym("g", n_seg + 1)
     mapped = _map_element(n_seg)
     (hel,) = mapped.call([theta[:-1].T, theta[1:].T, inv_h.T, ca.repmat(par[1], 1, n_seg)])
-    size = 2 * (n_seg + 1)
-    band = [[ca.SX(0.0) for _ in range(size)] for _ in range(4)]  # band[r][j] = H[j + r, j]
-    for k in range(n_seg):
-        for i, j in _PAIRS:
-            band[i - j][2 * k + j] += hel[i, 4 * k + j]
-    for j in range(n_seg + 1):
-        ux, uz = lam[0] * b[j], par[0] * grav[j] + lam[1] * b[j]
-        cos, sin = ca.cos(theta[j]), ca.sin(theta[j])
-        band[1][2 * j] += 0.5 * (uz * cos - ux * sin)
-        band[0][2 * j + 1] -= ux * cos + uz * sin
-    n = size - 4  # the clamped first and last nodes are not unknowns
-    low: dict[tuple[int, int], ca.SX] = {}
-    piv: list[ca.SX] = []
-    for j in range(n):  # banded LDLᵀ of the unknowns' block (banded_lapack._pivot_graph)
-        dj = band[0][j + 2]
-        for k in range(max(0, j - 3), j):
-            dj = dj - low[j, k] ** 2 * piv[k]
-        piv.append(dj)
-        for i in range(j + 1, min(n, j + 4)):
-            acc = band[i - j][j + 2]
-            for k in range(max(0, i - 3), j):
-                acc = acc - low[i, k] * low[j, k] * piv[k]
-            low[i, j] = acc / dj
-    # J: δt_y = c at node i, weight b_i (out_of_plane_band); s = J L⁻ᵀ D⁻¹ L⁻¹ Jᵀ
-    jac = [b[1 + i // 2] if i % 2 else ca.SX(0.0) for i in range(n)]
-    z: list[ca.SX] = []
-    for i in range(n):
-        acc = jac[i]
-        for k in range(max(0, i - 3), i):
-            acc = acc - low[i, k] * z[k]
-        z.append(acc)
-    schur = sum(z[i] * z[i] / piv[i] for i in range(n))
+    # element k's Hessian H_k[i, j] (local unknowns a_k, c_k, a_{k+1}, c_{k+1}) at row 4j + i
+    elem = ca.reshape(hel, 16, n_seg)
+
+    def entry(i: int, j: int, first: int, stop: int) -> ca.MX:
+        return elem[4 * j + i, first:stop]
+
+    free = slice(1, n_seg)  # the free nodes 1 … N−1
+    ux = lam[0] * b[free].T
+    uz = par[0] * grav[free].T + lam[1] * b[free].T
+    cos, sin = ca.cos(theta[free].T), ca.sin(theta[free].T)
+    # node k's block: the second node of element k − 1, the first of element k, and the
+    # node terms u·t(ω) of out_of_plane_band
+    a_aa = entry(2, 2, 0, n_seg - 1) + entry(0, 0, 1, n_seg)
+    a_ca = entry(3, 2, 0, n_seg - 1) + entry(1, 0, 1, n_seg) + 0.5 * (uz * cos - ux * sin)
+    a_cc = entry(3, 3, 0, n_seg - 1) + entry(1, 1, 1, n_seg) - (ux * cos + uz * sin)
+    # node k's coupling to node k − 1 (element k − 1); none for node 1 (node 0 is clamped)
+    first = ca.DM([[0.0] + [1.0] * (n_seg - 2)])
+    coupling = [first * entry(2 + r, c, 0, n_seg - 1) for r in range(2) for c in range(2)]
+    rows = ca.vertcat(a_aa, a_ca, a_cc, *coupling, b[free].T)
+    step = _schur_step()
+    fold = step.mapaccum("oop_fold", n_seg - 1)
+    state0 = ca.DM([1.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    states, pivots = fold(state0, rows)
     inputs = [theta, lam, par, inv_h, b, grav]
-    return ca.Function("oop_check", inputs, [ca.vertcat(*piv), schur])
+    outputs = [ca.reshape(pivots, 2 * (n_seg - 1), 1), states[5, n_seg - 2]]
+    return ca.Function("oop_check", inputs, outputs)
+
+
+@lru_cache(maxsize=1)
+def _schur_step() -> ca.Function:
+    """One node of :func:`_check_graph`'s loop: ``(state, row) -> (state', pivots (2))``,
+    ``state`` = (S₀₀, S₁₀, S₁₁, y_a, y_c, s) of the previous node, ``row`` = (A₀₀, A₁₀, A₁₁,
+    C₀₀, C₀₁, C₁₀, C₁₁, b_k) of this one (``J_k`` = (0, b_k): ``δt_y = c``)."""
+    state, row = ca.SX.sym("state", 6), ca.SX.sym("row", 8)
+    p00, p10, p11, ya, yc, acc = (state[i] for i in range(6))
+    c00, c01, c10, c11 = (row[3 + i] for i in range(4))
+    det = p00 * p11 - p10 * p10
+    # W = C S⁻¹ (S symmetric): S⁻¹ = [[p11, −p10], [−p10, p00]] / det
+    w00, w01 = (c00 * p11 - c01 * p10) / det, (c01 * p00 - c00 * p10) / det
+    w10, w11 = (c10 * p11 - c11 * p10) / det, (c11 * p00 - c10 * p10) / det
+    s00 = row[0] - (w00 * c00 + w01 * c01)
+    s10 = row[1] - (w10 * c00 + w11 * c01)
+    s11 = row[2] - (w10 * c10 + w11 * c11)
+    y0 = -(w00 * ya + w01 * yc)
+    y1 = row[7] - (w10 * ya + w11 * yc)
+    d0 = s00
+    l10 = s10 / d0
+    d1 = s11 - l10 * s10
+    # yᵀ S⁻¹ y by the node's own LDLᵀ: z = L⁻¹ y, Σ z²/d
+    z1 = y1 - l10 * y0
+    acc_next = acc + y0 * y0 / d0 + z1 * z1 / d1
+    return ca.Function(
+        "oop_step", [state, row], [ca.vertcat(s00, s10, s11, y0, y1, acc_next), ca.vertcat(d0, d1)]
+    )
 
 
 def _mass_scaled(

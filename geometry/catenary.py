@@ -1,0 +1,110 @@
+"""Cold start of heavy planar segments: the catenary with clamp boundary layers (issue 21).
+
+A heavy cable (``Π = wL³/EI`` large) is a chain away from its clamps: with bending
+neglected the planar equilibrium of unit length through the origin and the chord
+``(Δx, Δz)`` is the catenary, whose tangent angle is ``θ(s) = atan((s − s₀)/a)`` in arc
+length (``s₀`` the lowest point, ``a`` the ratio of the horizontal tension to the weight),
+with ``2a·sinh(Δx/2a) = √(1 − Δz²)`` and ``s₀ = a·sinh(x₀/a)``,
+``x₀ = Δx/2 − a·atanh(Δz)``. The end force is the chain's: the multipliers of the planar
+end constraint are ``λ = (−Π a, Π (s₀ − 1))`` (:func:`geometry.planar.solve_planar_segment`
+minimises ``E + λ·c``).
+
+Bending matters in the boundary layers of width ``ℓ = T^(-1/2)`` (``T`` the tension there,
+``Π·√(a² + s²)``) at the clamps, where the angle goes from the clamp angle to the chain's:
+the guess adds ``δθ·exp(−s/ℓ)`` at each end (the linearised layer). The layers move the end
+of the curve by about ``ℓ·δθ``; the catenary is refitted to the chord corrected by that
+miss (:data:`FIT_ROUNDS` times). On the heavy bench cases of ``bench/shape.py`` (w L³/EI
+100–1000) Newton then takes 4 iterations where it takes 5 from the Bézier curve of
+:mod:`geometry.guess` (the multipliers do most of it), and the guess is a few numpy
+operations where the Bézier curve's compiled length search is the largest function a cold
+planar solve calls.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from geometry.mesh import Mesh
+from geometry.rotations import Array
+
+HEAVY_GRAVITY_NUMBER = 100.0
+"""Smallest ``Π`` whose cold planar solve starts from the catenary (below it, the Bézier
+curve of :mod:`geometry.guess`)."""
+MIN_SPAN = 0.2
+"""Smallest horizontal chord (units of L) with a catenary guess: a nearly vertical chord
+hangs as a folded chain, which the catenary (``a → 0``) does not describe."""
+MAX_LAYER_TURN = 0.75 * math.pi
+"""Largest turn [rad] of a boundary layer (clamp angle against the chain's end angle) with
+a catenary guess: beyond it the layer may wind either way, and which equilibrium Newton
+reaches would depend on the guess (the Bézier curve's is kept)."""
+FIT_ROUNDS = 1
+"""Refits of the catenary to the chord corrected by the boundary layers' miss."""
+_MAX_ROOT_STEPS = 60
+
+
+def catenary_parameter(span: float, rise: float) -> float:
+    """``a > 0`` with ``2a·sinh(span/2a) = √(1 − rise²)`` (``span > 0``, ``span² + rise² <
+    1``): Newton on ``u = span/2a`` for ``sinh(u)/u = r``, which is convex in ``u``, from
+    above the root (monotone)."""
+    r = math.sqrt(1.0 - rise * rise) / span
+    # near the root: of 1 + u²/6 = r (nearly taut), of e^u/2u = r (slack); a start below
+    # the root costs one step (it lands above)
+    u = math.sqrt(6.0 * (r - 1.0)) if r < 3.0 else math.log(2.0 * r * math.log(2.0 * r))
+    u = max(u, 1e-8)
+    for _ in range(_MAX_ROOT_STEPS):
+        f = math.sinh(u) / u - r
+        slope = (u * math.cosh(u) - math.sinh(u)) / (u * u)
+        nxt = u - f / slope if slope > 0.0 else 0.5 * u
+        if not nxt > 0.0:
+            nxt = 0.5 * u
+        if abs(nxt - u) <= 1e-14 * u:
+            u = nxt
+            break
+        u = nxt
+    return span / (2.0 * u)
+
+
+def _layered(
+    th0: float, th1: float, chord: Array, pi_g: float, s: Array
+) -> tuple[Array, Array, float]:
+    """The layered catenary's angles ``(N+1,)`` at ``s``, its multipliers and the larger
+    turn of its two boundary layers [rad]."""
+    span, rise = float(chord[0]), float(chord[1])
+    a = catenary_parameter(span, rise)
+    low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
+    theta = np.arctan((s - low) / a)
+    width0 = (pi_g * math.hypot(a, low)) ** -0.5
+    width1 = (pi_g * math.hypot(a, 1.0 - low)) ** -0.5
+    jump0 = math.remainder(th0 - float(theta[0]), 2.0 * math.pi)
+    jump1 = math.remainder(th1 - float(theta[-1]), 2.0 * math.pi)
+    theta += jump0 * np.exp(-s / width0) + jump1 * np.exp((s - 1.0) / width1)
+    turn = max(abs(jump0), abs(jump1))
+    return theta, np.array([-pi_g * a, pi_g * (low - 1.0)]), turn
+
+
+def catenary_start(
+    th0: float, th1: float, chord: Array, pi_g: float, mesh: Mesh
+) -> tuple[Array, Array] | None:
+    """Node angles ``(N+1,)`` [rad] and multipliers ``(2,)`` of the layered catenary of unit
+    length from the origin to ``chord`` ``(2,)`` (horizontal, z; units of L) between the
+    clamp angles ``th0`` and ``th1``; the angles are continuous and start at ``th0`` modulo
+    2π (the caller fixes the ends). None where the catenary does not apply: a span below
+    :data:`MIN_SPAN` or a boundary layer turning by more than :data:`MAX_LAYER_TURN`. A
+    refitted chord that would leave the unit disc (or fall below the span) is not used."""
+    target = np.asarray(chord, dtype=float)
+    if not (target[0] >= MIN_SPAN and float(target @ target) < 1.0):
+        return None
+    fit = target
+    for _ in range(FIT_ROUNDS):
+        theta, _, turn = _layered(th0, th1, fit, pi_g, mesh.s)
+        if turn > MAX_LAYER_TURN:
+            return None
+        end = mesh.b @ np.stack([np.cos(theta), np.sin(theta)], axis=1)
+        fit = fit + (target - end)
+        if not (fit[0] >= MIN_SPAN and float(fit @ fit) < 1.0):
+            fit = target
+            break
+    theta, lam, turn = _layered(th0, th1, fit, pi_g, mesh.s)
+    return None if turn > MAX_LAYER_TURN else (theta, lam)
