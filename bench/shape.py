@@ -196,12 +196,14 @@ def heavy_row(n: int, seed: int) -> str:
     ours: list[float] = []
     bvp: list[float] = []
     devs: list[float] = []
+    iterations: list[int] = []
     ok = left = 0
     for case in heavy_cases(n, seed):
         shape, t = timed(lambda c=case: solve_segment(c.start, c.end, c.rod))
         ours.append(t)
         ok += shape.success
         left += shape.success and not shape.planar
+        iterations.append(shape.iterations)
         good, t_bvp, dev = bvp_cold(case)
         bvp.append(t_bvp)
         if good:
@@ -211,13 +213,14 @@ def heavy_row(n: int, seed: int) -> str:
     return (f"{'heavy':<8}{'cold, wL3/EI 100-1000':<24}{f'{ok}/{n}':>10} {_stats(ours)}  "
             f"solve_bvp {_stats(bvp)}; speed-up {ratio:.1f}x (target >= 40x); "
             f"max deviation {worst} ({len(devs)}/{n} bvp converged); {left}/{n} "
-            f"unstable out of the plane, solved in 3D")  # fmt: skip
+            f"unstable out of the plane, solved in 3D; median Newton iterations "
+            f"{np.median(iterations):g}")  # fmt: skip
 
 
-def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96)) -> list[str]:
+def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96), repeats: int = 5) -> list[str]:
     """Max position error of the 3D path against N on the Fig. 2 geometry at three weights
-    (w L³/EI 25, 625, 2500) against eq. (12) at 1e-9, and the CPU time of a solve (issue 21
-    item 4: the target is 0.05% of L)."""
+    (w L³/EI 25, 625, 2500) against eq. (12) at 1e-9, and the median CPU time of a cold 3D
+    solve over ``repeats`` (issue 21 item 4; docs/shape-model.md states the target)."""
     a, b = Pose([0.2, 0, 0.3], [1, 0, 0]), Pose([2.7, 0, 1.3], [1, 0, 0])
     s = np.linspace(0, 1, 2001)
     rows = []
@@ -234,7 +237,9 @@ def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96)) -> list[str]:
             opts = SolverOptions(planar=False, segments=n)
             solve_segment(a, b, rod, options=opts)
             wait_for_compiles()
-            shape, t = timed(lambda o=opts, rd=rod: solve_segment(a, b, rd, options=o))
+            runs = [timed(lambda o=opts, rd=rod: solve_segment(a, b, rd, options=o))
+                    for _ in range(repeats)]  # fmt: skip
+            shape, t = runs[0][0], float(np.median([r[1] for r in runs]))
             err = float(np.max(np.linalg.norm(shape.points(5 * s)[:, [0, 2]] - r, axis=1)))
             rows.append(f"{w * 125 / 0.2:>10.0f}{n:>6}{1e3 * err:>10.3f}{100 * err / 5:>10.4f}"
                         f"{1e3 * t:>10.2f}")  # fmt: skip
@@ -379,7 +384,7 @@ def main() -> None:
     for row in scenario_caches():
         print(row)
     if args.resolution:
-        print(f"{'wL3/EI':>10}{'N':>6}{'err mm':>10}{'err %L':>10}{'cpu ms':>10}  (3D path)")
+        print(f"{'wL3/EI':>10}{'N':>6}{'err mm':>10}{'err %L':>10}{'med ms':>10}  (3D path)")
         for row in resolution_rows():
             print(row)
     err_p, err_3, zmin = fig2_accuracy()

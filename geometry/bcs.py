@@ -46,6 +46,20 @@ def _trapezoid_end(s: Array, tangents: Array) -> Array:
     return np.asarray(b @ tangents, dtype=float)
 
 
+def _end_miss(sol: CanonicalSolution, chord: Array) -> float:
+    """Largest component of ``end − chord``, the end ``Σ_j b_j t_j`` from the node tangents;
+    a planar solution's from its angles (the same sum, ``Σ_k h_k (t_k + t_{k+1})/2``, in the
+    plane: its y component is 0)."""
+    if sol.theta is None:
+        end = _trapezoid_end(sol.s, _node_tangents(sol))
+        return float(np.max(np.abs(end - chord)))
+    th = sol.theta
+    t = np.array([np.cos(th), np.sin(th)])
+    end_x, end_z = (0.5 * ((t[:, :-1] + t[:, 1:]) @ np.diff(sol.s))).tolist()
+    cx, cy, cz = (float(v) for v in chord)
+    return max(abs(end_x - cx), abs(cy), abs(end_z - cz))
+
+
 def _node_tangents(sol: CanonicalSolution) -> Array:
     if sol.theta is not None:  # planar: the angles, without placing the frames
         th = sol.theta
@@ -80,8 +94,7 @@ def bc_miss(sol: CanonicalSolution, can: Canonical) -> tuple[float, str]:
     first, last = _end_frames(sol, can.q0)
     misses = [("start frame", frame_angle(first, can.q0))]
     if can.chord is not None and can.q1 is not None:
-        end = _trapezoid_end(sol.s, _node_tangents(sol))
-        misses.append(("end position", float(np.max(np.abs(end - can.chord)))))
+        misses.append(("end position", _end_miss(sol, can.chord)))
         misses.append(("end frame", frame_angle(last, can.q1)))
     elif sol.theta is not None:
         # free end: the discrete moment balance of the last node, (θ_N − θ_{N−1})/h_N

@@ -118,17 +118,26 @@ def out_of_plane_stable(
     LAPACK."""
     if not free_end:
         pivots, schur = _check_function(mesh.n_segments)(
-            theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
+            theta, lam, np.array((pi_g, gamma)), _inverse_h(mesh), mesh.b, mesh.gravity
         )
-        if not (np.all(np.isfinite(pivots)) and np.all(pivots != 0.0)):
+        # a zero pivot (singular) or a non-finite one: its absolute value is not in (0, inf)
+        if not 0.0 < float(np.abs(pivots).min()) < np.inf:
             return None
         # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
-        return int(np.sum(pivots < 0)) + int(schur[0] > 0) - 1 == 0
+        return int(np.count_nonzero(pivots < 0)) + int(schur[0] > 0) - 1 == 0
     band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
     try:
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
+
+
+@lru_cache(maxsize=64)
+def _inverse_h(mesh: Mesh) -> Array:
+    """``1/h`` ``(N,)`` of a mesh (meshes are cached and read-only: computed once)."""
+    out = 1.0 / mesh.h
+    out.setflags(write=False)
+    return out
 
 
 @lru_cache(maxsize=8)

@@ -182,6 +182,31 @@ def test_discretisation_converges_at_second_order(fig2_reference: object) -> Non
     assert 3.0 < err[0] / err[1] < 5.0
 
 
+def _fig2_error_3d(reference: object, segments: int) -> float:
+    s = np.linspace(0, 1, 1001)
+    ref = reference.points(s)  # type: ignore[attr-defined]
+    opts = SolverOptions(planar=False, segments=segments)
+    shape = solve_segment(FIG2_A, FIG2_B, FIG2_ROD, options=opts)
+    assert shape.success and not shape.planar
+    return float(np.max(np.linalg.norm(shape.points(5.0 * s)[:, [0, 2]] - ref, axis=1)))
+
+
+def test_the_3d_path_meets_its_stated_resolution(fig2_reference: object) -> None:
+    # docs/shape-model.md, "Resolution of the 3D path": at the default N the 3D path is
+    # within 0.1 % of L of eq. (12) on the Fig. 2 geometry (0.076 % measured at w L³/EI 625)
+    assert SolverOptions().segments == 48
+    assert _fig2_error_3d(fig2_reference, 48) <= 1e-3 * FIG2_ROD.length
+
+
+@pytest.mark.slow
+def test_the_3d_path_error_falls_as_n_squared(fig2_reference: object) -> None:
+    # the rule of docs/shape-model.md: error ≈ 0.084 % L · (48/N)² (the worst of w L³/EI
+    # 25–2500), so N = 64 meets 0.05 % of L
+    err48, err64 = _fig2_error_3d(fig2_reference, 48), _fig2_error_3d(fig2_reference, 64)
+    assert err64 <= 5e-4 * FIG2_ROD.length
+    assert 0.8 * (64 / 48) ** 2 <= err48 / err64 <= 1.2 * (64 / 48) ** 2
+
+
 # --- symmetries and paths ---------------------------------------------------------------
 
 

@@ -177,3 +177,49 @@ def test_the_fused_check_counts_as_the_lapack_inertia() -> None:
         assert out_of_plane_stable(theta, lam, pi_g, gamma, mesh) is reference
         verdicts.append(reference)
     assert 5 <= sum(verdicts) <= 55
+
+
+def test_the_looped_check_has_the_pivots_of_the_dense_ldl() -> None:
+    # the compiled check is a loop over 2 × 2 Schur blocks of the nodes: its pivots are those
+    # of the scalar LDLᵀ without pivoting of the dense H_⊥, and s = J H_⊥⁻¹ Jᵀ
+    from geometry.outofplane import _check_function
+
+    rng = np.random.default_rng(1)
+    mesh = make_mesh(24, 0.3)
+    for _ in range(20):
+        theta = rng.normal(0, 0.3) + rng.normal(0, 0.3) * np.sin(np.pi * mesh.s * rng.uniform(1, 3))
+        lam = rng.normal(0, 30, 2)
+        pi_g, gamma = 10 ** rng.uniform(-2, 2), rng.uniform(0.3, 1.5)
+        pivots, schur = _check_function(24)(
+            theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
+        )
+        band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
+        n = band.shape[1]
+        dense = np.zeros((n, n))
+        for r in range(band.shape[0]):
+            for j in range(n - r):
+                dense[j + r, j] = dense[j, j + r] = band[r, j]
+        reference = []
+        work = dense.copy()
+        for j in range(n):
+            reference.append(work[j, j])
+            work[j + 1 :, j + 1 :] -= np.outer(work[j + 1 :, j], work[j, j + 1 :]) / work[j, j]
+        assert pivots == pytest.approx(reference, rel=1e-8, abs=1e-10 * np.abs(reference).max())
+        exact = float((jac @ np.linalg.solve(dense, jac.T)).item())
+        assert float(schur[0]) == pytest.approx(exact, rel=1e-8, abs=1e-12)
+
+
+def test_the_compiled_check_is_a_loop_not_unrolled() -> None:
+    # its generated C grows with the element count only through the loop bounds (32 kB at
+    # N = 80); the unrolled LDLᵀ it replaced was 487 kB of C at N = 80 and 242 kB at N = 40
+    # (250 kB compiled: a cold solve spent more time fetching it than running it)
+    import casadi as ca
+
+    from geometry.outofplane import _check_graph
+
+    sizes = []
+    for n in (40, 80):
+        gen = ca.CodeGenerator("oop_check_size")
+        gen.add(_check_graph(n))
+        sizes.append(len(gen.dump()))
+    assert sizes[1] < 1.2 * sizes[0] and sizes[1] < 100_000

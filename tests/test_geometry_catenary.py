@@ -1,0 +1,117 @@
+"""The cold start of heavy planar segments (issue 21, item 5): the layered catenary against its
+closed form and the chain's end force, and the equilibria it leads to against those of the
+Bézier start."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import geometry.canonical_solve as canonical_solve
+from geometry import Pose, RodParams, SolverOptions, solve_segment
+from geometry.canonical import canonicalize
+from geometry.catenary import (
+    MAX_LAYER_TURN,
+    MIN_SPAN,
+    _layered,
+    catenary_parameter,
+    catenary_start,
+)
+from geometry.mesh import make_mesh
+from geometry.newton import NewtonOptions
+from geometry.planar import solve_planar_segment
+from geometry.transfer import planar_data
+
+IN_PLANE = SolverOptions(out_of_plane=False)
+
+
+@pytest.mark.parametrize(("span", "rise"), [(0.5, 0.1), (0.9, -0.3), (0.25, 0.6), (0.3, -0.9)])
+def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: float) -> None:
+    a = catenary_parameter(span, rise)
+    assert 2 * a * math.sinh(span / (2 * a)) == pytest.approx(math.sqrt(1 - rise**2), abs=1e-12)
+    # its tangent angles, integrated by arc length without layers (clamp angles = the chain's)
+    s = np.linspace(0.0, 1.0, 20001)
+    low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
+    theta = np.arctan((s - low) / a)
+    th, lam, turn = _layered(float(theta[0]), float(theta[-1]), np.array([span, rise]), 1e3, s)
+    assert turn == pytest.approx(0.0, abs=1e-12) and np.allclose(th, theta)
+    end = np.trapezoid(np.stack([np.cos(th), np.sin(th)], axis=1), s, axis=0)
+    assert end == pytest.approx([span, rise], abs=1e-8)
+    # the lowest point is where the tangent is horizontal, and it is the lowest
+    z = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s) * (np.sin(th[1:]) + np.sin(th[:-1])))])
+    if 0.0 < low < 1.0:
+        assert abs(s[np.argmin(z)] - low) <= 1e-4
+
+
+def test_the_catenary_multipliers_are_the_end_force_of_a_heavy_cable() -> None:
+    # a very heavy cable between clamps along the chain's own end angles is the chain up to
+    # O(Π^-½): the planar equilibrium's end force (its multipliers) is the catenary's
+    span, rise, pi_g = 0.6, 0.2, 1e5
+    a = catenary_parameter(span, rise)
+    low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
+    th0, th1 = math.atan(-low / a), math.atan((1 - low) / a)
+    mesh = make_mesh(400, 0.8)
+    found = catenary_start(th0, th1, np.array([span, rise]), pi_g, mesh)
+    assert found is not None
+    theta, lam = found
+    sol = solve_planar_segment(
+        theta, np.array([span, rise]), pi_g, mesh, None, NewtonOptions(step_tol=1e-10)
+    )
+    assert sol.result.converged and sol.result.stable
+    assert sol.lam == pytest.approx(lam, rel=2e-2)
+    assert np.max(np.abs(sol.theta - theta)) < 2e-2
+
+
+def test_the_catenary_is_not_used_where_it_does_not_apply() -> None:
+    mesh = make_mesh(80, 0.5)
+    # a nearly vertical chord, and a clamp turned back against the chain
+    assert catenary_start(0.0, 0.0, np.array([0.5 * MIN_SPAN, -0.9]), 300.0, mesh) is None
+    a = catenary_parameter(0.5, 0.0)
+    chain0 = math.atan(-0.25 / a)  # the chain's start angle (lowest point at s = ½)
+    back = chain0 + 0.9 * math.pi
+    assert back - chain0 > MAX_LAYER_TURN
+    assert catenary_start(back, -chain0, np.array([0.5, 0.0]), 300.0, mesh) is None
+    assert catenary_start(chain0 + 0.5, -chain0, np.array([0.5, 0.0]), 300.0, mesh) is not None
+    # a light cable keeps the Bézier start (the catenary is no guess without the weight)
+    light = RodParams(1.0, 1.0, 0.8, 50.0)  # w L³/EI = 50
+    can = canonicalize(Pose([0, 0, 1], [1, 0, 0]), Pose([0.6, 0, 1], [1, 0, 0]), light)
+    angles = planar_data(can)
+    assert angles is not None
+    assert canonical_solve._catenary_start(can, None, mesh, angles) is None
+
+
+def _heavy_cases(n: int, seed: int) -> list[tuple[Pose, Pose, RodParams]]:
+    """Planar BCs of heavy cables (w L³/EI 100–1000, as bench/shape.py's heavy row)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        length, ei = rng.uniform(2.0, 6.0), 10 ** rng.uniform(-1.3, -0.3)
+        rod = RodParams(length, ei, 0.75 * ei, 10 ** rng.uniform(2, 3) * ei / length**3)
+        phi = rng.uniform(-0.6, 0.6)
+        chord = rng.uniform(0.3, 0.8) * length * np.array([math.cos(phi), 0.0, math.sin(phi)])
+        th0, th1 = rng.uniform(-0.8, 0.8, 2)
+        start = Pose([0, 0, 2], [math.cos(th0), 0, math.sin(th0)])
+        end = Pose(np.array([0, 0, 2]) + chord, [math.cos(th1), 0, math.sin(th1)])
+        out.append((start, end, rod))
+    return out
+
+
+def test_heavy_cold_solves_from_the_catenary_reach_the_bezier_equilibrium(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    cases = _heavy_cases(24, 3)
+    new = [solve_segment(*case, options=IN_PLANE) for case in cases]
+    monkeypatch.setattr(canonical_solve, "HEAVY_GRAVITY_NUMBER", math.inf)
+    old = [solve_segment(*case, options=IN_PLANE) for case in cases]
+    same = 0
+    for (_, _, rod), a, b in zip(cases, new, old, strict=True):
+        assert a.success and a.stable and b.success and b.stable
+        s = np.linspace(0.0, rod.length, 101)
+        if np.max(np.abs(a.points(s) - b.points(s))) <= 1e-5 * rod.length:
+            same += 1
+        else:  # another equilibrium (1 of these 24): a lower-energy one
+            assert a.energy < b.energy
+    assert same >= 0.9 * len(cases)
+    assert np.median([a.iterations for a in new]) < np.median([b.iterations for b in old])
