@@ -67,21 +67,22 @@ def catenary_parameter(span: float, rise: float) -> float:
 
 
 def _layered(
-    th0: float, th1: float, chord: Array, pi_g: float, s: Array
-) -> tuple[Array, Array, float]:
-    """The layered catenary's angles ``(N+1,)`` at ``s``, its multipliers and the larger
-    turn of its two boundary layers [rad]."""
-    span, rise = float(chord[0]), float(chord[1])
+    th0: float, th1: float, span: float, rise: float, pi_g: float, s: Array
+) -> tuple[Array, float, float] | None:
+    """The layered catenary's angles ``(N+1,)`` at ``s`` to the chord ``(span, rise)``, its
+    ``a`` and lowest point ``s₀``; None when a boundary layer turns by more than
+    :data:`MAX_LAYER_TURN`."""
     a = catenary_parameter(span, rise)
     low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
-    theta = np.arctan((s - low) / a)
-    width0 = (pi_g * math.hypot(a, low)) ** -0.5
-    width1 = (pi_g * math.hypot(a, 1.0 - low)) ** -0.5
-    jump0 = math.remainder(th0 - float(theta[0]), 2.0 * math.pi)
-    jump1 = math.remainder(th1 - float(theta[-1]), 2.0 * math.pi)
-    theta += jump0 * np.exp(-s / width0) + jump1 * np.exp((s - 1.0) / width1)
-    turn = max(abs(jump0), abs(jump1))
-    return theta, np.array([-pi_g * a, pi_g * (low - 1.0)]), turn
+    jump0 = math.remainder(th0 - math.atan(-low / a), 2.0 * math.pi)
+    jump1 = math.remainder(th1 - math.atan((1.0 - low) / a), 2.0 * math.pi)
+    if max(abs(jump0), abs(jump1)) > MAX_LAYER_TURN:
+        return None
+    theta = np.arctan((s - low) * (1.0 / a))
+    # the layers' widths T^-½, T = Π·√(a² + (s − s₀)²) the chain's tension at each end
+    theta += jump0 * np.exp(s * -math.sqrt(pi_g * math.hypot(a, low)))
+    theta += jump1 * np.exp((s - 1.0) * math.sqrt(pi_g * math.hypot(a, 1.0 - low)))
+    return theta, a, low
 
 
 def catenary_start(
@@ -93,18 +94,21 @@ def catenary_start(
     2π (the caller fixes the ends). None where the catenary does not apply: a span below
     :data:`MIN_SPAN` or a boundary layer turning by more than :data:`MAX_LAYER_TURN`. A
     refitted chord that would leave the unit disc (or fall below the span) is not used."""
-    target = np.asarray(chord, dtype=float)
-    if not (target[0] >= MIN_SPAN and float(target @ target) < 1.0):
+    span, rise = float(chord[0]), float(chord[1])
+    if not (span >= MIN_SPAN and span * span + rise * rise < 1.0):
         return None
-    fit = target
+    fit_span, fit_rise = span, rise
     for _ in range(FIT_ROUNDS):
-        theta, _, turn = _layered(th0, th1, fit, pi_g, mesh.s)
-        if turn > MAX_LAYER_TURN:
+        first = _layered(th0, th1, fit_span, fit_rise, pi_g, mesh.s)
+        if first is None:
             return None
-        end = mesh.b @ np.stack([np.cos(theta), np.sin(theta)], axis=1)
-        fit = fit + (target - end)
-        if not (fit[0] >= MIN_SPAN and float(fit @ fit) < 1.0):
-            fit = target
+        end_x, end_z = float(mesh.b @ np.cos(first[0])), float(mesh.b @ np.sin(first[0]))
+        fit_span, fit_rise = fit_span + span - end_x, fit_rise + rise - end_z
+        if not (fit_span >= MIN_SPAN and fit_span * fit_span + fit_rise * fit_rise < 1.0):
+            fit_span, fit_rise = span, rise
             break
-    theta, lam, turn = _layered(th0, th1, fit, pi_g, mesh.s)
-    return None if turn > MAX_LAYER_TURN else (theta, lam)
+    found = _layered(th0, th1, fit_span, fit_rise, pi_g, mesh.s)
+    if found is None:
+        return None
+    theta, a, low = found
+    return theta, np.array([-pi_g * a, pi_g * (low - 1.0)])

@@ -35,8 +35,10 @@ def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: flo
     s = np.linspace(0.0, 1.0, 20001)
     low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
     theta = np.arctan((s - low) / a)
-    th, lam, turn = _layered(float(theta[0]), float(theta[-1]), np.array([span, rise]), 1e3, s)
-    assert turn == pytest.approx(0.0, abs=1e-12) and np.allclose(th, theta)
+    found = _layered(float(theta[0]), float(theta[-1]), span, rise, 1e3, s)
+    assert found is not None
+    th = found[0]
+    assert np.allclose(th, theta, atol=1e-12)  # no layers: the clamps are the chain's
     end = np.trapezoid(np.stack([np.cos(th), np.sin(th)], axis=1), s, axis=0)
     assert end == pytest.approx([span, rise], abs=1e-8)
     # the lowest point is where the tangent is horizontal, and it is the lowest
