@@ -370,7 +370,7 @@ def main() -> None:
         f"success: cold {cold_ok}/{n_all}, warm {warm_ok}/{n_all}; solve_bvp "
         f"{counts['planar'][5]}/{counts['planar'][0]} (converged and within 1% L of ours)"
     )
-    print(heavy_row(max(6, args.cases // 5), args.seed + 2))
+    print(heavy_row(max(12, 2 * args.cases // 3), args.seed + 2))
     print(f"native (compiled) functions: {compiled_status()}")
     dev = np.array(warm_dev)
     print(f"warm re-solve vs cold solve of the moved BC: median max difference {np.median(dev):.1e}"
