@@ -3,8 +3,8 @@
 format: dlotamp-problem/1
 name: infeasible-1
 clamps:
-  - {id: kc1r1, pose: {position: [2.2145, 0.0, -0.3619], tangent: [1.0, 0.0, 0.0]}}
-  - {id: kc2r1, pose: {position: [2.2145, 0.2545, -0.3619], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc1r1, pose: {position: [2.2144, 0.0, -0.3619], tangent: [1.0, 0.0, 0.0]}}
+  - {id: kc2r1, pose: {position: [2.2144, 0.2545, -0.3619], tangent: [1.0, 0.0, 0.0]}}
 cables:
   - id: c1
     length: 5.5363
@@ -28,8 +28,8 @@ cables:
       - {s: 5.5363, pose: {position: [4.429, 0.2545, 1.0], tangent: [1.0, 0.0, 0.0]}}
 manipulators:
   - id: m1
-    pose: {position: [2.2459, -0.3, -0.1619], tangent: [1.0, 0.0, 0.0]}
-    reach: {center: [2.2459, -0.3, -0.1619], radius: 0.4949}
+    pose: {position: [2.2458, -0.3, -0.1619], tangent: [1.0, 0.0, 0.0]}
+    reach: {center: [2.2458, -0.3, -0.1619], radius: 0.4949}
 interlinks: []
 metadata:
   family: infeasible
