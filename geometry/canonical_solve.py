@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from geometry.canonical import Canonical, CanonicalSolution, total_twist
-from geometry.catenary import HEAVY_GRAVITY_NUMBER, catenary_start
+from geometry.catenary import heavy_start
 from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
@@ -79,7 +79,7 @@ def solve_canonical_segment(
     if angles is not None:
         mesh = make_mesh(opts.planar_segments, grading)
         newton = _newton_options(opts, True)
-        heavy = _catenary_start(can, guess, mesh, angles)
+        heavy = None if guess is not None else heavy_start(can, mesh, angles)
         sol = None if heavy is None else _planar_segment(can, heavy, False, mesh, angles, newton)
         if sol is None or not sol.converged or sol.stable is False:
             # light, warm, or the catenary did not lead to a stable equilibrium: the
@@ -322,27 +322,6 @@ def _planar_start(
     theta[-1] = _nearest(theta[-1], a1[0])
     lam3 = guess_lam(guess, can)
     return theta, None if lam3 is None else lam3[[0, 2]]
-
-
-def _catenary_start(
-    can: Canonical, guess: Shape | None, mesh: Mesh, angles: PlanarAngles
-) -> tuple[Array, Array] | None:
-    """The planar Newton's cold start of a heavy segment (Π >= ``HEAVY_GRAVITY_NUMBER``):
-    the layered catenary of :mod:`geometry.catenary` meeting the end angles, and its
-    multipliers; None for a warm or light solve and where the catenary does not apply."""
-    if guess is not None or can.pi_g < HEAVY_GRAVITY_NUMBER:
-        return None
-    assert can.chord is not None
-    a0, a1 = angles
-    chord2 = np.array([can.chord[0], can.chord[2]])
-    found = catenary_start(a0[0], a1[0], chord2, can.pi_g, mesh)
-    if found is None:
-        return None
-    theta, lam = found
-    theta += a0[0] - theta[0]
-    theta[0] = a0[0]
-    theta[-1] = _nearest(theta[-1], a1[0])
-    return theta, lam
 
 
 def _planar_segment(

@@ -26,8 +26,10 @@ import math
 
 import numpy as np
 
+from geometry.canonical import Canonical
 from geometry.mesh import Mesh
 from geometry.rotations import Array
+from geometry.transfer import PlanarAngles
 
 HEAVY_GRAVITY_NUMBER = 100.0
 """Smallest ``Π`` whose cold planar solve starts from the catenary (below it, the Bézier
@@ -112,3 +114,22 @@ def catenary_start(
         return None
     theta, a, low = found
     return theta, np.array([-pi_g * a, pi_g * (low - 1.0)])
+
+
+def heavy_start(can: Canonical, mesh: Mesh, angles: PlanarAngles) -> tuple[Array, Array] | None:
+    """The planar Newton's cold start of the canonical segment ``can`` with end angles
+    ``angles`` when it is heavy (``Π >= HEAVY_GRAVITY_NUMBER``): :func:`catenary_start`
+    meeting the end angles exactly (the end one on its winding nearest to the chain's), and
+    its multipliers; None for a light segment and where the catenary does not apply."""
+    if can.pi_g < HEAVY_GRAVITY_NUMBER:
+        return None
+    assert can.chord is not None
+    (th0, _), (th1, _) = angles
+    found = catenary_start(th0, th1, np.array([can.chord[0], can.chord[2]]), can.pi_g, mesh)
+    if found is None:
+        return None
+    theta, lam = found
+    theta += th0 - theta[0]
+    theta[0] = th0
+    theta[-1] += math.remainder(th1 - theta[-1], 2.0 * math.pi)
+    return theta, lam

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-import geometry.canonical_solve as canonical_solve
+import geometry.catenary as catenary
 from geometry import Pose, RodParams, SolverOptions, solve_segment
 from geometry.canonical import canonicalize
 from geometry.catenary import (
@@ -81,7 +81,7 @@ def test_the_catenary_is_not_used_where_it_does_not_apply() -> None:
     can = canonicalize(Pose([0, 0, 1], [1, 0, 0]), Pose([0.6, 0, 1], [1, 0, 0]), light)
     angles = planar_data(can)
     assert angles is not None
-    assert canonical_solve._catenary_start(can, None, mesh, angles) is None
+    assert catenary.heavy_start(can, mesh, angles) is None
 
 
 def _heavy_cases(n: int, seed: int) -> list[tuple[Pose, Pose, RodParams]]:
@@ -105,7 +105,7 @@ def test_heavy_cold_solves_from_the_catenary_reach_the_bezier_equilibrium(
 ) -> None:
     cases = _heavy_cases(24, 3)
     new = [solve_segment(*case, options=IN_PLANE) for case in cases]
-    monkeypatch.setattr(canonical_solve, "HEAVY_GRAVITY_NUMBER", math.inf)
+    monkeypatch.setattr(catenary, "HEAVY_GRAVITY_NUMBER", math.inf)
     old = [solve_segment(*case, options=IN_PLANE) for case in cases]
     same = 0
     for (_, _, rod), a, b in zip(cases, new, old, strict=True):
