@@ -332,12 +332,20 @@ def _planar_segment(
     angles: PlanarAngles,
     newton: NewtonOptions,
 ) -> CanonicalSolution:
-    """Planar Newton from ``start`` (angles, or angles and multipliers); ``cold`` allows
-    the other winding of the end angle when it fails."""
+    """Planar Newton from ``start`` (angles, or angles and multipliers); ``cold`` continues
+    it once by as many iterations when it stops at its limit, then allows the other winding
+    of the end angle when it still fails."""
     assert can.chord is not None
     theta, lam = start if isinstance(start, tuple) else (start, None)
     chord2 = np.array([can.chord[0], can.chord[2]])
     sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
+    if not sol.result.converged and cold and sol.result.iterations >= newton.max_iter:
+        # a slow descent (a nearly taut rod) is not a wrong winding: the other winding
+        # converges there onto a kink of one element-sized loop (issue 21's chain-102)
+        more = solve_planar_segment(sol.theta.copy(), chord2, can.pi_g, mesh, sol.lam, newton)
+        if more.result.converged:
+            iterations = sol.result.iterations + more.result.iterations
+            sol = replace(more, result=replace(more.result, iterations=iterations))
     if not sol.result.converged and cold:
         # the other winding of the end angle (the guess curve's may be the hard one)
         wind = 2 * np.pi if theta[-1] < theta[-2] else -2 * np.pi

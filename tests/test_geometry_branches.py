@@ -143,3 +143,21 @@ def test_a_cold_solve_keeps_the_lowest_energy_stable_twist_branch() -> None:
     moved = Pose(T_END.position + [0.01, 0, 0], T_END.tangent, T_END.roll)
     warm = solve_segment(T_START, moved, ROD_T, one)
     assert warm.success and abs(total_twist(warm._canonical[0].quats) - twist_one) < 0.5
+
+
+def test_a_slow_planar_descent_is_continued_not_wound_into_a_kink() -> None:
+    # issue 21 (found by the suite count, families/chain-102): a light, nearly taut piece
+    # (chord 0.95 L, w L³/EI 0.03) whose cold planar Newton needs 34 iterations; stopped at
+    # 30, the other winding of the end angle converged onto a kink (one element-sized loop,
+    # the end angle wound by 2π, 190× the energy) that the out-of-plane test then rejected
+    start = Pose([0.3775, 0, 1.0585], [1, 0, 0], 0.0)
+    end = Pose([0.76359091, 0, 0.89759911], [0.99298534, 0, -0.11823751], 0.0)
+    rod = RodParams(0.4395, 3.821, 3.0568, 1.2)
+    shape = solve_segment(start, end, rod)
+    assert shape.success and shape.stable and shape.planar
+    full = solve_segment(start, end, rod, options=SolverOptions(planar=False))
+    assert full.success and full.stable
+    assert shape.energy == pytest.approx(full.energy, rel=1e-2)  # the 3D rod's equilibrium
+    tangents = shape.tangents(np.linspace(0, rod.length, 400))
+    angles = np.unwrap(np.arctan2(tangents[:, 2], tangents[:, 0]))
+    assert np.ptp(angles) < 1.0  # no loop
