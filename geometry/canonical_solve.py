@@ -17,6 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from geometry.canonical import Canonical, CanonicalSolution, total_twist
+from geometry.catenary import heavy_start
 from geometry.guess import guess_angles, guess_frames
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
@@ -77,8 +78,14 @@ def solve_canonical_segment(
     grading = opts.grading_for(can.pi_g)
     if angles is not None:
         mesh = make_mesh(opts.planar_segments, grading)
-        start = _planar_start(can, guess, mesh, angles)
-        sol = _planar_segment(can, start, guess is None, mesh, angles, _newton_options(opts, True))
+        newton = _newton_options(opts, True)
+        heavy = None if guess is not None else heavy_start(can, mesh, angles)
+        sol = None if heavy is None else _planar_segment(can, heavy, False, mesh, angles, newton)
+        if sol is None or not sol.converged or sol.stable is False:
+            # light, warm, or the catenary did not lead to a stable equilibrium: the
+            # Bézier curve or the guess
+            start = _planar_start(can, guess, mesh, angles)
+            sol = _planar_segment(can, start, guess is None, mesh, angles, newton)
         if sol.converged:
             return _checked_out_of_plane(can, sol, mesh, angles, opts)
         log.debug("planar segment failed (%s); trying the 3D rod", sol.message)
@@ -325,12 +332,20 @@ def _planar_segment(
     angles: PlanarAngles,
     newton: NewtonOptions,
 ) -> CanonicalSolution:
-    """Planar Newton from ``start`` (angles, or angles and multipliers); ``cold`` allows
-    the other winding of the end angle when it fails."""
+    """Planar Newton from ``start`` (angles, or angles and multipliers); ``cold`` continues
+    it once by as many iterations when it stops at its limit, then allows the other winding
+    of the end angle when it still fails."""
     assert can.chord is not None
     theta, lam = start if isinstance(start, tuple) else (start, None)
     chord2 = np.array([can.chord[0], can.chord[2]])
     sol = solve_planar_segment(theta, chord2, can.pi_g, mesh, lam, newton)
+    if not sol.result.converged and cold and sol.result.iterations >= newton.max_iter:
+        # a slow descent (a nearly taut rod) is not a wrong winding: the other winding
+        # converges there onto a kink of one element-sized loop (issue 21's chain-102)
+        more = solve_planar_segment(sol.theta.copy(), chord2, can.pi_g, mesh, sol.lam, newton)
+        if more.result.converged:
+            iterations = sol.result.iterations + more.result.iterations
+            sol = replace(more, result=replace(more.result, iterations=iterations))
     if not sol.result.converged and cold:
         # the other winding of the end angle (the guess curve's may be the hard one)
         wind = 2 * np.pi if theta[-1] < theta[-2] else -2 * np.pi
