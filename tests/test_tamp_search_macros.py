@@ -4,6 +4,7 @@ primitive, for the manipulator status, that the realised operators declare."""
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -82,3 +83,23 @@ def test_generators_yield_the_derived_primitive_for_the_derived_status() -> None
                 # release a holding one
                 assert not preconditions(prob, state, (action,), 0), (name, action)
     assert set(offered) == {m.name for m in MACROS}
+
+
+def test_every_sampler_is_declared_once_and_documented() -> None:
+    from tamp.search import samplers
+    from tamp.search.streams import SAMPLERS
+
+    names = [s.name for s in SAMPLERS]
+    assert len(set(names)) == len(names)
+    # every public function of the samplers module that proposes poses or sets is declared
+    proposing = {"line_poses", "lift_poses", "partner_pose", "control_law_set"}
+    assert {s.function.__name__ for s in SAMPLERS} == proposing
+    assert all(getattr(samplers, f) in {s.function for s in SAMPLERS} for f in proposing)
+    for s in SAMPLERS:
+        assert s.when in ("static", "repair") and s.inputs and s.outputs and s.fact
+        for option in s.options:
+            assert option in SearchOptions.__dataclass_fields__
+    docs = (Path(__file__).parents[1] / "docs" / "tamp-search.md").read_text()
+    section = docs.split("## Samplers", 1)[1].split("\n## ", 1)[0]
+    listed = re.findall(r"^\* `([a-z-]+)`", section, flags=re.MULTILINE)
+    assert listed == names
