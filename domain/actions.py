@@ -21,6 +21,7 @@ from fractions import Fraction
 import numpy as np
 
 from domain.checks import Violation, ViolationKind, state_violations
+from domain.effects import Motion, effects
 from domain.model import Problem
 from domain.plan import (
     Action,
@@ -41,18 +42,6 @@ STEP_ANGLE = 0.2
 MAX_SUBSTEPS = 400
 """Cap on the sub-steps of one set's motion (40 m at STEP_LENGTH: longer than any cable, so a
 motion that hits the cap has made something taut anyway)."""
-
-
-@dataclass(frozen=True, slots=True)
-class Motion:
-    """A boundary condition of ``cable`` at arc length ``s`` moving from ``start`` to ``end``."""
-
-    cable: str
-    s: float
-    start: Pose
-    end: Pose
-    kind: str
-    owner: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,35 +165,28 @@ def apply_set(
     mans = dict(state.manipulators)
     clamped = dict(state.clamped)
     motions: list[Motion] = []
+    for e in effects(problem, state, actions):
+        a = e.action
+        if e.drops is not None:
+            bcs[e.cable] = [b for b in bcs[e.cable] if b is not e.drops]
+        if e.adds is not None and isinstance(a, GraspCable):
+            pose = state.shapes[e.cable].pose(e.adds)
+            bcs[e.cable].append(BC(e.adds, pose, "grasp", a.manipulator))
+            mans[a.manipulator] = ManipulatorState(a.manipulator, pose, (a.cable, a.grip))
+        if e.moves is not None:
+            mv = e.moves
+            start = mv.start if mv.start is not None else state.shapes[e.cable].pose(mv.s)
+            motions.append(Motion(e.cable, mv.s, start, mv.end, mv.kind, mv.owner))
+        if isinstance(a, ClampCable):
+            assert e.moves is not None
+            clamped[problem.clamp_owner(a.clamp)[1].id] = a.clamp
+            mans[a.manipulator] = ManipulatorState(a.manipulator, e.moves.end)
     for a in actions:
         ms = mans[a.manipulator]
-        if isinstance(a, GraspCable):
-            s = problem.cable(a.cable).grip(a.grip).s
-            pose = state.shapes[a.cable].pose(s)
-            bcs[a.cable].append(BC(s, pose, "grasp", a.manipulator))
-            mans[a.manipulator] = ManipulatorState(a.manipulator, pose, (a.cable, a.grip))
-        elif isinstance(a, ReleaseManipulator):
-            assert ms.holding is not None
-            bcs[ms.holding[0]] = [
-                b for b in bcs[ms.holding[0]] if b.owner != a.manipulator or b.kind != "grasp"
-            ]
+        if isinstance(a, ReleaseManipulator):
             mans[a.manipulator] = ManipulatorState(a.manipulator, ms.pose)
         elif isinstance(a, RepositionManipulator):
             mans[a.manipulator] = ManipulatorState(a.manipulator, a.pose, ms.holding)
-            if ms.holding is not None:
-                cable_id = ms.holding[0]
-                bc = _take_grasp(bcs[cable_id], a.manipulator)
-                motions.append(Motion(cable_id, bc.s, bc.pose, a.pose, "grasp", a.manipulator))
-        else:
-            assert ms.holding is not None
-            _, ref = problem.clamp_owner(a.clamp)
-            _take_grasp(bcs[a.cable], a.manipulator)
-            target = problem.clamp(a.clamp).pose
-            motions.append(
-                Motion(a.cable, ref.s, state.shapes[a.cable].pose(ref.s), target, "clamp", a.clamp)
-            )
-            clamped[ref.id] = a.clamp
-            mans[a.manipulator] = ManipulatorState(a.manipulator, target)
     # each interlink network moves on its own grid of sub-steps: a cable's continuation path
     # (hence which equilibrium it ends in) never depends on another network's motions, nor on
     # the motion samples, which look aside from the path without changing it
@@ -273,13 +255,6 @@ def _network_grids(
         k = mech.network_of(m.cable)
         grids[k] = max(grids[k], substeps_for(m.start, m.end))
     return grids
-
-
-def _take_grasp(bcs: list[BC], manipulator: str) -> BC:
-    for j, b in enumerate(bcs):
-        if b.kind == "grasp" and b.owner == manipulator:
-            return bcs.pop(j)
-    raise AssertionError(f"{manipulator} holds no BC")
 
 
 def _moving(

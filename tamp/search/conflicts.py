@@ -15,8 +15,9 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from domain.checks import Violation, ViolationKind
+from domain.effects import effects
 from domain.model import Problem
-from domain.plan import ActionSet, ClampCable, GraspCable, RepositionManipulator
+from domain.plan import ActionSet
 from domain.state import State
 from geometry import Pose
 
@@ -34,32 +35,27 @@ def _pose_sig(pose: Pose) -> PoseSig:
 
 
 def boundary_motion(problem: Problem, state: State, actions: ActionSet) -> Motion:
-    """The conditions of every cable before and after ``actions`` (docs/format.md's effects): the
-    end pose is where the set leaves a condition, the start pose where its motion begins."""
+    """The conditions of every cable before and after ``actions`` (docs/format.md's effects,
+    :func:`domain.effects.effects`): the end pose is where the set leaves a condition, the
+    start pose where its motion begins."""
     before: dict[str, list[Cond]] = {
         c: [(bc.s, bc.kind, bc.owner, _pose_sig(bc.pose), _pose_sig(bc.pose)) for bc in bcs]
         for c, bcs in state.bcs.items()
     }
     after = {c: list(b) for c, b in before.items()}
-    for a in actions:
-        held = state.manipulators[a.manipulator].holding
-        if isinstance(a, GraspCable):
-            s = problem.cable(a.cable).grip(a.grip).s
-            pose = _pose_sig(state.shapes[a.cable].pose(s))
-            after[a.cable].append((s, "grasp", a.manipulator, pose, pose))
-            continue
-        if held is None:
-            continue
-        mine = [b for b in after[held[0]] if b[1] == "grasp" and b[2] == a.manipulator]
-        after[held[0]] = [b for b in after[held[0]] if b not in mine]
-        if isinstance(a, RepositionManipulator) and mine:
-            s, kind, owner, _, start = mine[0]
-            after[held[0]].append((s, kind, owner, start, _pose_sig(a.pose)))
-        elif isinstance(a, ClampCable):
-            _, ref = problem.clamp_owner(a.clamp)
-            start = _pose_sig(state.shapes[a.cable].pose(ref.s))
-            end = _pose_sig(problem.clamp(a.clamp).pose)
-            after[a.cable].append((ref.s, "clamp", a.clamp, start, end))
+    for e in effects(problem, state, actions):
+        m = e.action.manipulator
+        if e.drops is not None:
+            after[e.cable] = [b for b in after[e.cable] if not (b[1] == "grasp" and b[2] == m)]
+        if e.adds is not None:
+            pose = _pose_sig(state.shapes[e.cable].pose(e.adds))
+            after[e.cable].append((e.adds, "grasp", m, pose, pose))
+        if e.moves is not None:
+            mv = e.moves
+            start = _pose_sig(
+                mv.start if mv.start is not None else state.shapes[e.cable].pose(mv.s)
+            )
+            after[e.cable].append((mv.s, mv.kind, mv.owner, start, _pose_sig(mv.end)))
     return {c: (tuple(before[c]), tuple(sorted(after[c]))) for c in before}
 
 

@@ -16,8 +16,9 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
+from domain.effects import effects
 from domain.model import Interlink, Problem
-from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
+from domain.plan import Action
 from domain.state import State
 
 PointOf = Callable[[str, float], np.ndarray]
@@ -46,22 +47,20 @@ def displacements(
     moved: dict[str, dict[float, Vec]] = {}
     removed: dict[str, set[float]] = {}
     added: dict[str, set[float]] = {}
-    for a in actions:
-        ms = state.manipulators[a.manipulator]
-        if isinstance(a, GraspCable):
-            added.setdefault(a.cable, set()).add(problem.cable(a.cable).grip(a.grip).s)
-        elif isinstance(a, ClampCable):
-            _, ref = problem.clamp_owner(a.clamp)
-            if ms.holding is not None:  # else a clamp previewed after a grasp of this set
-                removed.setdefault(a.cable, set()).add(problem.cable(a.cable).grip(ms.holding[1]).s)
-            d = problem.clamp(a.clamp).pose.position - point(a.cable, ref.s)
-            moved.setdefault(a.cable, {})[ref.s] = _vec(d)
-        elif isinstance(a, RepositionManipulator) and ms.holding is not None:
-            s = problem.cable(ms.holding[0]).grip(ms.holding[1]).s
-            moved.setdefault(ms.holding[0], {})[s] = _vec(a.pose.position - ms.pose.position)
-        elif isinstance(a, ReleaseManipulator) and ms.holding is not None:
-            s = problem.cable(ms.holding[0]).grip(ms.holding[1]).s
-            removed.setdefault(ms.holding[0], set()).add(s)
+    # a clamp may be previewed after a grasp of this set (its manipulator holds nothing yet)
+    for e in effects(problem, state, actions, previewed=True):
+        mv = e.moves
+        if e.adds is not None:
+            added.setdefault(e.cable, set()).add(e.adds)
+        if e.drops is not None and (mv is None or mv.kind == "clamp"):  # released, clamped
+            removed.setdefault(e.cable, set()).add(e.drops.s)
+        if mv is not None:
+            # a clamp moves the reference from where it is; a grip moves with its manipulator
+            if mv.kind == "clamp":
+                here = point(e.cable, mv.s)
+            else:
+                here = state.manipulators[e.action.manipulator].pose.position
+            moved.setdefault(e.cable, {})[mv.s] = _vec(mv.end.position - here)
     out: dict[str, Track] = {}
     for cable_id, moves in moved.items():
         at: dict[float, Vec] = {}
