@@ -181,6 +181,7 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
     at_c, at_lam, at_s = _HEAD, _HEAD + m, _HEAD + 2 * m
     at_trial = at_s + m * m
     at_norms = at_trial + 1 + m
+    at_scalars = (at_trial, at_norms, at_norms + 1, at_norms + 2)
 
     def solve(x: Array, lam: Array, radius: float) -> KKTStep | str:
         shift = 0.0
@@ -188,7 +189,8 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
         for attempt in range(40):
             delta[0] = shift
             out, dx, y_j, x_try = step(x, lam, par, delta, cap)
-            f, g_sum, band_sum, y_sum, neg, smallest, scale, det, size, slope = out[:_HEAD].tolist()
+            values = out.tolist()
+            f, g_sum, band_sum, y_sum, neg, smallest, scale, det, size, slope = values[:_HEAD]
             if attempt == 0 and not math.isfinite(f + g_sum + band_sum):
                 return "non-finite energy or derivatives"
             if math.isfinite(y_sum) and smallest > 1e-13 * scale:
@@ -196,7 +198,7 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
                     break
                 if neg <= m:
                     if m == 2:
-                        pos = _positive_count2(*out[at_s:at_trial].tolist())
+                        pos = _positive_count2(*values[at_s:at_trial])
                     else:
                         pos = positive_count(out[at_s:at_trial].reshape(m, m))
                     if neg + pos == m:
@@ -208,22 +210,22 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
             return "singular constraint Jacobian"
         if not math.isfinite(size):
             return "non-finite Newton step"
-        f_try, c_norm, lam_max, c_try_norm = out[[at_trial, at_norms, at_norms + 1, at_norms + 2]]
+        f_try, c_norm, lam_max, c_try_norm = (values[i] for i in at_scalars)
         return KKTStep(
             f,
             out[at_c:at_lam],
-            float(c_norm),
+            c_norm,
             dx,
             size,
             slope,
             out[at_lam:at_s],
-            float(lam_max),
+            lam_max,
             y_j,
             out[at_s:at_trial].reshape(m, m),
             shift,
             shift == 0.0,
             None,
-            (x_try, float(f_try), out[at_trial + 1 : at_norms], float(c_try_norm)),
+            (x_try, f_try, out[at_trial + 1 : at_norms], c_try_norm),
         )
 
     return solve

@@ -28,13 +28,18 @@ frames that agree to 1e-7 rad (``transfer.planar_data``); a cache hit may be 1e-
 def frame_angle(q: Array, target: Array) -> float:
     """Angle [rad] of the rotation from unit quaternion ``target`` to ``q`` (sign-blind),
     ``2·atan2(|v|, |w|)`` of ``conj(target) ⊗ q``: accurate for small angles too."""
-    w0, x0, y0, z0 = (float(v) for v in target)
-    w1, x1, y1, z1 = (float(v) for v in q)
+    w0, x0, y0, z0 = _floats(target)
+    w1, x1, y1, z1 = _floats(q)
     rw = w0 * w1 + x0 * x1 + y0 * y1 + z0 * z1
     rx = w0 * x1 - x0 * w1 - y0 * z1 + z0 * y1
     ry = w0 * y1 - y0 * w1 - z0 * x1 + x0 * z1
     rz = w0 * z1 - z0 * w1 - x0 * y1 + y0 * x1
     return 2.0 * math.atan2(math.sqrt(rx * rx + ry * ry + rz * rz), abs(rw))
+
+
+def _floats(q: Array) -> list[float]:
+    """The entries of a 1-D array as Python floats (``tolist``: far cheaper than a loop)."""
+    return np.asarray(q, dtype=float).tolist()
 
 
 def _trapezoid_end(s: Array, tangents: Array) -> Array:
@@ -53,10 +58,12 @@ def _end_miss(sol: CanonicalSolution, chord: Array) -> float:
     if sol.theta is None:
         end = _trapezoid_end(sol.s, _node_tangents(sol))
         return float(np.max(np.abs(end - chord)))
-    th = sol.theta
-    t = np.array([np.cos(th), np.sin(th)])
-    end_x, end_z = (0.5 * ((t[:, :-1] + t[:, 1:]) @ np.diff(sol.s))).tolist()
-    cx, cy, cz = (float(v) for v in chord)
+    th, s = sol.theta, sol.s
+    h = s[1:] - s[:-1]
+    cos, sin = np.cos(th), np.sin(th)
+    end_x = 0.5 * float((cos[:-1] + cos[1:]) @ h)
+    end_z = 0.5 * float((sin[:-1] + sin[1:]) @ h)
+    cx, cy, cz = _floats(chord)
     return max(abs(end_x - cx), abs(cy), abs(end_z - cz))
 
 
@@ -70,7 +77,7 @@ def _node_tangents(sol: CanonicalSolution) -> Array:
 def _turned_about_y(q: Array, angle: float) -> Array:
     """``q`` turned by ``angle`` about the canonical y axis (``solve._planar_quats``)."""
     half = -0.5 * angle
-    w, x, y, z = (float(v) for v in q)
+    w, x, y, z = _floats(q)
     c, s = math.cos(half), math.sin(half)
     return np.array([c * w - s * y, c * x + s * z, c * y + s * w, c * z - s * x])
 
@@ -81,10 +88,13 @@ def _end_frames(sol: CanonicalSolution, q0: Array) -> tuple[Array, Array]:
     clamped start frame shows as a start-frame miss."""
     if sol.theta is None:
         return np.asarray(sol.quats[0]), np.asarray(sol.quats[-1])
-    w, x, y, z = (float(v) for v in q0)
+    w, x, y, z = _floats(q0)
     theta_q0 = math.atan2(1 - 2 * (x * x + y * y), 2 * (x * z + w * y))
     th = sol.theta
-    return _turned_about_y(q0, th[0] - theta_q0), _turned_about_y(q0, th[-1] - theta_q0)
+    return (
+        _turned_about_y(q0, float(th[0]) - theta_q0),
+        _turned_about_y(q0, float(th[-1]) - theta_q0),
+    )
 
 
 def bc_miss(sol: CanonicalSolution, can: Canonical) -> tuple[float, str]:

@@ -42,23 +42,32 @@ class Canonical:
     length: float
 
 
-def _heading(*candidates: Array) -> float:
-    for v in candidates:
-        if np.hypot(v[0], v[1]) > HORIZONTAL_TOL:
-            return float(np.arctan2(v[1], v[0]))
+def _heading(*candidates: tuple[float, float]) -> float:
+    """The heading of the first candidate ``(x, y)`` that is not vertical (numpy's hypot and
+    arctan2 on scalars, as on the arrays before)."""
+    for x, y in candidates:
+        if np.hypot(x, y) > HORIZONTAL_TOL:
+            return float(np.arctan2(y, x))
     return 0.0
 
 
 def canonicalize(start: Pose, end: Pose | None, rod: RodParams) -> Canonical:
-    """Canonical form of a segment (``end`` given) or a hanging end (``end`` None)."""
-    chord_w = None if end is None else (end.position - start.position) / rod.length
-    cands = [start.tangent, start.frame[:, 0]]
-    if chord_w is not None:
-        cands.insert(0, chord_w)
-    angle = _heading(*cands)
+    """Canonical form of a segment (``end`` given) or a hanging end (``end`` None). Scalar
+    arithmetic on 3-vectors (the same IEEE operations as numpy's, without its per-call
+    overhead)."""
+    tx, ty, _ = start.tangent.tolist()
+    d1x, d1y, _ = start.frame[:, 0].tolist()
+    if end is None:
+        angle = _heading((tx, ty), (d1x, d1y))
+        q1 = chord = None
+    else:
+        length = rod.length
+        (px, py, pz), (ex, ey, ez) = start.position.tolist(), end.position.tolist()
+        cx, cy, cz = (ex - px) / length, (ey - py) / length, (ez - pz) / length
+        angle = _heading((cx, cy), (tx, ty), (d1x, d1y))
+        q1 = _turned_about_z(end.quaternion, -angle)
+        chord = _rotated_z3(cx, cy, cz, -angle)
     q0 = _turned_about_z(start.quaternion, -angle)
-    q1 = None if end is None else _turned_about_z(end.quaternion, -angle)
-    chord = None if chord_w is None else rotate_z(chord_w, -angle)
     return Canonical(
         angle, q0, q1, chord, rod.gravity_number, rod.torsion_ratio, start.position, rod.length
     )
@@ -67,12 +76,22 @@ def canonicalize(start: Pose, end: Pose | None, rod: RodParams) -> Canonical:
 def _turned_about_z(q: Array, angle: float) -> Array:
     """``quat_about_z(angle) ⊗ q`` for one quaternion ``(4,)``, in scalar arithmetic."""
     c, s = math.cos(angle / 2), math.sin(angle / 2)
-    w, x, y, z = (float(v) for v in q)
+    w, x, y, z = np.asarray(q, dtype=float).tolist()
     return np.array([c * w - s * z, c * x - s * y, c * y + s * x, c * z + s * w])
+
+
+def _rotated_z3(x: float, y: float, z: float, angle: float) -> Array:
+    """The vector ``(x, y, z)`` rotated by ``angle`` about z, as :func:`rotate_z` computes
+    it (numpy's cos and sin, then the same products and sums in scalars)."""
+    c, s = float(np.cos(angle)), float(np.sin(angle))
+    return np.array((c * x - s * y, s * x + c * y, z))
 
 
 def rotate_z(v: Array, angle: float) -> Array:
     """Vectors ``(..., 3)`` rotated by ``angle`` [rad] about z."""
+    if isinstance(v, np.ndarray) and v.shape == (3,) and v.dtype == np.float64:
+        x, y, z = v.tolist()
+        return _rotated_z3(x, y, z, angle)
     c, s = np.cos(angle), np.sin(angle)
     out = np.array(v, dtype=float, copy=True)
     out[..., 0] = c * v[..., 0] - s * v[..., 1]

@@ -30,7 +30,7 @@ PLANAR_TOL = 1e-9
 def planar_angles(q: Array) -> tuple[float, float] | None:
     """``(θ, φ)`` of a canonical frame whose tangent lies in the xz-plane: θ the tangent
     angle from +x towards +z, φ the director's angle from ``b = ŷ × t`` towards ``ŷ``."""
-    w, x, y, z = (float(v) for v in q)
+    w, x, y, z = np.asarray(q, dtype=float).tolist()
     # the third and first columns of frames_from_quats(q), in scalar arithmetic
     tx, ty, tz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
     if abs(ty) > PLANAR_TOL:
