@@ -181,7 +181,6 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
     at_c, at_lam, at_s = _HEAD, _HEAD + m, _HEAD + 2 * m
     at_trial = at_s + m * m
     at_norms = at_trial + 1 + m
-    at_scalars = (at_trial, at_norms, at_norms + 1, at_norms + 2)
 
     def solve(x: Array, lam: Array, radius: float) -> KKTStep | str:
         shift = 0.0
@@ -210,7 +209,12 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
             return "singular constraint Jacobian"
         if not math.isfinite(size):
             return "non-finite Newton step"
-        f_try, c_norm, lam_max, c_try_norm = (values[i] for i in at_scalars)
+        f_try, c_norm, lam_max, c_try_norm = (
+            values[at_trial],
+            values[at_norms],
+            values[at_norms + 1],
+            values[at_norms + 2],
+        )
         return KKTStep(
             f,
             out[at_c:at_lam],
