@@ -12,8 +12,9 @@ resolution of the plan files). To be the same on every run, no planner may stop 
 clock: the heuristic and tamp run without a time limit (the heuristic's strategies are
 finite; tamp's searches are capped at ``--expansions`` expanded nodes per pass, with no
 patience limit), and the symbolic planners (``--symbolic``: fd and pyperplan, on the
-problems of ``problems/`` only) with ``--symbolic-limit`` seconds, their rows marked
-``timeout`` compared on the status alone.
+problems of ``problems/`` only) with ``--symbolic-limit`` seconds (default 300: pyperplan
+takes about 50 s on three_cables, and at 60 s a loaded machine made it time out once),
+their rows marked ``timeout`` compared on the status alone.
 """
 
 from __future__ import annotations
@@ -118,7 +119,7 @@ def main() -> int:
     parser.add_argument("--compare", type=Path)
     parser.add_argument("--expansions", type=int, default=60)
     parser.add_argument("--symbolic", action="store_true")
-    parser.add_argument("--symbolic-limit", type=float, default=60.0)
+    parser.add_argument("--symbolic-limit", type=float, default=300.0)
     parser.add_argument("--only", help="only problem files whose path contains this")
     args = parser.parse_args()
     snapshot = run_all(args.expansions, args.symbolic, args.symbolic_limit, args.only)
