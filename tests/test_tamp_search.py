@@ -268,7 +268,9 @@ def test_infeasible_is_no_plan_within_the_strategy_set_naming_the_interlinks() -
     assert "references never clamped: c1r1, c2r1, c3r1" in result.reason
 
 
-@pytest.mark.parametrize("name", ["two_cables", "ring3", "infeasible"])
+@pytest.mark.parametrize(
+    "name", ["two_cables", pytest.param("ring3", marks=pytest.mark.slow), "infeasible"]
+)
 def test_exhaustive_search_agrees_with_tamp(name: str) -> None:
     prob = problem(name)
     tamp_result = plan_tamp(prob, QUICK)
@@ -284,7 +286,9 @@ def test_exhaustive_search_agrees_with_tamp(name: str) -> None:
     assert len(bfs.plan.action_sets) <= len(tamp_result.plan.action_sets)
 
 
-@pytest.mark.parametrize("name", ["two_cables", "ring3", "single_step"])
+@pytest.mark.parametrize(
+    "name", ["two_cables", pytest.param("ring3", marks=pytest.mark.slow), "single_step"]
+)
 def test_estimate_never_exceeds_the_sets_left_on_an_optimal_plan(name: str) -> None:
     prob = problem(name)
     bfs = plan_exhaustive(prob, QUICK)

@@ -29,6 +29,7 @@ def reason_of(prob: Problem) -> str:
     return no_plan_reason(prob, initial_state(prob, Mechanics(prob)))
 
 
+@pytest.mark.slow  # the full search of infeasible.yaml without the check: ~10 s
 def test_infeasible_is_proved_before_searching_and_the_search_agrees() -> None:
     prob = load_problem(PROBLEMS / "infeasible.yaml")
     proved = plan_tamp(prob, QUICK)
