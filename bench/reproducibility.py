@@ -26,7 +26,7 @@ from domain.perturb import perturbed
 from domain.plan import plan_to_data
 from domain.validate import MOTION_SAMPLES
 from tamp import plan
-from tamp.planner import PlannerConfig
+from tamp.planning import PlannerConfig
 
 ROOT = Path(__file__).resolve().parent.parent
 SUITES = ("paper", "smoke", "needs-two")

@@ -197,8 +197,8 @@ def plans(speed: float, elements: int, only: list[str]) -> None:
 def planned(folders: list[str], planners: list[str], elements: int, time_limit: float) -> None:
     """The planners' own plans on the problems of ``folders``, simulated at the default
     speed: the sim's verdict against the validator's."""
-    from tamp.planner import PlannerConfig
     from tamp.planner import plan as make_plan
+    from tamp.planning import PlannerConfig
 
     print(f"## Planned by {', '.join(planners)}, N = {elements}\n")
     print("| problem | planner | sets | validator | sim | agree | first sim violation | CPU [s] |")
