@@ -108,13 +108,16 @@ def test_dask_rows_have_the_same_facts_as_serial(suite: Path) -> None:
 
 @pytest.mark.slow
 def test_hung_crashing_and_hungry_tasks_become_rows(suite: Path, fake_planners: None) -> None:
-    """One worker: each bad task kills or breaks it, a fresh one runs the next task."""
+    """One worker: each bad task kills or breaks it, a fresh one runs the next task. The
+    grace is long enough for a fresh worker to start within its task's hard limit (the
+    clock runs from submission; a spawn that imports the planners took over 1 s once on a
+    loaded CI machine, and the crash became a timeout)."""
     planners = ["sleep_forever", "crash", "hog", "heuristic"]
     tasks = [t for t in tasks_of(suite, planners, limit=0.5) if t.file.endswith(SMALL[0])]
-    options = ExecutorOptions(jobs=1, grace_s=0.5, memory_mb=4096)
+    options = ExecutorOptions(jobs=1, grace_s=3.5, memory_mb=4096)
     rows = {r.planner: r for r in run_tasks(tasks, "process", options)}
     assert rows["sleep_forever"].status is RowStatus.TIMEOUT
-    assert "hard wall limit of 1 s" in rows["sleep_forever"].reason
+    assert "hard wall limit of 4 s" in rows["sleep_forever"].reason
     assert rows["crash"].status is RowStatus.ERROR and "code 3" in rows["crash"].reason
     assert rows["hog"].status is RowStatus.OUT_OF_MEMORY
     assert rows["heuristic"].status is RowStatus.SOLVED and rows["heuristic"].valid
