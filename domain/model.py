@@ -6,7 +6,7 @@ in metres from the cable's start, stiffnesses in N·m², weights in N/m.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -268,13 +268,72 @@ class Uncertainty:
 
 
 @dataclass(frozen=True, slots=True)
+class Lookup:
+    """The id indexes of one :class:`Problem`, built once with it.
+
+    One namespace holds every id of a problem file (docs/format.md); a problem built in code
+    may repeat one, and then the first in file order wins, as a scan would find it.
+    """
+
+    cables: Mapping[str, Cable]
+    clamps: Mapping[str, Clamp]
+    manipulators: Mapping[str, Manipulator]
+    interlinks: Mapping[str, Interlink]
+    references: Mapping[str, tuple[Cable, ReferencePoint]]
+    grips: Mapping[str, tuple[Cable, GripPoint]]
+    clamp_owners: Mapping[str, tuple[Cable, ReferencePoint]]
+    links_of: Mapping[str, tuple[Interlink, ...]]
+
+    @classmethod
+    def of(
+        cls,
+        cables: tuple[Cable, ...],
+        clamps: tuple[Clamp, ...],
+        manipulators: tuple[Manipulator, ...],
+        interlinks: tuple[Interlink, ...],
+    ) -> Lookup:
+        references: dict[str, tuple[Cable, ReferencePoint]] = {}
+        grips: dict[str, tuple[Cable, GripPoint]] = {}
+        owners: dict[str, tuple[Cable, ReferencePoint]] = {}
+        links: dict[str, list[Interlink]] = {c.id: [] for c in cables}
+        for c in cables:
+            for r in c.reference_points:
+                references.setdefault(r.id, (c, r))
+                owners.setdefault(r.clamp, (c, r))
+            for g in c.grip_points:
+                grips.setdefault(g.id, (c, g))
+        for link in interlinks:
+            for cable_id in dict.fromkeys(e.cable for e in link.ends):
+                links.setdefault(cable_id, []).append(link)
+        return cls(
+            cables=_first(cables),
+            clamps=_first(clamps),
+            manipulators=_first(manipulators),
+            interlinks=_first(interlinks),
+            references=references,
+            grips=grips,
+            clamp_owners=owners,
+            links_of={c: tuple(v) for c, v in links.items()},
+        )
+
+
+def _first(items: tuple[Any, ...]) -> dict[str, Any]:
+    """id → the first item with that id."""
+    out: dict[str, Any] = {}
+    for item in items:
+        out.setdefault(item.id, item)
+    return out
+
+
+@dataclass(frozen=True, slots=True)
 class Problem:
     """A complete installation problem (docs/format.md).
 
     ``source`` is the file the problem was read from ('' when built in code); it only serves
     error messages. ``metadata`` is the file's provenance record, None when it has none.
     ``uncertainty`` is the file's :class:`Uncertainty` block, None when it has none
-    (nominal values only).
+    (nominal values only). ``lookup`` holds the id indexes the accessors answer from
+    (:class:`Lookup`), built when the problem is.
     """
 
     name: str
@@ -287,59 +346,40 @@ class Problem:
     metadata: Metadata | None = None
     source: str = field(default="", compare=False)
     uncertainty: Uncertainty | None = None
+    lookup: Lookup = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        index = Lookup.of(self.cables, self.clamps, self.manipulators, self.interlinks)
+        object.__setattr__(self, "lookup", index)
 
     def cable(self, cable_id: str) -> Cable:
         """The cable ``cable_id``; KeyError if absent."""
-        for c in self.cables:
-            if c.id == cable_id:
-                return c
-        raise KeyError(cable_id)
+        return self.lookup.cables[cable_id]
 
     def clamp(self, clamp_id: str) -> Clamp:
         """The clamp ``clamp_id``; KeyError if absent."""
-        for k in self.clamps:
-            if k.id == clamp_id:
-                return k
-        raise KeyError(clamp_id)
+        return self.lookup.clamps[clamp_id]
 
     def manipulator(self, manipulator_id: str) -> Manipulator:
         """The manipulator ``manipulator_id``; KeyError if absent."""
-        for m in self.manipulators:
-            if m.id == manipulator_id:
-                return m
-        raise KeyError(manipulator_id)
+        return self.lookup.manipulators[manipulator_id]
 
     def interlink(self, interlink_id: str) -> Interlink:
         """The interlink ``interlink_id``; KeyError if absent."""
-        for link in self.interlinks:
-            if link.id == interlink_id:
-                return link
-        raise KeyError(interlink_id)
+        return self.lookup.interlinks[interlink_id]
 
-    def interlinks_of(self, cable_id: str) -> Iterator[Interlink]:
-        """The interlinks with at least one end on ``cable_id``."""
-        return (link for link in self.interlinks if any(e.cable == cable_id for e in link.ends))
+    def interlinks_of(self, cable_id: str) -> tuple[Interlink, ...]:
+        """The interlinks with at least one end on ``cable_id``, in file order."""
+        return self.lookup.links_of.get(cable_id, ())
 
     def reference_owner(self, ref_id: str) -> tuple[Cable, ReferencePoint]:
         """The cable and reference point with id ``ref_id``; KeyError if absent."""
-        for c in self.cables:
-            for r in c.reference_points:
-                if r.id == ref_id:
-                    return c, r
-        raise KeyError(ref_id)
+        return self.lookup.references[ref_id]
 
     def grip_owner(self, grip_id: str) -> tuple[Cable, GripPoint]:
         """The cable and grip point with id ``grip_id``; KeyError if absent."""
-        for c in self.cables:
-            for g in c.grip_points:
-                if g.id == grip_id:
-                    return c, g
-        raise KeyError(grip_id)
+        return self.lookup.grips[grip_id]
 
     def clamp_owner(self, clamp_id: str) -> tuple[Cable, ReferencePoint]:
         """The cable and the reference point that ``clamp_id`` is meant for; KeyError if none."""
-        for c in self.cables:
-            for r in c.reference_points:
-                if r.clamp == clamp_id:
-                    return c, r
-        raise KeyError(clamp_id)
+        return self.lookup.clamp_owners[clamp_id]

@@ -34,7 +34,7 @@ from tamp.search.estimate import (
     remaining_sets,
 )
 from tamp.search.exhaustive import plan_exhaustive
-from tamp.search.index import ProblemIndex
+from tamp.search.index import GoalIndex
 from tamp.search.macros import MACROS, Expansion
 from tamp.search.node import Node
 from tamp.search.options import search_options
@@ -214,7 +214,7 @@ def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
     child = search.node(verdict.state, root, first.actions, first.h, first.reps)
     assert any(m.holding for m in child.state.manipulators.values())
     for node in (root, child):
-        scorer = Scorer(ProblemIndex.of(prob), node.state, Expansion(prob, node, options).point)
+        scorer = Scorer(GoalIndex.of(prob), node.state, Expansion(prob, node, options).point)
         for cand in candidates(prob, node, options):
             assert cand.actions is not None and cand.key is not None
             clamped, holding = symbolic_child(prob, node.state, cand.actions)

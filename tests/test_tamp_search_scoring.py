@@ -16,7 +16,7 @@ from tamp import PlannerConfig
 from tamp.search import SearchOptions
 from tamp.search.context import Search
 from tamp.search.estimate import relaxed_sets, remaining_sets, serving_refs
-from tamp.search.index import ProblemIndex
+from tamp.search.index import GoalIndex
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.oracle import Oracle
 from tamp.search.scoring import Scorer
@@ -30,7 +30,7 @@ def test_scorer_and_tables_match_the_reference_functions(name: str) -> None:
     prob = load_problem(PROBLEMS / f"{name}.yaml")
     report = validate_plan(prob, load_plan(PROBLEMS / f"{name}.plan.json"))
     assert report.valid
-    index = ProblemIndex.of(prob)
+    index = GoalIndex.of(prob)
     mech, config, options = Mechanics(prob), PlannerConfig(), SearchOptions()
     search = Search(prob, config, options, Oracle(prob, mech), config.deadline())
     compared = moved = 0
@@ -54,7 +54,7 @@ def test_scorer_and_tables_match_the_reference_functions(name: str) -> None:
                     )
                     rounded = scorer.estimate(actions, 1.0)  # blend 1: the rounded bound
                     assert rounded == pytest.approx(remaining_sets(prob, clamped, holding))
-                    want = preview_order(prob, state, actions, exp.point, exp.links_of)
+                    want = preview_order(prob, state, actions, exp.point)
                     assert scorer.preview_order(actions) == want, actions
                     compared += 1
                     moved += want[0] + want[1] > 0

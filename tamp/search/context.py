@@ -11,7 +11,7 @@ from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, Repo
 from domain.state import State
 from tamp.planning import Deadline, PlannerConfig, Proof
 from tamp.search.estimate import remaining_sets
-from tamp.search.index import ProblemIndex
+from tamp.search.index import GoalIndex
 from tamp.search.node import Node, state_key
 from tamp.search.options import SearchOptions
 from tamp.search.oracle import Judgement, Oracle
@@ -54,11 +54,11 @@ class Search:
     started: float = 0.0
     proof: tuple[Proof, str] | None = None
     lower_bound: int = 0
-    index: ProblemIndex = field(init=False)
+    index: GoalIndex = field(init=False)
     _ids: int = 0
 
     def __post_init__(self) -> None:
-        self.index = ProblemIndex.of(self.problem)
+        self.index = GoalIndex.of(self.problem)
 
     def note(self, message: str) -> None:
         """Record one decision (DEBUG log; kept when tracing)."""

@@ -1,9 +1,10 @@
-"""Lookup tables of one problem, built once per search.
+"""The goal tables of one problem, built once per search.
 
-:class:`domain.model.Problem` finds cables, clamps and grips by linear scans, and the goal
-by another; the successor function asks those questions hundreds of thousands of times per
-expansion on a 40-cable problem. :class:`ProblemIndex` answers them from dicts, with the
-same results as :mod:`tamp.search.estimate` (which stays the reference: the tests compare).
+:class:`domain.model.Problem` answers id look-ups from its own indexes
+(:class:`domain.model.Lookup`); what it cannot answer is the estimate's question, which
+unclamped goal references a grip serves, asked hundreds of thousands of times per
+expansion on a 40-cable problem. :class:`GoalIndex` answers it from dicts, with the same
+results as :mod:`tamp.search.estimate` (which stays the reference: the tests compare).
 """
 
 from __future__ import annotations
@@ -11,9 +12,7 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
-import numpy as np
-
-from domain.model import Cable, Interlink, Problem, ReferencePoint
+from domain.model import Problem
 from tamp.search.estimate import (
     ReachGroup,
     group_terms,
@@ -21,59 +20,41 @@ from tamp.search.estimate import (
     relaxed_bound,
     rounded_bound,
 )
-from tamp.search.preview import links_by_cable
 
 
 @dataclass(frozen=True, slots=True)
-class ProblemIndex:
-    """Dict views of ``problem``.
+class GoalIndex:
+    """The estimate's tables of ``problem``.
 
-    ``cables``: id → cable. ``grip_s``: (cable, grip) → arc length [m]. ``owner``: clamp id →
-    (cable, reference point). ``clamp_at``: clamp id → position (3,) [m]. ``serving``:
-    (cable, grip) → the goal references within ``grip_to_reference`` of the grip, nearest
-    first (:func:`tamp.search.estimate.serving_refs` before the clamped ones are dropped).
-    ``links_of``: cable id → its interlinks. ``reach``: manipulator id → repr of its reach
-    (how the duplicate key names it). ``goal``: the goal reference ids. ``groups``: the
-    reach groups of the estimate (:func:`tamp.search.estimate.reach_groups`).
+    ``serving``: (cable, grip) → the goal references within ``grip_to_reference`` of the
+    grip, nearest first (:func:`tamp.search.estimate.serving_refs` before the clamped ones
+    are dropped). ``reach``: manipulator id → repr of its reach (how the duplicate key
+    names it). ``goal``: the goal reference ids. ``groups``: the reach groups of the
+    estimate (:func:`tamp.search.estimate.reach_groups`).
     """
 
     problem: Problem
-    cables: dict[str, Cable]
-    grip_s: dict[tuple[str, str], float]
-    owner: dict[str, tuple[Cable, ReferencePoint]]
-    clamp_at: dict[str, np.ndarray]
     serving: dict[tuple[str, str], tuple[str, ...]]
-    links_of: dict[str, list[Interlink]]
     reach: dict[str, str]
     goal: frozenset[str]
     groups: tuple[ReachGroup, ...]
 
     @classmethod
-    def of(cls, problem: Problem) -> ProblemIndex:
+    def of(cls, problem: Problem) -> GoalIndex:
         tol = problem.tolerances.grip_to_reference + 1e-12
         goal = frozenset(g.reference for g in problem.goal)
-        grip_s: dict[tuple[str, str], float] = {}
         serving: dict[tuple[str, str], tuple[str, ...]] = {}
-        owner: dict[str, tuple[Cable, ReferencePoint]] = {}
         for cable in problem.cables:
             for g in cable.grip_points:
-                grip_s[(cable.id, g.id)] = g.s
                 near = sorted(  # nearest first, then by arc length, then file order
                     (abs(r.s - g.s), r.s, i, r.id)
                     for i, r in enumerate(cable.reference_points)
                     if abs(r.s - g.s) <= tol and r.id in goal
                 )
                 serving[(cable.id, g.id)] = tuple(near_id for *_, near_id in near)
-            for r in cable.reference_points:
-                owner.setdefault(r.clamp, (cable, r))
         return cls(
             problem,
-            {c.id: c for c in problem.cables},
-            grip_s,
-            owner,
-            {k.id: k.pose.position for k in problem.clamps},
             serving,
-            links_by_cable(problem),
             {m.id: repr(m.reach) for m in problem.manipulators},
             goal,
             reach_groups(problem),

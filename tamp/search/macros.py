@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from domain.model import Interlink, Problem
+from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
 from domain.symbolic.operators import OPERATORS, Operator, Primitive
@@ -36,7 +36,6 @@ from geometry import Pose
 from tamp.search.estimate import serving_refs
 from tamp.search.node import Node
 from tamp.search.options import SearchOptions
-from tamp.search.preview import links_by_cable
 from tamp.search.samplers import free_span, lift_poses, line_poses
 
 
@@ -49,10 +48,6 @@ class Expansion:
     options: SearchOptions
     _points: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
     _poses: dict[tuple[str, float], Pose] = field(default_factory=dict)
-    links_of: dict[str, list[Interlink]] = field(init=False)
-
-    def __post_init__(self) -> None:
-        self.links_of = links_by_cable(self.problem)
 
     @property
     def state(self) -> State:

@@ -12,20 +12,17 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
 from domain.effects import effects
-from domain.model import Interlink, Problem
+from domain.model import Problem
 from domain.plan import Action
 from domain.state import State
 
 PointOf = Callable[[str, float], np.ndarray]
 """(cable id, arc length) → position (3,) [m] in the state being expanded (memoised)."""
-
-LinksOf = Mapping[str, Sequence[Interlink]]
-"""Cable id → the interlinks with an end on it (:func:`links_by_cable`)."""
 
 Vec = tuple[float, float, float]
 Track = tuple[list[float], list[Vec]]
@@ -90,32 +87,19 @@ def predicted_shift(track: Track, s: float) -> Vec:
     return (a0 + t * (b0 - a0), a1 + t * (b1 - a1), a2 + t * (b2 - a2))
 
 
-def links_by_cable(problem: Problem) -> dict[str, list[Interlink]]:
-    """Cable id → the interlinks with an end on it, in file order."""
-    out: dict[str, list[Interlink]] = {c.id: [] for c in problem.cables}
-    for link in problem.interlinks:
-        for cable_id in dict.fromkeys(e.cable for e in link.ends):
-            out[cable_id].append(link)
-    return out
-
-
 def risk(
     problem: Problem,
     state: State,
     actions: Iterable[Action],
     point: PointOf,
-    links_of: LinksOf | None = None,
 ) -> tuple[int, float]:
-    """(interlinks predicted taut, largest predicted distance / limit) after ``actions``;
-    ``links_of`` (:func:`links_by_cable`) spares a scan of every interlink."""
+    """(interlinks predicted taut, largest predicted distance / limit) after ``actions``."""
     tracks = displacements(problem, state, actions, point)
     if not tracks:
         return 0, 0.0
-    if links_of is None:
-        links_of = links_by_cable(problem)
     margin = problem.tolerances.interlink_margin
     taut, worst = 0, 0.0
-    near = {link.id: link for c in tracks for link in links_of[c]}
+    near = {link.id: link for c in tracks for link in problem.interlinks_of(c)}
     for link in near.values():
         a, b = link.ends
         pa, pb = _vec(point(a.cable, a.s)), _vec(point(b.cable, b.s))

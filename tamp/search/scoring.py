@@ -27,7 +27,7 @@ from tamp.search.estimate import (
     relaxed_bound,
     rounded_bound,
 )
-from tamp.search.index import ProblemIndex
+from tamp.search.index import GoalIndex
 from tamp.search.preview import PointOf, Track, displacements, predicted_shift
 
 TrackKey = tuple[int, ...]
@@ -39,7 +39,7 @@ class Scorer:
 
     ``point`` gives the positions of the expanded state (memoised by the caller)."""
 
-    def __init__(self, index: ProblemIndex, state: State, point: PointOf) -> None:
+    def __init__(self, index: GoalIndex, state: State, point: PointOf) -> None:
         self.index, self.state, self.point = index, state, point
         self._number: dict[int, int] = {}
         self._alive: list[Action] = []  # keeps numbered actions alive: their ids stay theirs
@@ -50,8 +50,8 @@ class Scorer:
         self._risks: dict[tuple[tuple[str, TrackKey], ...], tuple[int, float]] = {}
         self._points: dict[tuple[str, float], tuple[float, ...]] = {}
         self.holding = {m.id: m.holding for m in state.manipulators.values() if m.holding}
-        self.margin = index.problem.tolerances.interlink_margin
-        problem = index.problem
+        self.problem = problem = index.problem
+        self.margin = problem.tolerances.interlink_margin
         self._goal_items = Counter(g.reference for g in problem.goal)
         self._left = sum(n for r, n in self._goal_items.items() if r not in state.clamped)
         self._arms = len(problem.manipulators)
@@ -118,7 +118,7 @@ class Scorer:
         known = self._risks.get(memo)
         if known is not None:
             return known
-        links_of = self.index.links_of
+        links_of = self.problem.lookup.links_of
         near = {link.id: link for c in tracks for link in links_of[c]}
         taut, worst = 0, 0.0
         for link in near.values():
@@ -134,7 +134,7 @@ class Scorer:
             refs = self.index.serving_refs(cable_id, grip_id, self.state.clamped)
             clamp = None
             if refs:
-                k = self.index.cables[cable_id].reference(refs[0]).clamp
+                k = self.problem.reference_owner(refs[0])[1].clamp
                 clamp = ClampCable(m_id, cable_id, k)
             self._clamp_of[memo] = clamp
         return self._clamp_of[memo]
@@ -166,7 +166,7 @@ class Scorer:
         return child_facts(self.state.clamped, self.holding, actions, self._reference_of)
 
     def _reference_of(self, clamp: str) -> str:
-        return self.index.owner[clamp][1].id
+        return self.problem.clamp_owner(clamp)[1].id
 
     def relaxed(self, actions: Sequence[Action]) -> float:
         """The relaxed estimate of the symbolic child of ``actions``
@@ -185,7 +185,7 @@ class Scorer:
             if isinstance(a, GraspCable):
                 holding[a.manipulator] = (a.cable, a.grip)
             elif isinstance(a, ClampCable):
-                ref = self.index.owner[a.clamp][1].id
+                ref = self.problem.clamp_owner(a.clamp)[1].id
                 if ref not in clamped:
                     new.add(ref)
                 holding.pop(a.manipulator, None)

@@ -34,11 +34,11 @@ from tamp.search.estimate import (
     remaining_sets,
     serving_refs,
 )
-from tamp.search.index import ProblemIndex
+from tamp.search.index import GoalIndex
 from tamp.search.macros import Expansion, manipulator_options
 from tamp.search.node import Key, Node, pose_key, state_key
 from tamp.search.options import SearchOptions
-from tamp.search.preview import LinksOf, PointOf, risk
+from tamp.search.preview import PointOf, risk
 from tamp.search.scoring import Scorer
 
 AFTER = 0.0
@@ -84,7 +84,7 @@ def child_of(
     actions: ActionSet,
     resolution: float,
     pose_of: Callable[[str, float], Pose] | None = None,
-    index: ProblemIndex | None = None,
+    index: GoalIndex | None = None,
     rounded: Callable[[Pose], tuple[int, ...]] | None = None,
 ) -> tuple[int, float, Key, tuple[tuple[str, int], ...]]:
     """(estimate, relaxed estimate, duplicate key, reposition counts) of the state
@@ -94,19 +94,14 @@ def child_of(
     state = node.state
     if pose_of is None:
         pose_of = lambda c, s: state.shapes[c].pose(s)  # noqa: E731
-    clamped, holding = symbolic_child(problem, state, actions, index)
+    clamped, holding = symbolic_child(problem, state, actions)
     poses: dict[str, Pose] = {}
     reps = dict(node.reps)
     for m in holding:
         poses[m] = state.manipulators[m].pose
     for a in actions:
         if isinstance(a, GraspCable):
-            s = (
-                index.grip_s[(a.cable, a.grip)]
-                if index is not None
-                else problem.cable(a.cable).grip(a.grip).s
-            )
-            poses[a.manipulator] = pose_of(a.cable, s)
+            poses[a.manipulator] = pose_of(a.cable, problem.grip_owner(a.grip)[1].s)
             reps[a.manipulator] = 0
         elif isinstance(a, ClampCable | ReleaseManipulator):
             reps.pop(a.manipulator, None)
@@ -125,17 +120,12 @@ def child_of(
 
 
 def symbolic_child(
-    problem: Problem, state: State, actions: Iterable[Action], index: ProblemIndex | None = None
+    problem: Problem, state: State, actions: Iterable[Action]
 ) -> tuple[set[str], dict[str, tuple[str, str]]]:
     """(clamped references, manipulator id → held (cable, grip)) after ``actions`` from
     ``state``: the part of the child that needs neither shapes nor poses."""
     holding = {m.id: m.holding for m in state.manipulators.values() if m.holding is not None}
-    owners = index.owner if index is not None else None
-
-    def reference_of(clamp: str) -> str:
-        return (owners[clamp] if owners is not None else problem.clamp_owner(clamp))[1].id
-
-    return child_facts(state.clamped, holding, actions, reference_of)
+    return child_facts(state.clamped, holding, actions, lambda k: problem.clamp_owner(k)[1].id)
 
 
 def preview_order(
@@ -143,10 +133,9 @@ def preview_order(
     state: State,
     actions: ActionSet,
     point: PointOf,
-    links_of: LinksOf | None = None,
 ) -> tuple[float, ...]:
     """(taut now, taut once the held serving grips are clamped, worst ratio now, actions)."""
-    now, worst = risk(problem, state, actions, point, links_of)
+    now, worst = risk(problem, state, actions, point)
     acting = {a.manipulator for a in actions}
     later = list(actions)
     holding = {a.manipulator: (a.cable, a.grip) for a in actions if isinstance(a, GraspCable)}
@@ -159,7 +148,7 @@ def preview_order(
             clamp = problem.cable(cable_id).reference(refs[0]).clamp
             later = [a for a in later if a.manipulator != m_id]
             later.append(ClampCable(m_id, cable_id, clamp))
-    after, _ = risk(problem, state, later, point, links_of)
+    after, _ = risk(problem, state, later, point)
     return float(now), float(after), worst, -float(len(actions))
 
 
@@ -167,7 +156,7 @@ def candidates(
     problem: Problem,
     node: Node,
     options: SearchOptions,
-    index: ProblemIndex | None = None,
+    index: GoalIndex | None = None,
     blend: float = 0.0,
 ) -> list[Candidate]:
     """The candidate action sets from ``node``: :func:`expansion`'s, without saying how
@@ -179,7 +168,7 @@ def expansion(
     problem: Problem,
     node: Node,
     options: SearchOptions,
-    index: ProblemIndex | None = None,
+    index: GoalIndex | None = None,
     blend: float = 0.0,
     doomed: Callable[[ActionSet], bool] | None = None,
 ) -> tuple[list[Candidate], bool]:
@@ -197,7 +186,7 @@ def expansion(
 
     Returns (the candidates, whether the beam built them)."""
     if index is None:
-        index = ProblemIndex.of(problem)
+        index = GoalIndex.of(problem)
     exp = Expansion(problem, node, options)
     per_m = [(m.id, manipulator_options(exp, m.id)) for m in problem.manipulators]
     ident = identities(problem, node.state)
@@ -310,7 +299,7 @@ def rank(h: float, order: tuple[float, ...], weight: float, guide: float) -> tup
 
 
 def admissible(
-    problem: Problem, node: Node, chosen: Chosen, index: ProblemIndex | None = None
+    problem: Problem, node: Node, chosen: Chosen, index: GoalIndex | None = None
 ) -> bool:
     """The successor function's rules for a complete set: no grip or clamp taken twice; a
     reposition only beside a grasp or a clamp; a support grasp only when some manipulator
@@ -327,7 +316,7 @@ def admissible(
 
 
 def _clamp_partner(
-    problem: Problem, node: Node, chosen: list[tuple[str, Action]], index: ProblemIndex | None
+    problem: Problem, node: Node, chosen: list[tuple[str, Action]], index: GoalIndex | None
 ) -> bool:
     """True when, after ``chosen``, some manipulator holds a grip serving a reference (one
     that can clamp beside the supports)."""
@@ -344,7 +333,7 @@ def _clamp_partner(
 
 
 def resolved(
-    problem: Problem, cand: Candidate, options: SearchOptions, index: ProblemIndex | None = None
+    problem: Problem, cand: Candidate, options: SearchOptions, index: GoalIndex | None = None
 ) -> Candidate | None:
     """A repair candidate with its sampler run: its set, key and counts filled in; None when
     the sampler found no set. ``index``: the search's tables (spares the problem's scans)."""
