@@ -26,7 +26,7 @@ from pathlib import Path
 
 from domain.model import Problem
 from domain.validate import MOTION_SAMPLES, validate_plan
-from tamp import PlannerConfig, PlanResult, plan
+from tamp import Deadline, PlannerConfig, PlanResult, plan
 from tamp.decompose import plan_by_components
 from tamp.search import SearchOptions, plan_tamp
 from tamp.suite.files import load_suites, suite_files
@@ -35,8 +35,10 @@ FAST = SearchOptions(patience=0.0, patience_floor_s=0.0)
 """tamp without its search after the incumbent (the first plan is unchanged)."""
 
 
-def _fast_tamp(problem: Problem, config: PlannerConfig) -> PlanResult:
-    return plan_tamp(problem, config, FAST)
+def _fast_tamp(
+    problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+) -> PlanResult:
+    return plan_tamp(problem, config, FAST, deadline=deadline)
 
 
 def first_plan_s(problem: Problem, config: PlannerConfig) -> tuple[float, str]:

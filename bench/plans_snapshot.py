@@ -29,7 +29,7 @@ from typing import Any
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, Plan, ReleaseManipulator
-from tamp import PlannerConfig, PlanResult, plan
+from tamp import Deadline, PlannerConfig, PlanResult, plan
 from tamp.decompose import plan_by_components
 from tamp.search import SearchOptions, plan_tamp
 from tamp.suite.files import load_suites, suite_files
@@ -70,8 +70,10 @@ def run_all(
 ) -> dict[str, dict[str, Any]]:
     options = SearchOptions(max_expansions=expansions, patience=1e9)
 
-    def tamp(problem: Problem, config: PlannerConfig) -> PlanResult:
-        return plan_tamp(problem, config, options)
+    def tamp(
+        problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult:
+        return plan_tamp(problem, config, options, deadline=deadline)
 
     files = suite_files([ROOT / "problems", *SUITES])
     out: dict[str, dict[str, Any]] = {}

@@ -229,8 +229,11 @@ def combined_stats(per_component: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig) -> PlanResult:
-    """Plan ``problem`` with ``planner`` one interlink component at a time and merge.
+def plan_by_components(
+    problem: Problem, planner: Planner, config: PlannerConfig, deadline: Deadline | None = None
+) -> PlanResult:
+    """Plan ``problem`` with ``planner`` one interlink component at a time and merge, by
+    ``deadline`` (default: ``config.time_limit_s`` from now).
 
     A problem of one component is planned as it is. Otherwise each component is planned
     alone (:func:`component_problem`), smallest first, with the time left of the run's
@@ -245,29 +248,33 @@ def plan_by_components(problem: Problem, planner: Planner, config: PlannerConfig
     (:func:`combined_stats`), with ``components``, the number of components, ``time_s``
     the wall time of the whole run and the merged plan's ``action_sets`` and ``actions``.
     """
+    deadline = config.deadline() if deadline is None else deadline
     parts = components(problem)
     if len(parts) == 1:
-        return planner(problem, config)
+        return planner(problem, config, deadline=deadline)
     if config.optimize:
-        return _optimized(problem, planner, config, parts)
-    return _by_parts(problem, planner, config, parts)
+        return _optimized(problem, planner, config, parts, deadline)
+    return _by_parts(problem, planner, config, parts, deadline)
 
 
 def _optimized(
-    problem: Problem, planner: Planner, config: PlannerConfig, parts: list[frozenset[str]]
+    problem: Problem,
+    planner: Planner,
+    config: PlannerConfig,
+    parts: list[frozenset[str]],
+    deadline: Deadline,
 ) -> PlanResult:
     """``config.optimize``: the components first, with the whole time limit; what they
     leave (an anytime planner that proves its plans optimal stops early) goes to the whole
     problem, since searched whole a planner can interleave the networks set by set, which
     optimal plans of each network merged need not do. The better solved plan (fewest sets,
     then actions) is returned, ``stats['optimize_whole']`` 1 when it is the whole one."""
-    deadline = config.deadline()
-    first = _by_parts(problem, planner, config, parts)
+    first = _by_parts(problem, planner, config, parts, deadline)
     if first.status is not PlanStatus.SOLVED:
         return first  # a component without a plan, or out of time
     if deadline.remaining() < 1.0:
         return _marked(first, len(parts), 0)
-    whole = planner(problem, replace(config, time_limit_s=_limit_s(deadline)))
+    whole = planner(problem, config, deadline=deadline)
     best = first
     if whole.plan is not None and (
         first.plan is None
@@ -283,12 +290,6 @@ def _optimized(
     return marked
 
 
-def _limit_s(deadline: Deadline, share: float = 1.0) -> float:
-    """A sub-run's ``time_limit_s``: ``share`` of what ``deadline`` leaves, at least a
-    millisecond (``inf`` without a limit, which PlannerConfig reads as none)."""
-    return max(deadline.remaining() * share, 1e-3)
-
-
 def _marked(
     result: PlanResult, n_parts: int, whole: int, lower_bound: int | None = None
 ) -> PlanResult:
@@ -301,10 +302,13 @@ def _marked(
 
 
 def _by_parts(
-    problem: Problem, planner: Planner, config: PlannerConfig, parts: list[frozenset[str]]
+    problem: Problem,
+    planner: Planner,
+    config: PlannerConfig,
+    parts: list[frozenset[str]],
+    deadline: Deadline,
 ) -> PlanResult:
     t0 = time.perf_counter()
-    deadline = config.deadline()
     plans: list[tuple[Problem, Plan]] = []
     stats: list[dict[str, Any]] = []
     trace: list[str] = []
@@ -315,11 +319,10 @@ def _by_parts(
         last_start = time.perf_counter()
         cables = parts[k]
         share = 1.0 / (len(parts) - done) if config.optimize else 1.0
-        sub_config = replace(config, time_limit_s=_limit_s(deadline, share))
         sub = component_problem(problem, cables)
         names = ", ".join(c.id for c in sub.cables)
         log.info("%s: component %d/%d (%s)", problem.name, k + 1, len(parts), names)
-        result = planner(sub, sub_config)
+        result = planner(sub, config, deadline=deadline.share(share))
         stats.append(result.stats)
         if config.trace:
             trace += [f"component {k + 1}/{len(parts)}: {names}", *result.trace]
@@ -332,7 +335,7 @@ def _by_parts(
     merged = merge_plans(problem, plans)
     if merged is None:
         log.info("%s: component plans cannot be merged; planning it whole", problem.name)
-        return planner(problem, replace(config, time_limit_s=_limit_s(deadline)))
+        return planner(problem, config, deadline=deadline)
     fallback = 0
     if not validate_plan(problem, merged).valid:
         # not expected (a network replays as alone); the concatenation has one component

@@ -78,13 +78,20 @@ def get_planner(name: str) -> Planner:
 
 
 def plan(
-    problem: Problem, planner: str = "heuristic", config: PlannerConfig | None = None
+    problem: Problem,
+    planner: str = "heuristic",
+    config: PlannerConfig | None = None,
+    *,
+    deadline: Deadline | None = None,
 ) -> PlanResult:
     """Plan ``problem`` with the planner registered as ``planner``.
 
     With ``config.decompose`` (the default) a problem whose cables form several interlink
     components is planned one component at a time and the plans merged
     (:func:`tamp.decompose.plan_by_components`).
+
+    ``deadline``: the run's clock (default: ``config.time_limit_s`` from now), handed to
+    the planner (:class:`~tamp.planning.Planner`).
 
     Returns a :class:`PlanResult`; when no plan is found its ``plan`` is None, ``status``
     says how the run ended and ``reason`` why. Raises TypeError when ``problem`` is not a
@@ -100,6 +107,7 @@ def plan(
         raise TypeError(f"config must be a PlannerConfig or None, got {type(config).__name__}")
     func = get_planner(planner)
     config = config if config is not None else PlannerConfig()
+    deadline = config.deadline() if deadline is None else deadline
     if not config.decompose:
-        return func(problem, config)
-    return plan_by_components(problem, func, config)
+        return func(problem, config, deadline=deadline)
+    return plan_by_components(problem, func, config, deadline)

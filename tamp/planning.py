@@ -11,10 +11,9 @@ import enum
 import math
 import operator
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from numbers import Integral, Real
-from typing import Any
+from typing import Any, Protocol
 
 from domain.model import Problem
 from domain.plan import Plan
@@ -54,6 +53,17 @@ class Deadline:
     def expired(self) -> bool:
         """True once the deadline has passed."""
         return time.perf_counter() >= self.end
+
+    def share(self, fraction: float) -> Deadline:
+        """The deadline ``fraction`` of the remaining time from now, at least a millisecond
+        away (a sub-run's share of the budget); itself without a limit."""
+        if math.isinf(self.end):
+            return self
+        return Deadline(time.perf_counter() + max(self.remaining() * fraction, 1e-3))
+
+    def within(self, seconds: float) -> Deadline:
+        """The earlier of this deadline and ``seconds`` from now."""
+        return Deadline(min(self.end, time.perf_counter() + seconds))
 
     def timeout(self, share: float = 1.0) -> float | None:
         """The timeout [s] to give an engine: ``share`` of the remaining time, at least a
@@ -250,4 +260,17 @@ class PlanResult:
         return self.status is PlanStatus.SOLVED
 
 
-Planner = Callable[[Problem, PlannerConfig], PlanResult]
+class Planner(Protocol):
+    """A planner: ``planner(problem, config, deadline=...)`` → :class:`PlanResult`.
+
+    ``deadline`` is the run's clock (:class:`Deadline`), made once by whoever starts the run
+    (:func:`tamp.planner.plan`) and shared by every part of it: a planner that runs others
+    (the decomposition, tamp's heuristic incumbent, the robust planner) hands them a share
+    of it (:meth:`Deadline.share`), never seconds. None (a direct call): the planner makes
+    ``config.deadline()``. ``config.time_limit_s`` names the run's whole budget in reasons
+    ("time limit of 60 s reached").
+    """
+
+    def __call__(
+        self, problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult: ...

@@ -33,7 +33,7 @@ from tamp.decompose import (
     merge_plans,
     plan_by_components,
 )
-from tamp.planner import PlannerConfig, PlanResult, PlanStatus, get_planner, plan
+from tamp.planner import Deadline, PlannerConfig, PlanResult, PlanStatus, get_planner, plan
 
 ROOT = Path(__file__).parents[1]
 SHIFT_Y = 5.0
@@ -269,13 +269,23 @@ def test_a_failing_component_ends_the_run_with_its_status() -> None:
     problem = two_pairs("a")
     calls: list[list[str]] = []
 
-    def one_arm_short(sub: Problem, config: PlannerConfig) -> PlanResult:
+    deadlines: list[Deadline | None] = []
+
+    def one_arm_short(
+        sub: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult:
         calls.append([c.id for c in sub.cables])
+        deadlines.append(deadline)
         if sub.cables[0].id.startswith("b"):
             return PlanResult(None, PlanStatus.NO_PLAN, "no luck", {"expansions": 3})
-        return get_planner("heuristic")(sub, config)
+        return get_planner("heuristic")(sub, config, deadline=deadline)
 
-    result = plan_by_components(problem, one_arm_short, PlannerConfig(time_limit_s=60))
+    run = Deadline.after(60)
+    config = PlannerConfig(time_limit_s=60)
+    result = plan_by_components(problem, one_arm_short, config, run)
+    # every component shares the run's clock: a Deadline no later than the run's, and the
+    # config (whose time_limit_s names the whole budget) is passed on unchanged
+    assert all(d is not None and d.end <= run.end for d in deadlines)
     assert result.status is PlanStatus.NO_PLAN and result.plan is None
     assert result.reason.startswith("component 2/2 (bc1, bc2): ")
     assert calls == [["ac1", "ac2"], ["bc1", "bc2"]]
@@ -302,12 +312,17 @@ def test_one_component_is_planned_as_it_is() -> None:
     problem = load_problem(ROOT / "problems" / "two_cables.yaml")
     seen: list[Problem] = []
 
-    def spy(sub: Problem, config: PlannerConfig) -> PlanResult:
+    handed: list[Deadline | None] = []
+
+    def spy(sub: Problem, config: PlannerConfig, *, deadline: Deadline | None = None) -> PlanResult:
         seen.append(sub)
+        handed.append(deadline)
         return PlanResult(None, PlanStatus.NO_PLAN, "x")
 
-    plan_by_components(problem, spy, PlannerConfig())
+    run = Deadline.after(60)
+    plan_by_components(problem, spy, PlannerConfig(), run)
     assert seen == [problem] and seen[0] is problem
+    assert handed == [run]  # the run's own deadline, not seconds turned back into one
 
 
 def test_cli_plans_by_components_unless_told_not_to(tmp_path: Path, run_cli: CliRunner) -> None:
@@ -377,11 +392,13 @@ def test_optimize_also_searches_the_whole_problem_and_keeps_the_better_plan() ->
     seen: list[int] = []
     short = Plan(problem.name, ((GraspCable("am1", "ac1", "ac1g1"),),))
 
-    def planner(sub: Problem, config: PlannerConfig) -> PlanResult:
+    def planner(
+        sub: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult:
         seen.append(len(sub.cables))
         if len(sub.cables) == 4:  # the whole problem: pretend it found a shorter plan
             return PlanResult(short, PlanStatus.SOLVED, "", {"action_sets": 1})
-        return get_planner("heuristic")(sub, config)
+        return get_planner("heuristic")(sub, config, deadline=deadline)
 
     config = PlannerConfig(time_limit_s=20, optimize=True)
     result = plan_by_components(problem, planner, config)

@@ -116,22 +116,17 @@ class Context:
     """What a planning run shares: problem, shape oracle, options, clock, trace, counters.
 
     Mutable on purpose, like :class:`domain.shapes.Mechanics`: it is the run's bookkeeping.
-    ``deadline`` is the run's :class:`~tamp.planner.Deadline` (a float is taken as its
-    ``end``, a ``time.perf_counter`` time).
+    ``deadline`` is the run's :class:`~tamp.planning.Deadline`.
     """
 
     problem: Problem
     mech: Mechanics
     config: PlannerConfig
     rng: random.Random
-    deadline: Deadline | float
+    deadline: Deadline
     trace: list[str] = field(default_factory=list)
     counters: Counter[str] = field(default_factory=Counter)
     depth: int = 0
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.deadline, Deadline):
-            self.deadline = Deadline(float(self.deadline))
 
     @classmethod
     def create(
@@ -160,7 +155,6 @@ class Context:
 
     def time_left(self) -> float:
         """Seconds left before the deadline (``inf`` without a limit)."""
-        assert isinstance(self.deadline, Deadline)  # made one in __post_init__
         return self.deadline.remaining()
 
     def time_reason(self) -> str:

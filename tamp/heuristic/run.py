@@ -19,10 +19,12 @@ from domain.validate import end_violations, validate_plan
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
 from tamp.heuristic.memory import Context, Memory, Replay
-from tamp.planning import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus
 
 
-def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
+def plan_heuristic(
+    problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+) -> PlanResult:
     """Plan ``problem`` with the paper's heuristic planner (Algorithms 1–5).
 
     Returns a :class:`PlanResult` with a valid plan (``SOLVED``), or with plan None and the
@@ -31,7 +33,7 @@ def plan_heuristic(problem: Problem, config: PlannerConfig) -> PlanResult:
     rule.
     """
     t0 = time.perf_counter()
-    deadline = config.deadline()
+    deadline = config.deadline() if deadline is None else deadline
     ctx = Context.create(problem, config, deadline)
     refs = [(g.cable, g.reference) for g in problem.goal]
     with stage("aligning reference points", total=len(refs)) as advance:

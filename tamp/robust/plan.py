@@ -92,7 +92,7 @@ def plan_robust(
     planned = with_margin(problem, margin)
     get_planner(planner)  # an unknown name: ValueError before any work
     if uncertainty is None:
-        result = _run(planned, planner, config)
+        result = _run(planned, planner, config, config.deadline())
         return RobustResult(_checked(problem, result), None)
     t0 = time.perf_counter()
     impossible = _corner_initial(problem, uncertainty)
@@ -118,10 +118,10 @@ def plan_robust(
     return RobustResult(replace(result, stats=stats), report, attempts)
 
 
-def _run(problem: Problem, planner: str, config: PlannerConfig) -> PlanResult:
+def _run(problem: Problem, planner: str, config: PlannerConfig, deadline: Deadline) -> PlanResult:
     from tamp.planner import plan
 
-    return plan(problem, planner=planner, config=config)
+    return plan(problem, planner=planner, config=config, deadline=deadline)
 
 
 def _checked(problem: Problem, result: PlanResult) -> PlanResult:
@@ -147,13 +147,16 @@ def _robust_tamp(problem: Problem, config: PlannerConfig, uncertainty: Uncertain
 
     options = SearchOptions(robust=uncertainty)
 
-    def robust_tamp(p: Problem, c: PlannerConfig) -> PlanResult:
-        return plan_tamp(p, c, options)
+    def robust_tamp(
+        problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult:
+        return plan_tamp(problem, config, options, deadline=deadline)
 
+    deadline = config.deadline()
     result = (
-        plan_by_components(problem, robust_tamp, config)
+        plan_by_components(problem, robust_tamp, config, deadline)
         if config.decompose
-        else robust_tamp(problem, config)
+        else robust_tamp(problem, config, deadline=deadline)
     )
     if result.status is PlanStatus.NO_PLAN:
         rejected = result.stats.get("corner_rejections") or {}
@@ -176,7 +179,7 @@ def _generate_and_test(
 ) -> tuple[PlanResult, tuple[str, ...]]:
     """The first plan of the nominal, corner and raised-margin problems that holds at the
     nominal parameters and every corner; the attempts as text."""
-    deadline = Deadline.after(config.time_limit_s)
+    deadline = config.deadline()
     corner_members = corners(planned, uncertainty)
     shortest = min(
         (link.length - planned.tolerances.interlink_margin for link in planned.interlinks),
@@ -197,7 +200,7 @@ def _generate_and_test(
         left = deadline.remaining()
         if left <= 0:
             break
-        result = _run(candidate, planner, replace(config, time_limit_s=left))
+        result = _run(candidate, planner, config, deadline)
         last = result
         if result.plan is None:
             attempts.append(f"{name}: {result.status.value}")

@@ -35,7 +35,11 @@ Strategy = Callable[[Search, Node, Callable[[Node], bool]], "Node | None"]
 
 
 def plan_tamp(
-    problem: Problem, config: PlannerConfig, options: SearchOptions | None = None
+    problem: Problem,
+    config: PlannerConfig,
+    options: SearchOptions | None = None,
+    *,
+    deadline: Deadline | None = None,
 ) -> PlanResult:
     """Plan ``problem`` with the hybrid search (weighted best-first, then with ``optimize``
     A* bounded by the incumbent).
@@ -49,7 +53,7 @@ def plan_tamp(
     opts = search_options(options, config)
     optimize = opts.optimize if opts.optimize is not None else config.optimize
     t0 = time.perf_counter()
-    deadline = config.deadline()
+    deadline = config.deadline() if deadline is None else deadline
     use_incumbent = opts.portfolio and opts.robust is None  # the heuristic plans nominally
     incumbent = heuristic_incumbent(problem, config, opts, deadline) if use_incumbent else None
     incumbent_ms = round(1000 * (time.perf_counter() - t0))  # the heuristic's plan in hand
@@ -60,7 +64,7 @@ def plan_tamp(
         if not optimize:
             took = time.perf_counter() - t0
             patience = opts.patience * took + opts.patience_floor_s
-            search_deadline = Deadline(min(deadline.end, time.perf_counter() + patience))
+            search_deadline = deadline.within(patience)
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
         if first_bound is not None:
@@ -120,8 +124,9 @@ def heuristic_incumbent(
     """The heuristic planner's plan of ``problem`` (run with ``options.portfolio_share`` of
     the time ``deadline`` leaves), when it is valid with ``options.motion_samples``; None
     otherwise (no plan, out of time, or a plan that breaks a rule inside a motion)."""
-    limit = max(deadline.remaining() * options.portfolio_share, 1e-3)
-    found = plan_heuristic(problem, replace(config, time_limit_s=limit, trace=False))
+    found = plan_heuristic(
+        problem, replace(config, trace=False), deadline=deadline.share(options.portfolio_share)
+    )
     if found.plan is None:
         return None
     if recheck(problem, found.plan, options.motion_samples):

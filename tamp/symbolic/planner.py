@@ -34,7 +34,7 @@ from unified_planning.io import PDDLWriter
 
 from domain.model import Problem
 from domain.symbolic.operators import Step
-from tamp.planning import PlannerConfig, PlanResult, PlanStatus
+from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic.refinement import Engine, RefinementOptions, SymbolicAnswer, refine
 
 log = logging.getLogger(__name__)
@@ -138,6 +138,8 @@ def plan_symbolic(
     name: str,
     config: PlannerConfig | None = None,
     options: RefinementOptions | None = None,
+    *,
+    deadline: Deadline | None = None,
 ) -> PlanResult:
     """Plan ``problem`` with the symbolic planner ``name`` ('fd', 'pyperplan' or 'up:NAME').
 
@@ -154,17 +156,21 @@ def plan_symbolic(
         known = ", ".join([*ENGINES, f"{UP_PREFIX}NAME"])
         raise ValueError(f"unknown symbolic planner {name!r}; known: {known}")
     cfg = config if config is not None else PlannerConfig()
-    return refine(problem, child_engine(engine), name, cfg, options)
+    return refine(problem, child_engine(engine), name, cfg, options, deadline=deadline)
 
 
-def plan_fd(problem: Problem, config: PlannerConfig) -> PlanResult:
+def plan_fd(
+    problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+) -> PlanResult:
     """Plan with Fast Downward (LAMA-first through UP) and geometric refinement."""
-    return plan_symbolic(problem, "fd", config)
+    return plan_symbolic(problem, "fd", config, deadline=deadline)
 
 
-def plan_pyperplan(problem: Problem, config: PlannerConfig) -> PlanResult:
+def plan_pyperplan(
+    problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+) -> PlanResult:
     """Plan with pyperplan (weighted A*, h_add, as UP runs it) and geometric refinement."""
-    return plan_symbolic(problem, "pyperplan", config)
+    return plan_symbolic(problem, "pyperplan", config, deadline=deadline)
 
 
 def is_symbolic_planner(name: str) -> bool:
@@ -211,8 +217,10 @@ class UpPlanner:
 
     engine: str
 
-    def __call__(self, problem: Problem, config: PlannerConfig) -> PlanResult:
-        return plan_symbolic(problem, f"{UP_PREFIX}{self.engine}", config)
+    def __call__(
+        self, problem: Problem, config: PlannerConfig, *, deadline: Deadline | None = None
+    ) -> PlanResult:
+        return plan_symbolic(problem, f"{UP_PREFIX}{self.engine}", config, deadline=deadline)
 
 
 def up_planner(engine: str) -> UpPlanner:

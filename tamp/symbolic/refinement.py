@@ -118,19 +118,22 @@ def refine(
     name: str,
     config: PlannerConfig,
     options: RefinementOptions | None = None,
+    *,
+    deadline: Deadline | None = None,
 ) -> PlanResult:
-    """Plan ``problem`` with the symbolic ``engine`` and geometric refinement.
+    """Plan ``problem`` with the symbolic ``engine`` and geometric refinement, until
+    ``deadline`` (default: ``config.time_limit_s`` from now).
 
     Returns a :class:`PlanResult` whose plan passed :func:`validate_plan` (``SOLVED``), or a
     failure whose reason names what was refuted and how many rounds ran: ``TIMEOUT`` once
-    ``config.time_limit_s`` has passed (checked between every two oracle calls and before
+    the deadline has passed (checked between every two oracle calls and before
     every engine call, which gets at most the time left), ``NO_PLAN`` when the engine finds
     none or the rounds or refutable facts run out, ``INFEASIBLE`` when the initial state
     breaks a rule, ``ERROR`` when the engine fails. Never raises for planning failure.
     """
     opts = options if options is not None else RefinementOptions()
     t0 = time.perf_counter()
-    deadline = config.deadline()
+    deadline = config.deadline() if deadline is None else deadline
     oracle = heuristic_oracle(problem, config, deadline)
     run = _Run()
     plan, status, reason = _search(problem, engine, name, opts, deadline, oracle, run)
