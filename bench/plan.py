@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"{path.stem:<14} {'yes' if row.success else 'no':<4} {valid:<6} "
             f"{medians[path.stem]:>7.3f} {min(times):>7.3f} {row.action_sets:>5} "
-            f"{row.actions:>8} {row.shape_solves:>7} {c.get('cache_hits', 0):>6} "
+            f"{row.actions:>8} {row.shape_solves:>7} {c.get('shape_memo_hits', 0):>6} "
             f"{similarity_rate(c):>6} "
             f"{c.get('resolutions.single_step', 0):>7} {c.get('resolutions.reposition', 0):>6}"
         )

@@ -373,6 +373,4 @@ def _finish(stats: dict[str, Any], n: int, t0: float, plan: Plan | None) -> dict
     stats["actions"] = 0 if plan is None else plan.n_actions
     if plan is not None and "lower_bound" in stats:
         stats["gap"] = len(plan.action_sets) - stats["lower_bound"]
-    if "success" in stats:
-        stats["success"] = plan is not None
     return stats

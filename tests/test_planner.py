@@ -53,7 +53,14 @@ def test_heuristic_plan_on_two_cables_is_valid_with_stats() -> None:
     assert isinstance(result, PlanResult)
     assert result.success and result.plan is not None and result.reason == ""
     assert validate_plan(problem, result.plan).valid
-    for key in ("time_s", "shape_solves", "cache_hits", "action_sets", "actions", "resolutions"):
+    for key in (
+        "time_s",
+        "shape_solves",
+        "shape_memo_hits",
+        "action_sets",
+        "actions",
+        "resolutions",
+    ):
         assert key in result.stats
     assert result.stats["action_sets"] == len(result.plan.action_sets) == 2
     assert result.plan.stats["planner"] == "heuristic"

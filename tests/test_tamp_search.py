@@ -186,7 +186,7 @@ def test_the_beam_yields_distinct_sets_the_enumeration_also_yields() -> None:
     mech = Mechanics(prob)
     config = PlannerConfig()
     exact, beam = SearchOptions(), SearchOptions(enumerate_limit=1, beam_width=5)
-    search = Search(prob, config, exact, Oracle(prob, mech), config.deadline())
+    search = Search.create(prob, config, exact, Oracle(prob, mech))
     root: Node = search.root(initial_state(prob, mech))
     ident = identities(prob, root.state)
 
@@ -205,7 +205,7 @@ def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
     prob = problem("six_cables")
     mech = Mechanics(prob)
     config, options = PlannerConfig(), SearchOptions()
-    search = Search(prob, config, options, Oracle(prob, mech), config.deadline())
+    search = Search.create(prob, config, options, Oracle(prob, mech))
     root: Node = search.root(initial_state(prob, mech))
     first = min(candidates(prob, root, options), key=lambda c: priority(c, 2.0, 3.0))
     assert first.actions is not None

@@ -19,7 +19,7 @@ from tamp.decompose import component_problem
 from tamp.generate import Options, generate_problem
 from tamp.planning import PlanStatus
 from tamp.search import SearchOptions, plan_tamp
-from tamp.search.context import Search
+from tamp.search.context import Search, SearchCounts
 from tamp.search.oracle import Oracle
 from tamp.search.successors import expansion
 
@@ -50,7 +50,7 @@ def test_a_refilled_beam_passes_over_the_sets_known_to_fail() -> None:
     prob = load_problem(PROBLEMS / "six_cables.yaml")
     mech = Mechanics(prob)
     options = SearchOptions(enumerate_limit=1, beam_width=8)  # the beam, always
-    search = Search(prob, PlannerConfig(), options, Oracle(prob, mech), PlannerConfig().deadline())
+    search = Search.create(prob, PlannerConfig(), options, Oracle(prob, mech))
     root = search.root(initial_state(prob, mech))
     kept, by_beam = expansion(prob, root, options)
     assert by_beam and kept
@@ -111,12 +111,10 @@ def test_a_pass_that_used_the_beam_raises_no_lower_bound() -> None:
 
     prob = load_problem(PROBLEMS / "two_cables.yaml")
     mech = Mechanics(prob)
-    search = Search(
-        prob, PlannerConfig(), SearchOptions(), Oracle(prob, mech), PlannerConfig().deadline()
-    )
+    search = Search.create(prob, PlannerConfig(), SearchOptions(), Oracle(prob, mech))
     assert _exhausted(search)
-    search.counters["beam_expansions"] += 1
+    search.counters.beam_expansions += 1
     assert not _exhausted(search)
-    search.counters.clear()
-    search.counters["timed_out"] = 1
+    search.counters = SearchCounts()
+    search.counters.timed_out = 1
     assert not _exhausted(search)

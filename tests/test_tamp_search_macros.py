@@ -67,7 +67,7 @@ def test_generators_yield_the_derived_primitive_for_the_derived_status() -> None
     report = validate_plan(prob, load_plan(PROBLEMS / "two_on_one.plan.json"))
     assert report.valid
     mech, config, options = Mechanics(prob), PlannerConfig(), SearchOptions()
-    search = Search(prob, config, options, Oracle(prob, mech), config.deadline())
+    search = Search.create(prob, config, options, Oracle(prob, mech))
     when = {m.name: m.when for m in MACROS}
     emits = {m.name: m.emits for m in MACROS}
     offered: Counter[str] = Counter()

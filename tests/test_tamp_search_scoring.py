@@ -32,7 +32,7 @@ def test_scorer_and_tables_match_the_reference_functions(name: str) -> None:
     assert report.valid
     index = GoalIndex.of(prob)
     mech, config, options = Mechanics(prob), PlannerConfig(), SearchOptions()
-    search = Search(prob, config, options, Oracle(prob, mech), config.deadline())
+    search = Search.create(prob, config, options, Oracle(prob, mech))
     compared = moved = 0
     for state in report.states:
         for cable in prob.cables:

@@ -55,7 +55,7 @@ def align_reference_point_list(
             ctx.note(fail_list[ref_id])
             remaining.append((cable_id, ref_id))
             continue
-        ctx.counters["alignments_tried"] += 1
+        ctx.counters.alignments_tried += 1
         trial = simulate(ctx, memory, alignment.step.sets())
         taut = trial.taut_links()
         if trial.ok and trial.memory is not None:
@@ -99,7 +99,7 @@ def align_reference_point_list(
             reason = f"the resolution fails on replay: {why}"
             ctx.note(reason)
         fail_list[ref_id] = f"aligning {ref_id} makes {', '.join(taut)} taut; {reason}"
-        ctx.counters["backtracks"] += 1
+        ctx.counters.backtracks += 1
         ctx.note(f"backtrack before {ref_id}; retry it at the end of the list")
         remaining.append((cable_id, ref_id))
     return Attempt(memory)

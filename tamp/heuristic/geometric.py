@@ -123,7 +123,7 @@ def compute_geometric_resolution(
     for it in range(1, n_iter + 1):
         if ctx.out_of_time():
             return Attempt(None, ctx.time_reason())
-        ctx.counters["control_iterations"] += 1
+        ctx.counters.control_iterations += 1
         status = {st.id: st for st in interlink_status(problem, chain.shapes)}
         pressing = _pressing(ctx, chain, movers, status, 0.5 * BUFFER)
         if not pressing and not _cable_faults(ctx, chain, movers):

@@ -11,9 +11,9 @@ from __future__ import annotations
 import logging
 import random
 import time
-from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 from domain.actions import apply_set
 from domain.checks import Violation, ViolationKind, describe, state_violations
@@ -21,6 +21,7 @@ from domain.model import Problem
 from domain.plan import Action, ActionSet
 from domain.shapes import Mechanics
 from domain.state import State, initial_state
+from tamp.bookkeeping import Counts, RunContext
 from tamp.planning import Deadline, PlannerConfig
 
 log = logging.getLogger("tamp.heuristic")
@@ -112,53 +113,50 @@ class Trial:
 
 
 @dataclass
-class Context:
-    """What a planning run shares: problem, shape oracle, options, clock, trace, counters.
+class HeuristicCounts(Counts):
+    """The heuristic's counters: alignments tried (Alg. 1) and backtracks over the list
+    (Alg. 2's order), Alg. 5 control-law iterations, resolutions abandoned for want of a
+    manipulator, alignments answered from the memory, repositions (Alg. 3) and single-step
+    pairs tried, and action sets simulated in planner memory."""
 
-    Mutable on purpose, like :class:`domain.shapes.Mechanics`: it is the run's bookkeeping.
-    ``deadline`` is the run's :class:`~tamp.planning.Deadline`.
-    """
+    alignments_tried: int = 0
+    backtracks: int = 0
+    control_iterations: int = 0
+    manipulator_shortage: int = 0
+    memory_alignments: int = 0
+    reposition_tried: int = 0
+    simulated_sets: int = 0
+    single_step_tried: int = 0
 
-    problem: Problem
+
+@dataclass(kw_only=True)
+class Context(RunContext[HeuristicCounts]):
+    """What a heuristic run shares (:class:`tamp.bookkeeping.RunContext`: problem, options,
+    clock, trace, counters), with its shape oracle ``mech`` and its seeded ``rng``."""
+
     mech: Mechanics
-    config: PlannerConfig
     rng: random.Random
-    deadline: Deadline
-    trace: list[str] = field(default_factory=list)
-    counters: Counter[str] = field(default_factory=Counter)
-    depth: int = 0
+
+    log: ClassVar[logging.Logger] = log
 
     @classmethod
     def create(
-        cls, problem: Problem, config: PlannerConfig, deadline: Deadline | None = None
+        cls,
+        problem: Problem,
+        config: PlannerConfig,
+        deadline: Deadline | None = None,
+        mech: Mechanics | None = None,
     ) -> Context:
-        """A fresh context (new shape oracle, seeded RNG) ending at ``deadline`` (default:
-        ``config.time_limit_s`` from now)."""
+        """A fresh context (a new shape oracle unless ``mech`` is given, a seeded RNG)
+        ending at ``deadline`` (default: ``config.time_limit_s`` from now)."""
         return cls(
-            problem=problem,
-            mech=Mechanics(problem),
-            config=config,
+            problem,
+            config,
+            deadline if deadline is not None else config.deadline(),
+            HeuristicCounts(),
+            mech=mech if mech is not None else Mechanics(problem),
             rng=random.Random(config.seed),
-            deadline=deadline if deadline is not None else config.deadline(),
         )
-
-    def note(self, message: str) -> None:
-        """Record one planner decision (logged at INFO, kept when tracing)."""
-        line = "  " * self.depth + message
-        log.info("%s", line)
-        if self.config.trace:
-            self.trace.append(line)
-
-    def out_of_time(self) -> bool:
-        """True once the run's deadline has passed (every loop of Algorithms 1–5 asks)."""
-        return self.time_left() <= 0
-
-    def time_left(self) -> float:
-        """Seconds left before the deadline (``inf`` without a limit)."""
-        return self.deadline.remaining()
-
-    def time_reason(self) -> str:
-        return f"time limit of {self.config.time_limit_s:g} s reached"
 
 
 @dataclass
@@ -235,7 +233,7 @@ def simulate(ctx: Context, memory: Memory, sets: Iterable[ActionSet]) -> Trial:
     found: list[Violation] = []
     last: list[Violation] = []
     for actions in sets:
-        ctx.counters["simulated_sets"] += 1
+        ctx.counters.simulated_sets += 1
         out = apply_set(ctx.problem, ctx.mech, state, actions, len(done))
         if out.state is None:
             return Trial(None, out.violations, out.violations)

@@ -73,7 +73,7 @@ def determine_ref_points_to_align(
             trial = simulate(ctx, current, al.step.sets())
             if trial.memory is None:
                 continue
-            ctx.counters["memory_alignments"] += 1
+            ctx.counters.memory_alignments += 1
             current = trial.memory
             final.append((cc.cable, ref.id))
             now = set(trial.taut_links())

@@ -73,7 +73,7 @@ def attempt_reposition_resolution(
             ctx.note(
                 "grasp " + ", ".join(f"{g.cable} at {g.grip} with {g.manipulator}" for g in grasps)
             )
-        ctx.counters["reposition_tried"] += 1
+        ctx.counters.reposition_tried += 1
         geo = compute_geometric_resolution(ctx, memory, step.plus(grasps=grasps), movers)
         if geo.memory is None:
             reasons.append(geo.reason)

@@ -48,7 +48,7 @@ def resolve_interlink_conflict(
     holder_of = {hold[0]: m for m, hold in memory.holders().items() if m in occupied}
     needing = [cc.cable for cc in ccs if cc.cable not in holder_of]
     if len(needing) > len(free):
-        ctx.counters["manipulator_shortage"] += 1
+        ctx.counters.manipulator_shortage += 1
         reason = (
             f"resolving needs {len(needing)} more manipulator(s) for {', '.join(needing)}, "
             f"{len(free)} free"
@@ -150,7 +150,7 @@ def single_step(
         if al.step is None:
             tried.append(f"{ref} is not clampable with {cc.manipulator} ({al.reason})")
             continue
-        ctx.counters["single_step_tried"] += 1
+        ctx.counters.single_step_tried += 1
         trial = simulate(ctx, memory, step.plus(al.step.grasps, al.step.moves).sets())
         if trial.memory is None:
             tried.append(f"{ref}: {describe(trial.violations)}")

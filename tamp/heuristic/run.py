@@ -9,13 +9,13 @@ valid; sets that cannot interact are merged when the merged plan validates too.
 from __future__ import annotations
 
 import time
-from typing import Any
 
 from domain.checks import describe, state_violations
 from domain.model import Problem
 from domain.plan import ActionSet, Plan
 from domain.progress import stage
 from domain.validate import end_violations, validate_plan
+from tamp.bookkeeping import run_stats
 from tamp.heuristic.align_list import align_reference_point_list
 from tamp.heuristic.compact import compact_sets
 from tamp.heuristic.memory import Context, Memory, Replay
@@ -95,23 +95,20 @@ def _result(
     replay: Replay,
     status: PlanStatus,
 ) -> PlanResult:
-    replayed = replay.mech
-    stats: dict[str, Any] = {
-        "planner": "heuristic",
-        "success": plan is not None,
-        "time_s": round(time.perf_counter() - t0, 4),
+    replayed = replay.mech.stats()
+    stats = run_stats(
+        "heuristic",
+        plan,
+        t0,
         # the planner's own oracle and the replay of committed sets, counted together
-        **{k: v + replayed.stats()[k] for k, v in ctx.mech.stats().items()},
-        "cache_hits": ctx.mech.memo_hits + replayed.memo_hits,
-        "action_sets": len(plan.action_sets) if plan else 0,
-        "actions": plan.n_actions if plan else 0,
-        "resolutions": {
+        {k: v + replayed[k] for k, v in ctx.mech.stats().items()},
+        ctx.counters,
+        resolutions={
             "single_step": memory.single_steps if plan else 0,
             "reposition": memory.repositions if plan else 0,
         },
-        "seed": ctx.config.seed,
-        **{k: v for k, v in sorted(ctx.counters.items())},
-    }
+        seed=ctx.config.seed,
+    )
     if plan is not None:
         plan = Plan(plan.problem, plan.action_sets, stats)
     return PlanResult(plan, status, reason, stats, tuple(ctx.trace))

@@ -67,27 +67,27 @@ def best_first(
     def push(cand: Candidate, depth: int = 0) -> None:
         g = cand.parent.g + 1
         if bound is not None and g + cand.h > bound.sets:
-            search.counters["bound_pruned"] += 1
+            search.counters.bound_pruned += 1
             return
         if cand.key is not None and best_g.get(cand.key, 1 << 30) <= g:
-            search.counters["duplicates"] += 1
+            search.counters.duplicates += 1
             return
-        search.counters["generated"] += 1
+        search.counters.generated += 1
         live[cand.parent.id] += 1
         first, *rest = priority(cand, weight, guide, relaxed, blend)
         heapq.heappush(frontier, ((g + first, *rest), next(seq), cand, depth))
 
     def expand(node: Node, refill: bool = False) -> None:
-        search.counters["expansions"] += 1
+        search.counters.expansions += 1
         doomed = None
         if refill:
-            search.counters["beam_refills"] += 1
+            search.counters.beam_refills += 1
             doomed = lambda acts: search.oracle.doomed(node.state, acts)  # noqa: E731
         found, by_beam = expansion(
             problem, node, options, search.index, blend if relaxed else 0.0, doomed
         )
         if by_beam:
-            search.counters["beam_expansions"] += 1
+            search.counters.beam_expansions += 1
             refills.setdefault(node.id, REFILLS)
             offered = tried.setdefault(node.id, set())
         for cand in found:
@@ -113,22 +113,22 @@ def best_first(
         advance()
         while frontier:
             if search.out_of_time():
-                search.counters["timed_out"] = 1
+                search.counters.timed_out = 1
                 return None
-            if options.max_expansions and search.counters["expansions"] >= options.max_expansions:
-                search.counters["expansion_cap"] = 1
+            if options.max_expansions and search.counters.expansions >= options.max_expansions:
+                search.counters.expansion_cap = 1
                 return None
             pri, _, popped, depth = heapq.heappop(frontier)
             parent = popped.parent
             cand = resolved(problem, popped, options, search.index)
             if cand is None or cand.actions is None:
-                search.counters["sampler_failed"] += 1
+                search.counters.sampler_failed += 1
                 dead_end(parent)
                 continue
             g = parent.g + 1
             assert cand.key is not None
             if best_g.get(cand.key, 1 << 30) <= g:
-                search.counters["duplicates"] += 1
+                search.counters.duplicates += 1
                 dead_end(parent)
                 continue
             if bound is not None and g + cand.h > bound.sets:
@@ -143,7 +143,7 @@ def best_first(
                 )
                 fixes = search.repairs(cand, verdict, depth)
                 for fix, fix_depth in fixes:
-                    search.counters["repairs"] += 1
+                    search.counters.repairs += 1
                     push(fix, fix_depth)
                 dead_end(parent)
                 continue

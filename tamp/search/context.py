@@ -1,14 +1,17 @@
-"""What one search run shares: problem, oracle, options, clock, counters and trace."""
+"""What one search run shares: the run's bookkeeping (:mod:`tamp.bookkeeping`) with the
+oracle, the search options, its typed counters and what it proved."""
 
 from __future__ import annotations
 
 import logging
-from collections import Counter
+import time
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
+from tamp.bookkeeping import Counts, RunContext
 from tamp.planning import Deadline, PlannerConfig, Proof
 from tamp.search.estimate import remaining_sets
 from tamp.search.index import GoalIndex
@@ -29,13 +32,42 @@ _WHAT = {
 
 
 @dataclass
-class Search:
-    """The bookkeeping of one search (mutable on purpose, like the oracle it holds).
+class SearchCounts(Counts):
+    """The search's counters: nodes expanded, candidate sets generated, repairs queued,
+    duplicates dropped, candidates pruned by the bound, sampler runs that found no set,
+    expansions whose sets the beam built and beam refills after every set failed, plans
+    found and plans rejected on replay; flags (0/1) for a pass that stopped at the time
+    limit or at the expansion cap and for a no-plan proved before searching; and the
+    times [ms] from the run's start to the heuristic's incumbent in hand, the search's
+    first plan and the first valid plan of either (None until there is one)."""
 
-    ``counters``: expansions, generated candidates, repairs, duplicates, bound prunes.
+    expansions: int = 0
+    generated: int = 0
+    repairs: int = 0
+    duplicates: int = 0
+    bound_pruned: int = 0
+    sampler_failed: int = 0
+    beam_expansions: int = 0
+    beam_refills: int = 0
+    plans_found: int = 0
+    rejected_on_replay: int = 0
+    timed_out: int = 0
+    expansion_cap: int = 0
+    proved_before_search: int = 0
+    incumbent_ms: int | None = None
+    search_plan_ms: int | None = None
+    first_plan_ms: int | None = None
+
+
+@dataclass(kw_only=True)
+class Search(RunContext[SearchCounts]):
+    """The bookkeeping of one search (:class:`tamp.bookkeeping.RunContext`: problem,
+    options, clock, trace, counters), with the search's own (mutable on purpose, like the
+    oracle it holds).
+
+    ``options``: the search options; ``oracle``: the geometric oracle.
     ``clamped_ever``: every reference clamped in some accepted state (for the no-plan
-    reason). ``trace``: decisions, one line each, when ``config.trace`` is set.
-    ``index``: the problem's lookup tables (:mod:`tamp.search.index`).
+    reason). ``index``: the estimate's goal tables (:mod:`tamp.search.index`).
     ``proof``: the necessary condition that settled "no plan" before the search, and why
     in words (:func:`tamp.search.necessary.refutation`), or None.
     ``lower_bound``: the fewest action sets any plan needs, as far as proved (the root's
@@ -43,31 +75,41 @@ class Search:
     incumbent).
     """
 
-    problem: Problem
-    config: PlannerConfig
     options: SearchOptions
     oracle: Oracle
-    deadline: Deadline
-    counters: Counter[str] = field(default_factory=Counter)
     clamped_ever: set[str] = field(default_factory=set)
-    trace: list[str] = field(default_factory=list)
-    started: float = 0.0
     proof: tuple[Proof, str] | None = None
     lower_bound: int = 0
     index: GoalIndex = field(init=False)
     _ids: int = 0
 
+    log: ClassVar[logging.Logger] = log
+    level: ClassVar[int] = logging.DEBUG
+
     def __post_init__(self) -> None:
         self.index = GoalIndex.of(self.problem)
 
-    def note(self, message: str) -> None:
-        """Record one decision (DEBUG log; kept when tracing)."""
-        log.debug("%s", message)
-        if self.config.trace:
-            self.trace.append(message)
-
-    def out_of_time(self) -> bool:
-        return self.deadline.expired()
+    @classmethod
+    def create(
+        cls,
+        problem: Problem,
+        config: PlannerConfig,
+        options: SearchOptions,
+        oracle: Oracle,
+        deadline: Deadline | None = None,
+        started: float | None = None,
+    ) -> Search:
+        """A fresh search of ``problem`` ending at ``deadline`` (default:
+        ``config.time_limit_s`` from now), begun at ``started`` (default: now)."""
+        return cls(
+            problem,
+            config,
+            deadline if deadline is not None else config.deadline(),
+            SearchCounts(),
+            started=time.perf_counter() if started is None else started,
+            options=options,
+            oracle=oracle,
+        )
 
     def repairs(
         self, cand: Candidate, verdict: Judgement, depth: int

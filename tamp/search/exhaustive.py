@@ -27,30 +27,30 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
     seen: dict[Key, int] = {root.key: 0}
     first = candidates(problem, root, options, search.index)
     level: list[tuple[Candidate, int]] = [(c, 0) for c in first]
-    search.counters["expansions"] += 1
+    search.counters.expansions += 1
     with stage("tamp exhaustive search") as advance:
         while level:
             upcoming: list[tuple[Candidate, int]] = []
             i = 0
             while i < len(level):
                 if search.out_of_time():
-                    search.counters["timed_out"] = 1
+                    search.counters.timed_out = 1
                     return None
                 popped, depth = level[i]
                 i += 1
                 cand = resolved(problem, popped, options, search.index)
                 if cand is None or cand.actions is None or cand.key is None:
-                    search.counters["sampler_failed"] += 1
+                    search.counters.sampler_failed += 1
                     continue
-                search.counters["generated"] += 1
+                search.counters.generated += 1
                 if cand.key in seen:
-                    search.counters["duplicates"] += 1
+                    search.counters.duplicates += 1
                     continue
                 parent = cand.parent
                 verdict = search.oracle.judge(parent.id, parent.state, cand.actions, parent.g)
                 if verdict.state is None:
                     fixes = search.repairs(cand, verdict, depth)
-                    search.counters["repairs"] += len(fixes)
+                    search.counters.repairs += len(fixes)
                     level.extend(fixes)
                     continue
                 node = search.node(verdict.state, parent, cand.actions, cand.h, cand.reps)
@@ -60,7 +60,7 @@ def breadth_first(search: Search, root: Node, accept: Callable[[Node], bool]) ->
                     if accept(node):
                         return node
                     continue
-                search.counters["expansions"] += 1
+                search.counters.expansions += 1
                 advance()
                 upcoming += [(c, 0) for c in candidates(problem, node, options, search.index)]
             level = upcoming

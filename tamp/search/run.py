@@ -12,7 +12,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
 
 from domain.checks import describe, state_violations
 from domain.model import Problem
@@ -20,6 +19,7 @@ from domain.plan import Plan
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.validate import validate_plan
+from tamp.bookkeeping import run_stats
 from tamp.heuristic import plan_heuristic
 from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus, Proof
 from tamp.search.best_first import Bound, best_first
@@ -68,8 +68,8 @@ def plan_tamp(
 
     def strategy(search: Search, root: Node, accept: Callable[[Node], bool]) -> Node | None:
         if first_bound is not None:
-            search.counters["incumbent_ms"] = incumbent_ms
-            search.counters["first_plan_ms"] = incumbent_ms
+            search.counters.incumbent_ms = incumbent_ms
+            search.counters.first_plan_ms = incumbent_ms
         if opts.prove_no_plan:
             search.proof = refutation(problem, root.state, search.oracle.mech)
             if search.proof is not None:
@@ -94,9 +94,10 @@ def plan_tamp(
             if first_bound is not None and _exhausted(search):
                 search.lower_bound = first_bound.sets  # nothing beats the incumbent
             return None
-        search.counters["plans_found"] += 1
-        search.counters["search_plan_ms"] = round(1000 * (time.perf_counter() - search.started))
-        search.counters.setdefault("first_plan_ms", search.counters["search_plan_ms"])
+        search.counters.plans_found += 1
+        search.counters.search_plan_ms = round(1000 * (time.perf_counter() - search.started))
+        if search.counters.first_plan_ms is None:
+            search.counters.first_plan_ms = search.counters.search_plan_ms
         search.note(f"first plan: {found.g} action sets, {found.n_actions} actions")
         best = found
         while optimize and not search.out_of_time() and best.g > search.lower_bound:
@@ -107,7 +108,7 @@ def plan_tamp(
                     # the strategy set has fewer sets (at the search's resolution)
                     search.lower_bound = best.g
                 break
-            search.counters["plans_found"] += 1
+            search.counters.plans_found += 1
             search.note(f"better plan: {better.g} action sets, {better.n_actions} actions")
             best = better
         return best
@@ -138,13 +139,13 @@ def _exhausted(search: Search) -> bool:
     """True when the last best-first pass ran out of candidates having enumerated every set
     of every node it expanded: neither given up (:func:`_gave_up`) nor pruned by the beam,
     which keeps a few sets of many, so its failure proves no bound."""
-    return not _gave_up(search) and not search.counters["beam_expansions"]
+    return not _gave_up(search) and not search.counters.beam_expansions
 
 
 def _gave_up(search: Search) -> bool:
     """True when the last best-first pass stopped at the time limit or the expansion cap
     (so its failure proves nothing)."""
-    return bool(search.counters["timed_out"] or search.counters["expansion_cap"])
+    return bool(search.counters.timed_out or search.counters.expansion_cap)
 
 
 def _incumbent_result(
@@ -158,7 +159,6 @@ def _incumbent_result(
     sets = len(incumbent.action_sets)
     bound = stats.get("lower_bound", 0)
     stats.update(
-        success=True,
         time_s=round(time.perf_counter() - t0, 4),
         action_sets=sets,
         actions=incumbent.n_actions,
@@ -166,7 +166,6 @@ def _incumbent_result(
         lower_bound=min(bound, sets),
         gap=sets - min(bound, sets),
     )
-    stats.pop("timed_out", None)
     return PlanResult(
         Plan(problem.name, incumbent.action_sets, stats), PlanStatus.SOLVED, "", stats
     )
@@ -187,7 +186,7 @@ def run_search(
     mech = Mechanics(problem)
     oracle = Oracle(problem, mech, options.motion_samples, robust=options.robust)
     deadline = config.deadline() if deadline is None else deadline
-    search = Search(problem, config, options, oracle, deadline, started=t0)
+    search = Search.create(problem, config, options, oracle, deadline, t0)
     state = initial_state(problem, mech)
     broken = state_violations(problem, state)
     if broken:
@@ -209,7 +208,7 @@ def run_search(
         plan = Plan(problem.name, node.sets())
         why = recheck(problem, plan, options.motion_samples)
         if why:
-            search.counters["rejected_on_replay"] += 1
+            search.counters.rejected_on_replay += 1
             search.note(f"plan of {node.g} sets rejected on replay: {why}")
             return False
         return True
@@ -229,16 +228,16 @@ def recheck(problem: Problem, plan: Plan, motion_samples: int) -> str:
 
 
 def _failure(search: Search, t0: float) -> PlanResult:
-    if search.counters["timed_out"]:
+    if search.counters.timed_out:
         reason = f"time limit of {search.config.time_limit_s:g} s reached"
         return _result(search, None, PlanStatus.TIMEOUT, reason, t0)
-    if search.counters["expansion_cap"]:
+    if search.counters.expansion_cap:
         reason = f"expansion cap of {search.options.max_expansions} reached"
         return _result(search, None, PlanStatus.TIMEOUT, reason, t0)
     blocks = search.blocking_reason()
     if search.proof is not None:
         blocks = "; ".join([search.proof[1], *search.blockers()])
-        search.counters["proved_before_search"] = 1
+        search.counters.proved_before_search = 1
     reason = f"no plan within the strategy set: {blocks}"
     search.note(reason)
     return _result(search, None, PlanStatus.NO_PLAN, reason, t0)
@@ -248,26 +247,19 @@ def _result(
     search: Search, plan: Plan | None, status: PlanStatus, reason: str, t0: float
 ) -> PlanResult:
     oracle = search.oracle
-    stats: dict[str, Any] = {
-        "planner": "tamp",
-        "success": plan is not None,
-        "time_s": round(time.perf_counter() - t0, 4),
-        "action_sets": len(plan.action_sets) if plan else 0,
-        "actions": plan.n_actions if plan else 0,
-        "motion_samples": search.options.motion_samples,
-        "expansions": search.counters["expansions"],
-        "generated": search.counters["generated"],
-        "pruned_by_oracle": dict(sorted(oracle.pruned.items())),
-        "oracle_calls": oracle.calls,
-        "oracle_memo_hits": oracle.memo_hits,
-        "conflict_hits": oracle.conflicts.hits,
-        **oracle.mech.stats(),
+    stats = run_stats(
+        "tamp",
+        plan,
+        t0,
+        oracle.mech.stats(),
+        search.counters,
+        motion_samples=search.options.motion_samples,
+        pruned_by_oracle=dict(sorted(oracle.pruned.items())),
+        oracle_calls=oracle.calls,
+        oracle_memo_hits=oracle.memo_hits,
+        conflict_hits=oracle.conflicts.hits,
         **(oracle.corners.stats() if oracle.corners is not None else {}),
-        "cache_hits": oracle.mech.memo_hits,
-        **{
-            k: v for k, v in sorted(search.counters.items()) if k not in ("expansions", "generated")
-        },
-    }
+    )
     stats["lower_bound"] = search.lower_bound
     if plan is not None:
         stats["gap"] = len(plan.action_sets) - search.lower_bound

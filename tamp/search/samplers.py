@@ -17,7 +17,6 @@ candidate they belong to.
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Iterable
 
 import numpy as np
@@ -143,7 +142,7 @@ def control_law_set(
     manipulators ``movers`` (manipulator → the taut interlinks on its cable) follow the
     control law of eq. (22). Returns the set ``others`` + the found repositions, or None
     with the control law's reason."""
-    ctx = Context(problem, ctx_mech, config, random.Random(config.seed), deadline)
+    ctx = Context.create(problem, config, deadline, ctx_mech)
     ccs = []
     for m_id, links in movers.items():
         held = state.manipulators[m_id].holding

@@ -35,6 +35,7 @@ from domain.symbolic.model import build_up_problem
 from domain.symbolic.operators import Step
 from domain.symbolic.streams import GEOMETRIC, Certificate
 from domain.validate import validate_plan
+from tamp.bookkeeping import run_stats
 from tamp.planning import Deadline, PlannerConfig, PlanResult, PlanStatus
 from tamp.symbolic.action_sets import to_action_sets
 from tamp.symbolic.certify import all_candidates
@@ -137,7 +138,7 @@ def refine(
     oracle = heuristic_oracle(problem, config, deadline)
     run = _Run()
     plan, status, reason = _search(problem, engine, name, opts, deadline, oracle, run)
-    stats = _stats(name, oracle, run, time.perf_counter() - t0)
+    stats = _stats(name, oracle, run, t0, plan)
     trace = tuple(run.trace) if config.trace else ()
     if plan is None:
         if status is PlanStatus.TIMEOUT:
@@ -146,7 +147,6 @@ def refine(
             reason += f" (refuted {len(run.refuted)} facts in {run.rounds} rounds)"
         log.info("%s: no plan (%s): %s", name, status.value, reason)
         return PlanResult(None, status, reason, stats, trace)
-    stats.update(action_sets=len(plan.action_sets), actions=plan.n_actions)
     stats["symbolic_plan"] = [f"({' '.join((s.operator, *s.values))})" for s in run.steps]
     plan = Plan(plan.problem, plan.action_sets, dict(stats))
     return PlanResult(plan, PlanStatus.SOLVED, "", stats, trace)
@@ -311,17 +311,20 @@ def _check(
     return None, why
 
 
-def _stats(name: str, oracle: GeometricOracle, run: _Run, elapsed: float) -> dict[str, Any]:
-    return {
-        "planner": name,
-        "time_s": round(elapsed, 4),
-        "rounds": run.rounds,
-        "candidate_facts": run.candidates,
-        "refuted_facts": len(run.refuted),
-        "oracle_calls": oracle.calls,
-        "oracle_hits": oracle.hits,
-        **oracle.mech.stats(),
-        "model_s": round(run.model_s, 4),
-        "symbolic_s": round(run.symbolic_s, 4),
-        "validate_s": round(run.validate_s, 4),
-    }
+def _stats(
+    name: str, oracle: GeometricOracle, run: _Run, t0: float, plan: Plan | None
+) -> dict[str, Any]:
+    return run_stats(
+        name,
+        plan,
+        t0,
+        oracle.mech.stats(),
+        rounds=run.rounds,
+        candidate_facts=run.candidates,
+        refuted_facts=len(run.refuted),
+        oracle_calls=oracle.calls,
+        oracle_hits=oracle.hits,
+        model_s=round(run.model_s, 4),
+        symbolic_s=round(run.symbolic_s, 4),
+        validate_s=round(run.validate_s, 4),
+    )

@@ -12,8 +12,6 @@ while the grip is held there are Algorithm 4's list
 
 from __future__ import annotations
 
-import random
-
 from domain.model import Problem
 from domain.plan import ActionSet, ClampCable, GraspCable
 from domain.shapes import Mechanics
@@ -114,13 +112,7 @@ def ref_list_rule(
 def _context(
     problem: Problem, mech: Mechanics, config: PlannerConfig, deadline: Deadline | None
 ) -> Context:
-    return Context(
-        problem,
-        mech,
-        config,
-        random.Random(config.seed),
-        deadline if deadline is not None else Deadline.never(),
-    )
+    return Context.create(problem, config, deadline or Deadline.never(), mech)
 
 
 def heuristic_oracle(
