@@ -29,6 +29,7 @@ from tamp.search.necessary import refutation
 from tamp.search.node import Node
 from tamp.search.options import SearchOptions, search_options
 from tamp.search.oracle import Oracle
+from tamp.search.space import TampSpace
 
 Strategy = Callable[[Search, Node, Callable[[Node], bool]], "Node | None"]
 """A search from the root that returns a goal node the acceptance test took, or None."""
@@ -80,16 +81,10 @@ def plan_tamp(
             search.note("the heuristic's plan meets the lower bound: no search")
             return None
         blend = opts.blend if len(problem.manipulators) >= opts.blend_from else 0.0
-        found = best_first(
-            search,
-            root,
-            opts.weight,
-            accept,
-            first_bound,
-            guide=opts.guide,
-            relaxed=True,
-            blend=blend,
+        greedy = TampSpace(
+            search, root, accept, weight=opts.weight, guide=opts.guide, relaxed=True, blend=blend
         )
+        found = best_first(search, greedy, first_bound)
         if found is None:
             if first_bound is not None and _exhausted(search):
                 search.lower_bound = first_bound.sets  # nothing beats the incumbent
@@ -101,7 +96,9 @@ def plan_tamp(
         search.note(f"first plan: {found.g} action sets, {found.n_actions} actions")
         best = found
         while optimize and not search.out_of_time() and best.g > search.lower_bound:
-            better = best_first(search, root, 1.0, accept, Bound(best.g, best.n_actions))
+            better = best_first(
+                search, TampSpace(search, root, accept), Bound(best.g, best.n_actions)
+            )
             if better is None:
                 if _exhausted(search):
                     # the bounded A* exhausted every node with g + h <= best.g: no plan of
