@@ -22,24 +22,21 @@ from __future__ import annotations
 import argparse
 import statistics
 from collections import Counter
-from dataclasses import replace
 from pathlib import Path
 
-from tamp.suite.results import read_results
+from tamp.planning import Answer
+from tamp.suite.compare import read_rows
 from tamp.suite.rows import Row, RowStatus
 
 SHORT = {
-    "solved-optimally": "opt",
-    "solved-satisficing": "sat",
-    "unsolvable-proven": "proven",
-    "unsolvable-incompletely": "exhausted",
-    "timeout": "timeout",
+    Answer.SOLVED_OPTIMALLY: "opt",
+    Answer.SOLVED_SATISFICING: "sat",
+    Answer.UNSOLVABLE_PROVEN: "proven",
+    Answer.UNSOLVABLE_INCOMPLETELY: "exhausted",
+    Answer.TIMEOUT: "timeout",
+    Answer.INTERNAL_ERROR: "error",
 }
 """Answer kind → the abbreviation in the table's cells."""
-
-
-def rows_of(path: Path, suffix: str = "") -> list[Row]:
-    return [replace(r, planner=r.planner + suffix) for r in read_results(path).rows]
 
 
 def good(row: Row | None) -> bool:
@@ -50,7 +47,7 @@ def good(row: Row | None) -> bool:
 def cell(row: Row | None) -> str:
     if row is None:
         return "-"
-    kind = SHORT.get(row.answer or "", row.status.value)
+    kind = SHORT[Answer(row.answer)] if row.answer is not None else row.status.value
     if row.status is not RowStatus.SOLVED:
         return f"{kind} · {row.time_s:.1f} s"
     lb, gap = row.counters.get("lower_bound"), row.counters.get("gap")
@@ -81,8 +78,8 @@ def main() -> int:
     parser.add_argument("results", nargs="+", type=Path)
     parser.add_argument("--opt", nargs="*", type=Path, default=[])
     args = parser.parse_args()
-    rows = [r for p in args.results for r in rows_of(p)]
-    rows += [r for p in args.opt for r in rows_of(p, "-opt")]
+    rows = [r for p in args.results for r in read_rows(p)]
+    rows += [r for p in args.opt for r in read_rows(p, "-opt")]
     planners = list(dict.fromkeys(r.planner for r in rows))
     by = {(r.file, r.planner): r for r in rows}
     files = list(dict.fromkeys(r.file for r in rows))
@@ -96,15 +93,15 @@ def main() -> int:
     print()
     print(
         "Cells: answer, action sets, ≥ lower bound and gap, wall time; "
-        + ", ".join(f"{v} = {k}" for k, v in SHORT.items())
+        + ", ".join(f"{v} = {k.value}" for k, v in SHORT.items())
         + "; (ends): valid at the set ends only, not with motion samples."
     )
     print()
-    print("| planner | " + " | ".join(SHORT) + " | other | solved with gap 0 |")
+    print("| planner | " + " | ".join(k.value for k in SHORT) + " | other | solved with gap 0 |")
     print("|---|" + "---|" * (len(SHORT) + 2))
     for p in planners:
         mine = [r for r in rows if r.planner == p]
-        kinds = Counter(r.answer for r in mine)
+        kinds = Counter(Answer(r.answer) for r in mine if r.answer is not None)
         other = len(mine) - sum(kinds[k] for k in SHORT)
         solved = [r for r in mine if r.status is RowStatus.SOLVED]
         zero = sum(r.counters.get("gap") == 0 for r in solved)

@@ -14,15 +14,13 @@ samples under the check on and off and prints each verdict and first violation.
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import geometry.solve
 from geometry import SolverOptions
 from tamp.cli.main import main as cli_main
-
-FACTS = ("status", "valid", "motion_valid", "action_sets")
+from tamp.suite.compare import facts, paired, read_rows
 
 
 def run(check: str, argv: list[str]) -> int:
@@ -33,34 +31,18 @@ def run(check: str, argv: list[str]) -> int:
     return cli_main(["bench", "--executor", "serial", *argv])
 
 
-def _rows(path: Path) -> dict[tuple[str, str, int], dict[str, object]]:
-    """The rows of a results file by (file, planner, seed)."""
-    rows = {}
-    for line in path.read_text().splitlines():
-        row = json.loads(line)
-        if "problem" in row:
-            rows[(row["file"], row["planner"], row["seed"])] = row
-    return rows
-
-
 def compare(on_path: Path, off_path: Path) -> int:
-    on, off = _rows(on_path), _rows(off_path)
-    keys = sorted(set(on) | set(off))
+    pairs = paired(read_rows(on_path), read_rows(off_path))
     head = f"{'suite/problem':<40}{'planner':<11}"
     print(f"{head}{'on: status valid motion sets':<34}{'off: the same':<34}")
-    changed = 0
-    for key in keys:
-        a, b = on.get(key, {}), off.get(key, {})
-        fa = tuple(a.get(f) for f in FACTS)
-        fb = tuple(b.get(f) for f in FACTS)
-        mark = "" if fa == fb else "  <- differs"
-        if fa[:3] != fb[:3]:
-            changed += 1
-            mark = "  <- VERDICT differs"
-        name = f"{Path(key[0]).parent.name}/{Path(key[0]).stem}"
-        both = f"{' '.join(map(str, fa)):<34}{' '.join(map(str, fb)):<34}"
-        print(f"{name:<40}{key[1]:<11}{both}{mark}")
-    print(f"{len(keys)} rows; {changed} differ in status or verdict")
+    for pair in pairs:
+        mark = "  <- VERDICT differs" if pair.verdict_differs else ""
+        mark = mark or ("  <- differs" if pair.differs else "")
+        name = f"{Path(pair.key[0]).parent.name}/{Path(pair.key[0]).stem}"
+        both = "".join(f"{' '.join(map(str, facts(r))):<34}" for r in (pair.a, pair.b))
+        print(f"{name:<40}{pair.key[1]:<11}{both}{mark}")
+    changed = sum(p.verdict_differs for p in pairs)
+    print(f"{len(pairs)} rows; {changed} differ in status or verdict")
     return 0
 
 
@@ -69,10 +51,9 @@ def cross(on_path: Path, off_path: Path, plans_on: Path, plans_off: Path) -> int
     under the check on and off: its verdict and first violation."""
     from domain import load_plan, load_problem, validate_plan
 
-    on, off = _rows(on_path), _rows(off_path)
-    for key in sorted(set(on) & set(off)):
-        a, b = on[key], off[key]
-        if tuple(a.get(f) for f in FACTS[:3]) == tuple(b.get(f) for f in FACTS[:3]):
+    for pair in paired(read_rows(on_path), read_rows(off_path)):
+        key = pair.key
+        if pair.a is None or pair.b is None or not pair.verdict_differs:
             continue
         problem = load_problem(Path(key[0]))
         for made, folder in (("on", plans_on), ("off", plans_off)):

@@ -13,17 +13,10 @@ from __future__ import annotations
 
 import sys
 from collections import Counter
-from dataclasses import replace
 from pathlib import Path
 
-from tamp.suite.results import read_results
+from tamp.suite.compare import read_rows
 from tamp.suite.rows import Row, RowStatus
-
-
-def rows_of(path: Path, suffix: str = "") -> list[Row]:
-    """The rows of a results file (``tamp.suite.results.read_results``), each planner's name
-    suffixed."""
-    return [replace(r, planner=r.planner + suffix) for r in read_results(path).rows]
 
 
 def cell(row: Row | None) -> str:
@@ -39,9 +32,9 @@ def main(argv: list[str]) -> int:
     if not 1 <= len(argv) <= 2:
         print(__doc__)
         return 2
-    rows = rows_of(Path(argv[0]))
+    rows = read_rows(Path(argv[0]))
     if len(argv) == 2:
-        rows += rows_of(Path(argv[1]), "-opt")
+        rows += read_rows(Path(argv[1]), "-opt")
     planners = list(dict.fromkeys(r.planner for r in rows))
     by = {(r.file, r.planner): r for r in rows}
     files = list(dict.fromkeys(r.file for r in rows))

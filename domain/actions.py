@@ -31,7 +31,7 @@ from domain.plan import (
     ReleaseManipulator,
     RepositionManipulator,
 )
-from domain.shapes import BC, Mechanics
+from domain.shapes import BC, BCKind, Mechanics
 from domain.state import ManipulatorState, State, with_shapes
 from geometry import Pose
 
@@ -102,7 +102,7 @@ def preconditions(problem: Problem, state: State, actions: ActionSet, step: int)
             elif grips_taken[(a.cable, a.grip)] > 1:
                 fail(a, (a.grip,), f"{a.grip} is grasped by two manipulators in one set")
             bc = state.bc_at(a.cable, grip.s)
-            if bc is not None and bc.kind != "grasp":
+            if bc is not None and bc.kind is not BCKind.GRASP:
                 fail(a, (a.grip,), f"{a.cable} is already fixed at s={grip.s:g} by a {bc.kind}")
             pos = state.shapes[a.cable].point(grip.s)
             if not man.can_reach(pos):
@@ -171,7 +171,7 @@ def apply_set(
             bcs[e.cable] = [b for b in bcs[e.cable] if b is not e.drops]
         if e.adds is not None and isinstance(a, GraspCable):
             pose = state.shapes[e.cable].pose(e.adds)
-            bcs[e.cable].append(BC(e.adds, pose, "grasp", a.manipulator))
+            bcs[e.cable].append(BC(e.adds, pose, BCKind.GRASP, a.manipulator))
             mans[a.manipulator] = ManipulatorState(a.manipulator, pose, (a.cable, a.grip))
         if e.moves is not None:
             mv = e.moves

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
-from domain.shapes import BC
+from domain.shapes import BC, BCKind
 from domain.state import State
 from geometry import Pose
 
@@ -29,18 +29,18 @@ class Motion:
     s: float
     start: Pose
     end: Pose
-    kind: str
+    kind: BCKind
     owner: str
 
 
 @dataclass(frozen=True, slots=True)
 class Move:
-    """A condition an action moves: at arc length ``s``, of ``kind`` ('grasp' or 'clamp')
+    """A condition an action moves: at arc length ``s``, of ``kind`` (a grasp or a clamp)
     and ``owner`` (manipulator or clamp), from ``start`` (None: from where the cable is now
     at ``s``, a clamp's reference) to ``end``."""
 
     s: float
-    kind: str
+    kind: BCKind
     owner: str
     start: Pose | None
     end: Pose
@@ -84,14 +84,14 @@ def effects(
             assert held is not None
             moves = None
             if drops is not None:
-                moves = Move(drops.s, "grasp", a.manipulator, drops.pose, a.pose)
+                moves = Move(drops.s, BCKind.GRASP, a.manipulator, drops.pose, a.pose)
             out.append(Effect(a, held[0], drops=drops, moves=moves))
         elif isinstance(a, ClampCable):
             _, ref = problem.clamp_owner(a.clamp)
-            moves = Move(ref.s, "clamp", a.clamp, None, problem.clamp(a.clamp).pose)
+            moves = Move(ref.s, BCKind.CLAMP, a.clamp, None, problem.clamp(a.clamp).pose)
             out.append(Effect(a, a.cable, drops=drops, moves=moves))
     return out
 
 
 def _grasp_of(bcs: Iterable[BC], manipulator: str) -> BC | None:
-    return next((b for b in bcs if b.kind == "grasp" and b.owner == manipulator), None)
+    return next((b for b in bcs if b.kind is BCKind.GRASP and b.owner == manipulator), None)

@@ -11,7 +11,7 @@ from collections.abc import Collection
 
 from domain.checks import Violation, state_violations
 from domain.model import Problem
-from domain.shapes import BC, Mechanics
+from domain.shapes import BC, BCKind, Mechanics
 from domain.state import ManipulatorState, State, with_shapes
 
 
@@ -26,10 +26,10 @@ def goal_state(
     bcs: dict[str, tuple[BC, ...]] = {}
     clamped: dict[str, str] = {}
     for c in problem.cables:
-        found = [BC(sp.s, sp.pose, "support", str(j)) for j, sp in enumerate(c.supports)]
+        found = [BC(sp.s, sp.pose, BCKind.SUPPORT, str(j)) for j, sp in enumerate(c.supports)]
         for ref in c.reference_points:
             if ref.id in goal:
-                found.append(BC(ref.s, problem.clamp(ref.clamp).pose, "clamp", ref.clamp))
+                found.append(BC(ref.s, problem.clamp(ref.clamp).pose, BCKind.CLAMP, ref.clamp))
                 clamped[ref.id] = ref.clamp
         bcs[c.id] = tuple(sorted(found, key=lambda bc: bc.s))
     manipulators = {m.id: ManipulatorState(m.id, m.pose) for m in problem.manipulators}

@@ -9,6 +9,7 @@ change is not solved again (a bounded LRU memo keyed on the exact poses, :data:`
 
 from __future__ import annotations
 
+import enum
 import logging
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
@@ -28,17 +29,25 @@ a few hundred bytes of key and piece each plus the shapes they hold (about 30 kB
 _MemoKey = tuple[object, ...]
 
 
+class BCKind(enum.StrEnum):
+    """What fixes a cable's pose at a boundary condition (a string enum: it is written and
+    compared as its value)."""
+
+    SUPPORT = "support"
+    CLAMP = "clamp"
+    GRASP = "grasp"
+
+
 @dataclass(frozen=True, slots=True)
 class BC:
     """A boundary condition: the cable's pose is fixed at arc length ``s``.
 
-    ``kind`` is 'support', 'clamp' or 'grasp'; ``owner`` the support index, clamp id or
-    manipulator id.
+    ``kind`` is a :class:`BCKind`; ``owner`` the support index, clamp id or manipulator id.
     """
 
     s: float
     pose: Pose
-    kind: str
+    kind: BCKind
     owner: str
 
 

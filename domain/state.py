@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from domain.model import Problem
-from domain.shapes import BC, CableShape, Mechanics
+from domain.shapes import BC, BCKind, CableShape, Mechanics
 from geometry import Pose
 
 
@@ -119,7 +119,7 @@ def with_shapes(
 def initial_state(problem: Problem, mech: Mechanics) -> State:
     """The initial state: every cable on its supports, every manipulator free at its pose."""
     bcs = {
-        c.id: tuple(BC(sp.s, sp.pose, "support", str(j)) for j, sp in enumerate(c.supports))
+        c.id: tuple(BC(sp.s, sp.pose, BCKind.SUPPORT, str(j)) for j, sp in enumerate(c.supports))
         for c in problem.cables
     }
     manipulators = {m.id: ManipulatorState(m.id, m.pose) for m in problem.manipulators}

@@ -1,60 +1,74 @@
-"""bench/out_of_plane_verdicts.py, the count of suite verdicts with the out-of-plane check on
-and off (issue 21): the default it sets reaches the solver, rows are matched by file."""
+"""Two runs side by side (tamp.suite.compare, which bench/out_of_plane_verdicts.py prints):
+rows are matched by file, planner and seed, and a verdict change is told from a change of
+length; and the solver's default options, which that bench sets, are read at call time."""
 
 from __future__ import annotations
 
-import importlib.util
-import json
+import math
 from pathlib import Path
-from types import ModuleType
 
 import pytest
 
 import geometry.solve
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _tool() -> ModuleType:
-    path = ROOT / "bench" / "out_of_plane_verdicts.py"
-    spec = importlib.util.spec_from_file_location("verdicts", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from geometry import Pose, RodParams, SolverOptions, solve_segment
+from tamp.suite.compare import facts, paired, read_rows
+from tamp.suite.results import ResultsWriter
+from tamp.suite.rows import Row, RowStatus
 
 
-def _write(path: Path, rows: list[dict[str, object]]) -> Path:
-    path.write_text("\n".join(json.dumps(r) for r in [{"format": "dlotamp-results/1"}, *rows]))
-    return path
+def _row(file: str, valid: bool, sets: int, planner: str = "heuristic") -> Row:
+    return Row(
+        file=file,
+        problem=Path(file).stem,
+        planner=planner,
+        seed=0,
+        status=RowStatus.SOLVED,
+        success=True,
+        valid=valid,
+        motion_valid=valid,
+        time_s=1.0,
+        action_sets=sets,
+    )
 
 
-def _row(file: str, valid: bool, sets: int) -> dict[str, object]:
-    verdicts = {"status": "solved", "valid": valid, "motion_valid": valid, "action_sets": sets}
-    return {"file": file, "problem": Path(file).stem, "planner": "heuristic", "seed": 0, **verdicts}
+def test_rows_are_matched_by_file_and_verdict_changes_told_from_length_changes() -> None:
+    # the same problem name in two suites is two tasks; one verdict changes, one length
+    on = [_row("a/p.yaml", True, 4), _row("b/p.yaml", True, 4)]
+    off = [_row("a/p.yaml", False, 4), _row("b/p.yaml", True, 5)]
+    pairs = paired(on, off)
+    assert [p.key[0] for p in pairs] == ["a/p.yaml", "b/p.yaml"]
+    assert [p.verdict_differs for p in pairs] == [True, False]
+    assert [p.differs for p in pairs] == [True, True]
+    assert facts(pairs[1].b) == ("solved", True, True, 5)
 
 
-def test_rows_are_matched_by_file_and_verdict_changes_counted(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+def test_a_task_only_one_run_has_differs_in_verdict() -> None:
+    (pair,) = paired([_row("a/p.yaml", True, 4)], [])
+    assert pair.b is None and facts(None) == (None,) * 4
+    assert pair.verdict_differs and pair.differs
+    same = paired([_row("a/p.yaml", True, 4)], [_row("a/p.yaml", True, 4)])
+    assert not same[0].differs
+
+
+def test_rows_read_back_with_their_planner_suffixed(tmp_path: Path) -> None:
+    path = tmp_path / "results.jsonl"
+    with ResultsWriter(path, {"suites": ["synthetic"]}) as out:
+        out.write(_row("a/p.yaml", True, 4))
+    (row,) = read_rows(path, "-opt")
+    assert row.planner == "heuristic-opt" and row.action_sets == 4
+    assert read_rows(path)[0].planner == "heuristic"
+
+
+def test_the_solvers_default_options_are_read_at_call_time(
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    # the same problem name in two suites is two rows; one verdict changes, one plan length
-    on = _write(tmp_path / "on.jsonl", [_row("a/p.yaml", True, 4), _row("b/p.yaml", True, 4)])
-    off = _write(tmp_path / "off.jsonl", [_row("a/p.yaml", False, 4), _row("b/p.yaml", True, 5)])
-    assert _tool().compare(on, off) == 0
-    out = capsys.readouterr().out
-    assert "a/p" in out and "b/p" in out
-    assert out.count("VERDICT differs") == 1 and out.count("<- differs") == 1
-    assert "2 rows; 1 differ in status or verdict" in out
-
-
-def test_the_check_setting_reaches_the_solvers_default(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setattr(geometry.solve, "DEFAULT_OPTIONS", geometry.solve.DEFAULT_OPTIONS)
-    tool = _tool()
-    assert tool.run("maybe", []) == 2
-    rows = tmp_path / "rows.jsonl"
-    problem = ROOT / "problems/suites/smoke/infeasible-0.yaml"
-    assert tool.run("off", ["-q", "-o", str(rows), str(problem)]) == 0
-    assert geometry.solve.DEFAULT_OPTIONS.out_of_plane is False
-    assert "infeasible" in rows.read_text()
+    # issue 21's light tilted case: stable in its plane, unstable out of it; with the
+    # default's out-of-plane check off, a call without options returns the planar shape
+    rod = RodParams(2.0, 0.5, 0.375, 8.0 * 0.5 / 8.0)
+    th0, th1, ratio, phi = 0.576, -1.663, 0.542, 0.512
+    start = Pose([0, 0, 0], [math.cos(th0), 0, math.sin(th0)])
+    chord = [ratio * 2 * math.cos(phi), 0, ratio * 2 * math.sin(phi)]
+    end = Pose(chord, [math.cos(th1), 0, math.sin(th1)], math.pi)
+    assert not solve_segment(start, end, rod).planar
+    monkeypatch.setattr(geometry.solve, "DEFAULT_OPTIONS", SolverOptions(out_of_plane=False))
+    assert solve_segment(start, end, rod).planar

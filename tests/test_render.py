@@ -33,7 +33,7 @@ from domain.render import draw_state, render, render_png
 from domain.render.gif import plan_titles, render_gif
 from domain.render.html import render_html, scene_traces
 from domain.render.scene import SLACK_COLOR, TAUT_COLOR, scene_of
-from domain.shapes import BC, CableShape, Piece
+from domain.shapes import BC, BCKind, CableShape, Piece
 from domain.state import ManipulatorState, State
 from geometry import Pose
 
@@ -68,7 +68,7 @@ def hand_state(problem: Problem, lift: float = 0.0, clamped: dict[str, str] | No
         "c2": chord_cable("c2", [[0, 0.3, 1], [1, 0.3, 1], [2, 0.3, 1]], [0, 1.5, 3]),
     }
     bcs = {
-        c.id: tuple(BC(sp.s, sp.pose, "support", str(j)) for j, sp in enumerate(c.supports))
+        c.id: tuple(BC(sp.s, sp.pose, BCKind.SUPPORT, str(j)) for j, sp in enumerate(c.supports))
         for c in problem.cables
     }
     mans = {m.id: ManipulatorState(m.id, m.pose) for m in problem.manipulators}

@@ -11,7 +11,7 @@ import pytest
 from domain import GraspCable, RepositionManipulator, load_problem
 from domain.actions import apply_set
 from domain.model import Problem
-from domain.shapes import BC, MEMO_SIZE, Mechanics
+from domain.shapes import BC, MEMO_SIZE, BCKind, Mechanics
 from domain.state import initial_state
 from geometry import Pose
 
@@ -25,8 +25,8 @@ def paper() -> Problem:
 
 def _held_end(cable_id: str, dz: float) -> tuple[BC, BC]:
     return (
-        BC(0.0, Pose([0.0, 0.0, 1.0], [1, 0, 0]), "support", "0"),
-        BC(2.0, Pose([1.6, 0.0, 1.0 + dz], [1, 0, 0]), "grasp", cable_id),
+        BC(0.0, Pose([0.0, 0.0, 1.0], [1, 0, 0]), BCKind.SUPPORT, "0"),
+        BC(2.0, Pose([1.6, 0.0, 1.0 + dz], [1, 0, 0]), BCKind.GRASP, cable_id),
     )
 
 

@@ -245,3 +245,15 @@ def test_bench_keeps_every_returned_plan(suite: Path, problems_dir: Path) -> Non
         problem = load_problem(suite / f"{stem}.yaml")
         plan = load_plan(plans / f"{stem}--{planner}--seed3.json")
         assert validate_plan(problem, plan).valid_at_set_ends
+
+
+def test_every_plan_status_is_a_row_status_of_the_same_value() -> None:
+    # RowStatus extends PlanStatus by value (a row's status is the planner's, or one the
+    # runner adds): a new PlanStatus without its row status fails here, not in a worker
+    from tamp.planning import PlanStatus
+    from tamp.suite.rows import RowStatus
+
+    for status in PlanStatus:
+        assert RowStatus.of(status).value == status.value
+    extra = {s.value for s in RowStatus} - {s.value for s in PlanStatus}
+    assert extra == {"invalid-plan", "out-of-memory"}

@@ -3,7 +3,6 @@ the estimate is admissible, and it solves what the paper's heuristic cannot."""
 
 from __future__ import annotations
 
-import importlib.util
 import pickle
 from dataclasses import replace
 from pathlib import Path
@@ -15,7 +14,6 @@ from domain import load_plan, load_problem, validate_plan
 from domain.graph import components
 from domain.model import Problem
 from domain.plan import ClampCable, GraspCable
-from domain.problem_io import problem_from_data
 from domain.shapes import Mechanics
 from domain.state import initial_state
 from domain.symbolic.operators import Primitive
@@ -397,16 +395,13 @@ def test_bad_options_raise(kwargs: dict[str, object]) -> None:
 
 
 def test_the_preview_keeps_the_parallel_bay_straight() -> None:
-    """bench/limits.py's bay of 6 parallel cables, 4 arms and 10 links: the preview's penalty
-    steers the first search (guide 1.5: 8 sets in 38 expansions here; with guide 1 it
-    wandered past 450 expansions and a 30 s limit). Bounds, not the exact outcome, which
+    """bench/limits.py's bay of 6 parallel cables, 4 arms and 10 links
+    (tests/data/parallel_bay6.yaml, its ``twenty_cables(6)`` written out): the preview's
+    penalty steers the first search (guide 1.5: 8 sets in 38 expansions here; with guide 1
+    it wandered past 450 expansions and a 30 s limit). Bounds, not the exact outcome, which
     another machine's last bits may change: at most 10 sets (the heuristic planner takes
     20), within 80 expansions."""
-    spec = importlib.util.spec_from_file_location("limits", ROOT / "bench" / "limits.py")
-    assert spec is not None and spec.loader is not None
-    limits = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(limits)
-    prob = problem_from_data(limits.twenty_cables(6), "<bay of 6>")
+    prob = load_problem(ROOT / "tests" / "data" / "parallel_bay6.yaml")
     result = plan_tamp(prob, QUICK)
     assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
     assert len(result.plan.action_sets) <= 10

@@ -24,7 +24,7 @@ from domain.actions import apply_set, interpolate_pose, substeps_for
 from domain.checks import state_violations
 from domain.plan import Action
 from domain.problem_io import problem_from_data
-from domain.shapes import BC, Mechanics
+from domain.shapes import BC, BCKind, Mechanics
 from domain.state import initial_state, with_shapes
 from domain.validate import Report
 from geometry import Pose
@@ -345,7 +345,7 @@ def test_a_motion_sample_is_solved_from_the_last_tracked_substep(problem: Any) -
     fixed = tuple(b for b in held.bcs["c1"] if b.kind != "grasp")
 
     def at(t: float, previous: Any, cache: bool = True) -> Any:
-        bc = BC(ref.s, interpolate_pose(start, target, t), "clamp", "k1")
+        bc = BC(ref.s, interpolate_pose(start, target, t), BCKind.CLAMP, "k1")
         bcs = {**held.bcs, "c1": tuple(sorted([*fixed, bc], key=lambda b: b.s))}
         return with_shapes(
             problem, mech, bcs, held.manipulators, {"c1r1": "k1"}, previous, cache=cache

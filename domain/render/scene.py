@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from domain.model import Problem
-from domain.shapes import CableShape
+from domain.shapes import BCKind, CableShape
 from domain.state import State, interlink_status
 
 SIZE = (1200, 600)
@@ -175,7 +175,7 @@ def scene_of(
     markers = []
     for cable in problem.cables:
         for bc in state.bcs[cable.id]:
-            if bc.kind == "support":
+            if bc.kind is BCKind.SUPPORT:
                 markers.append(MarkerView("support", bc.pose.position))
         for ref in cable.reference_points:
             markers.append(MarkerView("reference", state.shapes[cable.id].point(ref.s)))

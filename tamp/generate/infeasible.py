@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from domain.checks import ViolationKind
 from domain.model import Problem
 from domain.state import State
 from tamp.generate import Draft, Options
@@ -125,7 +126,7 @@ def _torn_goal(rng: random.Random, data: ProblemData, params: dict[str, Any]) ->
         data.manipulator((rest[0], -0.6 if i % 2 == 0 else sp + 0.6, SUPPORT_Z + 0.5))
     problem, _ = load(data)
     found = goal_violations(problem)
-    if [v.kind for v in found] != ["interlink"]:
+    if [v.kind for v in found] != [ViolationKind.INTERLINK]:
         return None
     gap = float(np.linalg.norm(np.subtract(positions[0], positions[1])))
     return (

@@ -30,6 +30,7 @@ import numpy as np
 
 from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
+from domain.shapes import BCKind
 from domain.state import State
 from domain.symbolic.operators import OPERATORS, Operator, Primitive
 from geometry import Pose
@@ -75,7 +76,7 @@ class Expansion:
         if self.state.holder_of(cable_id, grip_id) is not None:
             return False
         bc = self.state.bc_at(cable_id, s)
-        return bc is None or bc.kind == "grasp"
+        return bc is None or bc.kind is BCKind.GRASP
 
 
 ACTION_OF: dict[Primitive, type[Action]] = {

@@ -19,6 +19,7 @@ import numpy as np
 from domain.effects import effects
 from domain.model import Problem
 from domain.plan import Action
+from domain.shapes import BCKind
 from domain.state import State
 
 PointOf = Callable[[str, float], np.ndarray]
@@ -49,11 +50,11 @@ def displacements(
         mv = e.moves
         if e.adds is not None:
             added.setdefault(e.cable, set()).add(e.adds)
-        if e.drops is not None and (mv is None or mv.kind == "clamp"):  # released, clamped
+        if e.drops is not None and (mv is None or mv.kind is BCKind.CLAMP):  # released, clamped
             removed.setdefault(e.cable, set()).add(e.drops.s)
         if mv is not None:
             # a clamp moves the reference from where it is; a grip moves with its manipulator
-            if mv.kind == "clamp":
+            if mv.kind is BCKind.CLAMP:
                 here = point(e.cable, mv.s)
             else:
                 here = state.manipulators[e.action.manipulator].pose.position

@@ -24,7 +24,7 @@ import numpy as np
 from domain.actions import interpolate_pose
 from domain.model import Problem
 from domain.plan import ActionSet, RepositionManipulator
-from domain.shapes import Mechanics
+from domain.shapes import BCKind, Mechanics
 from domain.state import State, interlink_status
 from geometry import Pose
 from tamp.heuristic.corresponding import CorrespondingCable
@@ -39,7 +39,9 @@ NEAR_TAUT = 0.5
 def free_span(state: State, cable_id: str, s: float) -> tuple[float, float]:
     """The arc-length interval around ``s`` bounded by the nearest fixed boundary conditions
     (supports and clamps) on either side, excluding one at ``s`` itself."""
-    fixed = [bc.s for bc in state.bcs[cable_id] if bc.kind != "grasp" and abs(bc.s - s) > 1e-9]
+    fixed = [
+        bc.s for bc in state.bcs[cable_id] if bc.kind is not BCKind.GRASP and abs(bc.s - s) > 1e-9
+    ]
     lo = max((x for x in fixed if x < s), default=-math.inf)
     hi = min((x for x in fixed if x > s), default=math.inf)
     return lo, hi

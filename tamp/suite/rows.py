@@ -39,6 +39,11 @@ class RowStatus(enum.Enum):
     ERROR = PlanStatus.ERROR.value
     INFEASIBLE = PlanStatus.INFEASIBLE.value
 
+    @classmethod
+    def of(cls, status: PlanStatus) -> RowStatus:
+        """The row status of a planner's ``status`` (the same value)."""
+        return cls(status.value)
+
 
 @dataclass(frozen=True, slots=True)
 class Row:
@@ -59,7 +64,7 @@ class Row:
     ``interlinks`` and ``manipulators`` give the problem's size; ``family`` and ``expected``
     (``feasible`` / ``infeasible`` / '') come from the problem's metadata. ``reason`` says
     why a run did not solve ('' on success). ``counters`` holds every integer counter of
-    the planner's stats (nested ones as ``outer.inner``: ``cache_hits``,
+    the planner's stats (nested ones as ``outer.inner``: ``shape_memo_hits``,
     ``resolutions.single_step``, ``expansions``...; a planner that proves bounds adds
     ``lower_bound`` and ``gap``). ``robust_share`` and ``worst_slack``
     (``bench --robust``) are the share of ensemble members on which the plan is valid and

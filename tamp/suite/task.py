@@ -143,7 +143,7 @@ def _result_row(task: Task, result: PlanResult, elapsed: float, peak_before: flo
         status = RowStatus.INVALID_PLAN
         reason = result.reason or "the validator rejects the plan"
     else:
-        status, reason = RowStatus(result.status.value), result.reason
+        status, reason = RowStatus.of(result.status), result.reason
     checks: dict[str, Any] = {}
     if task.robust is not None and plan is not None and report is not None and report.valid:
         from tamp.robust import robust_validate

@@ -22,7 +22,7 @@ from domain.actions import apply_set
 from domain.checks import state_violations
 from domain.model import Cable, Problem, ReferencePoint
 from domain.plan import ActionSet, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
-from domain.shapes import BC, Mechanics
+from domain.shapes import BC, BCKind, Mechanics
 from domain.state import State, initial_state, with_shapes
 from domain.symbolic.streams import Certificate
 from domain.symbolic.topology import flank_refs, near_grips, neighbours
@@ -297,7 +297,7 @@ class GeometricOracle:
         bcs = list(self.initial.bcs[cable.id])
         for r in cable.reference_points:
             if r.id in goal_refs:
-                bcs.append(BC(r.s, self.problem.clamp(r.clamp).pose, "clamp", r.clamp))
+                bcs.append(BC(r.s, self.problem.clamp(r.clamp).pose, BCKind.CLAMP, r.clamp))
         bcs.sort(key=lambda b: b.s)
         all_bcs = {**self.initial.bcs, cable.id: tuple(bcs)}
         state = with_shapes(
