@@ -25,7 +25,7 @@ from collections import Counter
 from pathlib import Path
 
 from tamp.planning import Answer
-from tamp.suite.compare import read_rows
+from tamp.suite.compare import read_rows, side_by_side
 from tamp.suite.rows import Row, RowStatus
 
 SHORT = {
@@ -80,13 +80,12 @@ def main() -> int:
     args = parser.parse_args()
     rows = [r for p in args.results for r in read_rows(p)]
     rows += [r for p in args.opt for r in read_rows(p, "-opt")]
-    planners = list(dict.fromkeys(r.planner for r in rows))
-    by = {(r.file, r.planner): r for r in rows}
-    files = list(dict.fromkeys(r.file for r in rows))
+    table = side_by_side(rows)
+    planners, files, by = table.planners, table.files, table.cells
     print("| problem | links | arms | " + " | ".join(planners) + " |")
     print("|---|---|---|" + "---|" * len(planners))
     for f in files:
-        any_row = next(r for r in rows if r.file == f)
+        any_row = table.any(f)
         name = f.split("suites/")[-1]
         sizes = f"{any_row.interlinks} | {any_row.manipulators}"
         print(f"| {name} | {sizes} | " + " | ".join(cell(by.get((f, p))) for p in planners) + " |")

@@ -15,7 +15,7 @@ import sys
 from collections import Counter
 from pathlib import Path
 
-from tamp.suite.compare import read_rows
+from tamp.suite.compare import read_rows, side_by_side
 from tamp.suite.rows import Row, RowStatus
 
 
@@ -35,13 +35,12 @@ def main(argv: list[str]) -> int:
     rows = read_rows(Path(argv[0]))
     if len(argv) == 2:
         rows += read_rows(Path(argv[1]), "-opt")
-    planners = list(dict.fromkeys(r.planner for r in rows))
-    by = {(r.file, r.planner): r for r in rows}
-    files = list(dict.fromkeys(r.file for r in rows))
+    table = side_by_side(rows)
+    planners, files, by = table.planners, table.files, table.cells
     print("| problem | cables | arms | links | " + " | ".join(planners) + " |")
     print("|---|---|---|---|" + "---|" * len(planners))
     for f in files:
-        any_row = next(r for r in rows if r.file == f)
+        any_row = table.any(f)
         name = f.removeprefix("problems/").removeprefix("suites/")
         sizes = f"{any_row.cables} | {any_row.manipulators} | {any_row.interlinks}"
         print(f"| {name} | {sizes} | " + " | ".join(cell(by.get((f, p))) for p in planners) + " |")

@@ -38,7 +38,7 @@ from tamp.search.node import Node
 from tamp.search.options import search_options
 from tamp.search.oracle import Oracle
 from tamp.search.scoring import Scorer
-from tamp.search.successors import candidates, priority, rank, symbolic_child
+from tamp.search.successors import expansion, priority, rank, symbolic_child
 
 ROOT = Path(__file__).parents[1]
 PROBLEMS = ROOT / "problems"
@@ -191,8 +191,8 @@ def test_the_beam_yields_distinct_sets_the_enumeration_also_yields() -> None:
     def sig(actions: tuple[object, ...]) -> tuple[object, ...]:
         return set_signature(tuple(("", a) for a in actions), ident)  # type: ignore[misc]
 
-    every = [sig(c.actions) for c in candidates(prob, root, exact)]
-    few = [sig(c.actions) for c in candidates(prob, root, beam)]
+    every = [sig(c.actions) for c in expansion(prob, root, exact)[0]]
+    few = [sig(c.actions) for c in expansion(prob, root, beam)[0]]
     assert len(every) == len(set(every))  # m1 and m2 are interchangeable: no swapped twins
     # 12 grips, two free interchangeable arms: 12 single grasps and C(12, 2) pairs
     assert len(every) == 12 + 66
@@ -205,7 +205,7 @@ def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
     config, options = PlannerConfig(), SearchOptions()
     search = Search.create(prob, config, options, Oracle(prob, mech))
     root: Node = search.root(initial_state(prob, mech))
-    first = min(candidates(prob, root, options), key=lambda c: priority(c, 2.0, 3.0))
+    first = min(expansion(prob, root, options)[0], key=lambda c: priority(c, 2.0, 3.0))
     assert first.actions is not None
     verdict = search.oracle.judge(root.id, root.state, first.actions, 0)
     assert verdict.state is not None
@@ -213,7 +213,7 @@ def test_the_beams_partial_score_is_the_frontiers_priority() -> None:
     assert any(m.holding for m in child.state.manipulators.values())
     for node in (root, child):
         scorer = Scorer(GoalIndex.of(prob), node.state, Expansion(prob, node, options).point)
-        for cand in candidates(prob, node, options):
+        for cand in expansion(prob, node, options)[0]:
             assert cand.actions is not None and cand.key is not None
             clamped, holding = symbolic_child(prob, node.state, cand.actions)
             assert frozenset(clamped) == cand.key[0]

@@ -152,18 +152,6 @@ def preview_order(
     return float(now), float(after), worst, -float(len(actions))
 
 
-def candidates(
-    problem: Problem,
-    node: Node,
-    options: SearchOptions,
-    index: GoalIndex | None = None,
-    blend: float = 0.0,
-) -> list[Candidate]:
-    """The candidate action sets from ``node``: :func:`expansion`'s, without saying how
-    they were built."""
-    return expansion(problem, node, options, index, blend)[0]
-
-
 def expansion(
     problem: Problem,
     node: Node,

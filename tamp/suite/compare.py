@@ -63,3 +63,30 @@ def paired(a: Sequence[Row], b: Sequence[Row]) -> list[Paired]:
     left = {r.key: r for r in a}
     right = {r.key: r for r in b}
     return [Paired(k, left.get(k), right.get(k)) for k in sorted(left.keys() | right.keys())]
+
+
+@dataclass(frozen=True, slots=True)
+class SideBySide:
+    """Rows of one or more runs as a table: ``planners`` and ``files`` in order of first
+    appearance, ``cells`` the row of each (file, planner)."""
+
+    planners: list[str]
+    files: list[str]
+    cells: dict[tuple[str, str], Row]
+
+    def of(self, file: str, planner: str) -> Row | None:
+        """The row of ``file`` by ``planner``, None when it has none."""
+        return self.cells.get((file, planner))
+
+    def any(self, file: str) -> Row:
+        """A row of ``file`` (for the problem's size)."""
+        return next(r for (f, _), r in self.cells.items() if f == file)
+
+
+def side_by_side(rows: Sequence[Row]) -> SideBySide:
+    """:class:`SideBySide` of ``rows`` (the last row of a (file, planner) wins)."""
+    return SideBySide(
+        list(dict.fromkeys(r.planner for r in rows)),
+        list(dict.fromkeys(r.file for r in rows)),
+        {(r.file, r.planner): r for r in rows},
+    )
