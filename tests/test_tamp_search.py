@@ -400,9 +400,11 @@ def test_the_preview_keeps_the_parallel_bay_straight() -> None:
     penalty steers the first search (guide 1.5: 8 sets in 38 expansions here; with guide 1
     it wandered past 450 expansions and a 30 s limit). Bounds, not the exact outcome, which
     another machine's last bits may change: at most 10 sets (the heuristic planner takes
-    20), within 80 expansions."""
+    20), within 80 expansions. The search runs alone, capped in expansions, not in time:
+    with the heuristic's plan as incumbent its time is a multiple of the heuristic's, and
+    on a loaded machine the incumbent came back instead."""
     prob = load_problem(ROOT / "tests" / "data" / "parallel_bay6.yaml")
-    result = plan_tamp(prob, QUICK)
+    result = plan_tamp(prob, QUICK, SearchOptions(portfolio=False, max_expansions=80))
     assert result.status is PlanStatus.SOLVED and result.plan is not None, result.reason
     assert len(result.plan.action_sets) <= 10
     assert result.stats["expansions"] <= 80
