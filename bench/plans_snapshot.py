@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from domain.model import Problem
-from domain.plan import Action, ClampCable, GraspCable, Plan, ReleaseManipulator
+from domain.plan import Action, Plan, action_to_data
 from tamp import Deadline, PlannerConfig, PlanResult, plan
 from tamp.decompose import plan_by_components
 from tamp.search import SearchOptions, plan_tamp
@@ -40,15 +40,15 @@ SYMBOLIC = ("fd", "pyperplan")
 
 
 def action_text(a: Action) -> str:
-    if isinstance(a, GraspCable):
-        return f"grasp {a.manipulator} {a.cable} {a.grip}"
-    if isinstance(a, ClampCable):
-        return f"clamp {a.manipulator} {a.cable} {a.clamp}"
-    if isinstance(a, ReleaseManipulator):
-        return f"release {a.manipulator}"
-    pose = a.pose
-    nums = [*pose.position, *pose.tangent, pose.roll]
-    return f"reposition {a.manipulator} " + " ".join(f"{float(x):.4f}" for x in nums)
+    """The plan-file form of ``a`` (``domain.plan.action_to_data``) on one line: the tag,
+    the ids, and a pose's numbers to 0.1 mm (position, tangent, roll)."""
+    data = action_to_data(a)
+    pose = data.pop("pose", None)
+    words = [str(v) for v in data.values()]
+    if pose is not None:
+        nums = [*pose["position"], *pose["tangent"], pose["roll"]]
+        words += [f"{x:.4f}" for x in nums]
+    return " ".join(words)
 
 
 def plan_text(p: Plan | None) -> list[str]:
