@@ -23,10 +23,11 @@ import casadi as ca
 import numpy as np
 
 from geometry.banded_lapack import banded_kkt
-from geometry.banded_step import banded_step_kkt, kkt_outputs
+from geometry.banded_step import banded_step_kkt
 from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
+from geometry.planar_step import step_graph
 from geometry.rotations import Array
 
 
@@ -78,10 +79,10 @@ def _segment_parameters(mesh: Mesh) -> Array:
 
 
 def _segment_graph(n_segments: int, kind: str) -> ca.Function:
-    """The planar segment's ``(x, λ, par) -> (f, g, band (2, n), c, J)`` (``kind`` 'full'),
-    for the line search ``(x, par) -> (f, c)`` ('merit'), or the fused Newton step
-    ``(x, λ, par, δ) ->`` :func:`geometry.banded_step.kkt_outputs` ('step'); ``par`` =
-    (Δx, Δz, Π, θ₀, θ_N, 1/h, b, gravity)."""
+    """The planar segment's ``(x, λ, par) -> (f, g, band (2, n), c, J)`` (``kind`` 'full')
+    or for the line search ``(x, par) -> (f, c)`` ('merit'); ``par`` =
+    (Δx, Δz, Π, θ₀, θ_N, 1/h, b, gravity). The fused Newton step is
+    :func:`geometry.planar_step.step_graph`."""
     n = n_segments - 1
     x, lam = ca.SX.sym("x", n), ca.SX.sym("lam", 2)
     par = ca.SX.sym("par", 5 + 3 * n_segments + 2)
@@ -105,26 +106,6 @@ def _segment_graph(n_segments: int, kind: str) -> ca.Function:
     g = w_in * cos_in + dh[:-1] - dh[1:]
     diag = inv_h[:-1] + inv_h[1:] - ((w_in + lam[1] * b_in) * sin_in + lam[0] * b_in * cos_in)
     j0, j1 = -b_in * sin_in, b_in * cos_in
-    if kind == "step":
-        shift, radius = ca.SX.sym("shift"), ca.SX.sym("radius")
-        off = -inv_h[1:-1]
-
-        def merit(y: ca.SX) -> tuple[ca.SX, list[ca.SX]]:
-            f_y, c_y, _, _, _ = energy(y)
-            return f_y, [c_y[0], c_y[1]]
-
-        outs = kkt_outputs(
-            x,
-            f,
-            [c[0], c[1]],
-            merit,
-            [g[i] for i in range(n)],
-            [[diag[i] for i in range(n)], [off[i] for i in range(n - 1)]],
-            [[j0[i] for i in range(n)], [j1[i] for i in range(n)]],
-            shift,
-            radius,
-        )
-        return ca.Function("planar_step", [x, lam, par, shift, radius], outs)
     band = ca.densify(ca.vertcat(diag, ca.vertcat(-inv_h[1:-1], 0)))
     jac = ca.densify(ca.horzcat(j0, j1).T)
     return ca.Function("planar_full", [x, lam, par], [f, g, band, c, jac])
@@ -143,8 +124,9 @@ def planar_functions(n_segments: int) -> tuple[CompiledFunction, CompiledFunctio
 
 @lru_cache(maxsize=16)
 def planar_step_function(n_segments: int) -> CompiledFunction:
-    """The compiled (when possible) fused Newton step of the planar segment."""
-    build = partial(_segment_graph, n_segments, "step")
+    """The compiled (when possible) fused Newton step of the planar segment (loops:
+    :mod:`geometry.planar_step`)."""
+    build = partial(step_graph, n_segments)
     return CompiledFunction("planar_step", (n_segments,), build)
 
 

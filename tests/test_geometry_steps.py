@@ -9,6 +9,7 @@ import pytest
 from geometry import compiled, guess
 from geometry.banded_lapack import banded_kkt
 from geometry.banded_step import banded_step_kkt
+from geometry.fastcall import BufferedFunction
 from geometry.mesh import make_mesh
 from geometry.newton import KKTStep, NewtonOptions, newton_kkt
 from geometry.planar import (
@@ -18,28 +19,34 @@ from geometry.planar import (
     planar_step_function,
     solve_planar_segment,
 )
+from geometry.planar_step import BLOCK, step_graph
 from geometry.rod3d import _unit_chain, mesh_parameters, rod_functions
 
 OPTIONS = NewtonOptions()
 
 
-def _planar_problem(seed: int) -> tuple[object, object, np.ndarray, np.ndarray]:
-    """The two KKT solvers of one planar segment and a random iterate and multiplier."""
-    mesh = make_mesh(80, 0.3)
+def _planar_problem(
+    seed: int, n_segments: int = 80, interpreted: bool = False
+) -> tuple[object, object, np.ndarray, np.ndarray]:
+    """The two KKT solvers of one planar segment and a random iterate and multiplier (the
+    fused one compiled when it is, or with ``interpreted`` the graph in CasADi's VM)."""
+    n = n_segments
+    mesh = make_mesh(n, 0.3)
     rng = np.random.default_rng(seed)
     theta0, theta1 = rng.uniform(-2.0, 2.0, 2)
     chord = rng.uniform(-0.5, 0.5, 2)
     pi_g = 10 ** rng.uniform(-1, 3)
     par = np.concatenate([chord, [pi_g, theta0, theta1], _segment_parameters(mesh)])
-    full, _ = planar_functions(80)
+    full, _ = planar_functions(n)
 
     def evaluate(x: np.ndarray, lam: np.ndarray) -> tuple:
         f, g, band, c, jac = full(x, lam, par)
         return float(f[0]), g, band.reshape(2, -1), c, jac
 
-    x = np.linspace(theta0, theta1, 81)[1:-1] + rng.normal(0.0, 0.5, 79)
+    x = np.linspace(theta0, theta1, n + 1)[1:-1] + rng.normal(0.0, 0.5, n - 1)
     lam = rng.normal(0.0, 3.0, 2)
-    fused = banded_step_kkt(planar_step_function(80), par, 2, OPTIONS.first_shift)
+    step = BufferedFunction(step_graph(n)) if interpreted else planar_step_function(n)
+    fused = banded_step_kkt(step, par, 2, OPTIONS.first_shift)
     return fused, banded_kkt(evaluate, OPTIONS), x, lam
 
 
@@ -63,8 +70,15 @@ def _rod_problem(seed: int) -> tuple[object, object, np.ndarray, np.ndarray]:
     return fused, banded_kkt(evaluate, OPTIONS), quats[1:-1].ravel(), lam
 
 
+def _looped_planar_problem(seed: int) -> tuple[object, object, np.ndarray, np.ndarray]:
+    """A planar problem on meshes whose free nodes fill the looped step's blocks exactly
+    (N − 1 a multiple of ``BLOCK``), need padding, or fill less than one block."""
+    sizes = (BLOCK + 1, BLOCK + 4, 2 * BLOCK + 1, 3, 23)
+    return _planar_problem(seed, sizes[seed % len(sizes)], interpreted=True)
+
+
 @pytest.mark.parametrize("seed", range(12))
-@pytest.mark.parametrize("problem", [_planar_problem, _rod_problem])
+@pytest.mark.parametrize("problem", [_planar_problem, _rod_problem, _looped_planar_problem])
 def test_fused_step_equals_the_lapack_step(problem, seed: int) -> None:  # type: ignore[no-untyped-def]
     fused_solve, lapack_solve, x, lam = problem(seed)
     fused, plain = fused_solve(x, lam, 0.6), lapack_solve(x, lam, 0.6)
