@@ -23,10 +23,13 @@ planar solve calls.
 from __future__ import annotations
 
 import math
+from functools import lru_cache, partial
 
+import casadi as ca
 import numpy as np
 
 from geometry.canonical import Canonical
+from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.rotations import Array
 from geometry.transfer import PlanarAngles
@@ -68,23 +71,39 @@ def catenary_parameter(span: float, rise: float) -> float:
     return span / (2.0 * u)
 
 
-def _layered(
-    th0: float, th1: float, span: float, rise: float, pi_g: float, s: Array
-) -> tuple[Array, float, float] | None:
-    """The layered catenary's angles ``(N+1,)`` at ``s`` to the chord ``(span, rise)``, its
-    ``a`` and lowest point ``s₀``; None when a boundary layer turns by more than
-    :data:`MAX_LAYER_TURN`."""
+def _layers(
+    th0: float, th1: float, span: float, rise: float, pi_g: float
+) -> tuple[float, float, Array] | None:
+    """The layered catenary to the chord ``(span, rise)``: its ``a``, lowest point ``s₀``
+    and the parameters ``(s₀, 1/a, δθ₀, −1/ℓ₀, δθ₁, 1/ℓ₁)`` of :func:`_layers_graph`; None
+    when a boundary layer turns by more than :data:`MAX_LAYER_TURN`."""
     a = catenary_parameter(span, rise)
     low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
     jump0 = math.remainder(th0 - math.atan(-low / a), 2.0 * math.pi)
     jump1 = math.remainder(th1 - math.atan((1.0 - low) / a), 2.0 * math.pi)
     if max(abs(jump0), abs(jump1)) > MAX_LAYER_TURN:
         return None
-    theta = np.arctan((s - low) * (1.0 / a))
     # the layers' widths T^-½, T = Π·√(a² + (s − s₀)²) the chain's tension at each end
-    theta += jump0 * np.exp(s * -math.sqrt(pi_g * math.hypot(a, low)))
-    theta += jump1 * np.exp((s - 1.0) * math.sqrt(pi_g * math.hypot(a, 1.0 - low)))
-    return theta, a, low
+    rate0, rate1 = math.sqrt(pi_g * math.hypot(a, low)), math.sqrt(pi_g * math.hypot(a, 1.0 - low))
+    return a, low, np.array((low, 1.0 / a, jump0, -rate0, jump1, rate1))
+
+
+def _layers_graph(n_segments: int) -> ca.Function:
+    """``(s (N+1), b (N+1), p (6)) -> (θ (N+1), end (2))``: the angles
+    ``atan((s − s₀)/a) + δθ₀·exp(−s/ℓ₀) + δθ₁·exp((s − 1)/ℓ₁)`` at the nodes ``s`` (``p`` =
+    (s₀, 1/a, δθ₀, −1/ℓ₀, δθ₁, 1/ℓ₁)) and the end ``Σ b (cos θ, sin θ)`` of the curve, in
+    one call (as numpy operations, two dozen calls)."""
+    s, b, p = ca.MX.sym("s", n_segments + 1), ca.MX.sym("b", n_segments + 1), ca.MX.sym("p", 6)
+    theta = ca.atan((s - p[0]) * p[1]) + p[2] * ca.exp(s * p[3])
+    theta = theta + p[4] * ca.exp((s - 1.0) * p[5])
+    end = ca.vertcat(ca.dot(b, ca.cos(theta)), ca.dot(b, ca.sin(theta)))
+    return ca.Function("catenary_layers", [s, b, p], [theta, end])
+
+
+@lru_cache(maxsize=16)
+def _layers_function(n_segments: int) -> CompiledFunction:
+    """The compiled (when possible) :func:`_layers_graph`."""
+    return CompiledFunction("catenary_layers", (n_segments,), partial(_layers_graph, n_segments))
 
 
 def catenary_start(
@@ -99,20 +118,22 @@ def catenary_start(
     span, rise = float(chord[0]), float(chord[1])
     if not (span >= MIN_SPAN and span * span + rise * rise < 1.0):
         return None
+    layers = _layers_function(mesh.n_segments)
     fit_span, fit_rise = span, rise
     for _ in range(FIT_ROUNDS):
-        first = _layered(th0, th1, fit_span, fit_rise, pi_g, mesh.s)
+        first = _layers(th0, th1, fit_span, fit_rise, pi_g)
         if first is None:
             return None
-        end_x, end_z = float(mesh.b @ np.cos(first[0])), float(mesh.b @ np.sin(first[0]))
+        end_x, end_z = layers(mesh.s, mesh.b, first[2])[1].tolist()
         fit_span, fit_rise = fit_span + span - end_x, fit_rise + rise - end_z
         if not (fit_span >= MIN_SPAN and fit_span * fit_span + fit_rise * fit_rise < 1.0):
             fit_span, fit_rise = span, rise
             break
-    found = _layered(th0, th1, fit_span, fit_rise, pi_g, mesh.s)
+    found = _layers(th0, th1, fit_span, fit_rise, pi_g)
     if found is None:
         return None
-    theta, a, low = found
+    a, low, par = found
+    theta = layers(mesh.s, mesh.b, par)[0]
     return theta, np.array([-pi_g * a, pi_g * (low - 1.0)])
 
 

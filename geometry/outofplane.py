@@ -23,6 +23,7 @@ Newton step. A hanging rod is the same without the constraint and with the free 
 from __future__ import annotations
 
 import logging
+import math
 from functools import lru_cache, partial
 from typing import Any
 
@@ -117,14 +118,15 @@ def out_of_plane_stable(
     is one compiled call (:func:`_check_function`), a hanging rod's the numpy band and
     LAPACK."""
     if not free_end:
-        pivots, schur = _check_function(mesh.n_segments)(
+        summary = _check_function(mesh.n_segments)(
             theta, lam, np.array((pi_g, gamma)), _inverse_h(mesh), mesh.b, mesh.gravity
-        )
-        # a zero pivot (singular) or a non-finite one: its absolute value is not in (0, inf)
-        if not 0.0 < float(np.abs(pivots).min()) < np.inf:
+        )[2]
+        negative, smallest, nans, schur = summary.tolist()
+        # a zero pivot (singular), an infinite or a NaN one
+        if nans or not 0.0 < smallest < math.inf:
             return None
         # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
-        return int(np.count_nonzero(pivots < 0)) + int(schur[0] > 0) - 1 == 0
+        return int(negative) + int(schur > 0) - 1 == 0
     band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
     try:
         return reduced_negative_count(band, jac) == 0
@@ -142,10 +144,11 @@ def _inverse_h(mesh: Mesh) -> Array:
 
 @lru_cache(maxsize=8)
 def _check_function(n_segments: int) -> CompiledFunction:
-    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> (pivots (n), s (1))``:
-    the LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment and ``s = J H_⊥⁻¹ Jᵀ`` (the
-    inertia of the reduced Hessian), in one call: the band of
-    :func:`out_of_plane_band`, assembled in the graph."""
+    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> (pivots (n), s (1),
+    summary (4))``: the LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment and ``s = J H_⊥⁻¹
+    Jᵀ`` (the inertia of the reduced Hessian), in one call: the band of
+    :func:`out_of_plane_band`, assembled in the graph; ``summary`` = (negative pivots,
+    min |pivot|, NaN pivots, s)."""
     return CompiledFunction("oop_check", (n_segments,), partial(_check_graph, n_segments))
 
 
@@ -186,8 +189,11 @@ def _check_graph(n_seg: int) -> ca.Function:
     state0 = ca.DM([1.0, 0.0, 1.0, 0.0, 0.0, 0.0])
     states, pivots = fold(state0, rows)
     inputs = [theta, lam, par, inv_h, b, grav]
-    outputs = [ca.reshape(pivots, 2 * (n_seg - 1), 1), states[5, n_seg - 2]]
-    return ca.Function("oop_check", inputs, outputs)
+    piv, schur = ca.reshape(pivots, 2 * (n_seg - 1), 1), states[5, n_seg - 2]
+    # what the verdict needs, in one output (numpy reductions would cost more calls than
+    # the arithmetic): negative pivots, min |pivot|, NaN pivots, s
+    summary = ca.vertcat(ca.sum1(piv < 0), ca.mmin(ca.fabs(piv)), ca.sum1(piv != piv), schur)
+    return ca.Function("oop_check", inputs, [piv, schur, summary])
 
 
 @lru_cache(maxsize=1)

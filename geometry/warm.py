@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import banded_lapack, guess, outofplane, planar, rod3d
+from geometry import banded_lapack, catenary, guess, outofplane, planar, rod3d
 from geometry.compiled import CompiledFunction, wait_for_compiles
 from geometry.pose import Pose, RodParams
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
@@ -27,7 +27,7 @@ def build_cache(
     options: SolverOptions | None = None, timeout_s: float | None = None
 ) -> dict[str, bool]:
     """Load or build every compiled function the default solver paths use with ``options``
-    (default :class:`SolverOptions`): the 3D rod's, the planar segment's, the guess's and
+    (default :class:`SolverOptions`): the 3D rod's, the planar segment's, the guesses' and
     the out-of-plane test's (each resolved, whether or not a solve would call it), after
     solving one planar, one 3D and one hanging shape (for any other a solve needs); wait
     for the builds (each at most ``timeout_s`` s).
@@ -44,6 +44,7 @@ def build_cache(
     functions: list[CompiledFunction] = [rod.full, rod.merit, rod.step, guess._curve_function()]
     functions += [*planar.planar_functions(opts.planar_segments)]
     functions.append(planar.planar_step_function(opts.planar_segments))
+    functions.append(catenary._layers_function(opts.planar_segments))
     if opts.out_of_plane:
         # the out-of-plane test's elements and inertia, on the planar mesh and (for the
         # extrapolated curvature of a shape it calls unstable) on the one of half its segments

@@ -15,7 +15,9 @@ from geometry.canonical import canonicalize
 from geometry.catenary import (
     MAX_LAYER_TURN,
     MIN_SPAN,
-    _layered,
+    _layers,
+    _layers_function,
+    _layers_graph,
     catenary_parameter,
     catenary_start,
 )
@@ -35,9 +37,9 @@ def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: flo
     s = np.linspace(0.0, 1.0, 20001)
     low = a * math.sinh((0.5 * span - a * math.atanh(rise)) / a)
     theta = np.arctan((s - low) / a)
-    found = _layered(float(theta[0]), float(theta[-1]), span, rise, 1e3, s)
+    found = _layers(float(theta[0]), float(theta[-1]), span, rise, 1e3)
     assert found is not None
-    th = found[0]
+    th = np.asarray(_layers_graph(s.size - 1)(s, np.zeros(s.size), found[2])[0]).ravel()
     assert np.allclose(th, theta, atol=1e-12)  # no layers: the clamps are the chain's
     end = np.trapezoid(np.stack([np.cos(th), np.sin(th)], axis=1), s, axis=0)
     assert end == pytest.approx([span, rise], abs=1e-8)
@@ -45,6 +47,25 @@ def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: flo
     z = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s) * (np.sin(th[1:]) + np.sin(th[:-1])))])
     if 0.0 < low < 1.0:
         assert abs(s[np.argmin(z)] - low) <= 1e-4
+
+
+def test_the_compiled_layers_are_the_numpy_formula() -> None:
+    # one call gives the angles of the layered catenary and the end of the curve, as the
+    # numpy operations they replace (to round-off: libm against numpy's vector functions)
+    rng = np.random.default_rng(5)
+    mesh = make_mesh(80, 0.6)
+    fun = _layers_function(80)
+    for _ in range(50):
+        span, rise = rng.uniform(0.2, 0.7), rng.uniform(-0.6, 0.6)
+        found = _layers(*rng.uniform(-0.8, 0.8, 2), span, rise, 10 ** rng.uniform(2, 3))
+        assert found is not None
+        a, low, (low_p, inv_a, jump0, rate0, jump1, rate1) = found
+        assert low_p == low and inv_a == 1.0 / a
+        ref = np.arctan((mesh.s - low) * inv_a) + jump0 * np.exp(mesh.s * rate0)
+        ref += jump1 * np.exp((mesh.s - 1.0) * rate1)
+        theta, end = fun(mesh.s, mesh.b, found[2])
+        assert np.allclose(theta, ref, rtol=0.0, atol=1e-14)
+        assert np.allclose(end, [mesh.b @ np.cos(ref), mesh.b @ np.sin(ref)], rtol=0.0, atol=1e-14)
 
 
 def test_the_catenary_multipliers_are_the_end_force_of_a_heavy_cable() -> None:

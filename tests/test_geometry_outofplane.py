@@ -190,7 +190,7 @@ def test_the_looped_check_has_the_pivots_of_the_dense_ldl() -> None:
         theta = rng.normal(0, 0.3) + rng.normal(0, 0.3) * np.sin(np.pi * mesh.s * rng.uniform(1, 3))
         lam = rng.normal(0, 30, 2)
         pi_g, gamma = 10 ** rng.uniform(-2, 2), rng.uniform(0.3, 1.5)
-        pivots, schur = _check_function(24)(
+        pivots, schur, summary = _check_function(24)(
             theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
         )
         band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
@@ -207,6 +207,10 @@ def test_the_looped_check_has_the_pivots_of_the_dense_ldl() -> None:
         assert pivots == pytest.approx(reference, rel=1e-8, abs=1e-10 * np.abs(reference).max())
         exact = float((jac @ np.linalg.solve(dense, jac.T)).item())
         assert float(schur[0]) == pytest.approx(exact, rel=1e-8, abs=1e-12)
+        # the summary the verdict reads: the pivots' reductions, exactly
+        negative, smallest, nans, s = summary.tolist()
+        assert negative == np.count_nonzero(pivots < 0) and nans == 0
+        assert smallest == np.abs(pivots).min() and s == schur[0]
 
 
 def test_the_compiled_check_is_a_loop_not_unrolled() -> None:
