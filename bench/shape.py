@@ -1,6 +1,7 @@
 """Shape-solver benchmark (issue 3): cold, warm and cached solves, and solve_bvp.
 
-Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S] [--resolution]``. Prints one
+Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S] [--resolution] [--heavy-only]``
+(``--heavy-only``: the heavy row alone, after the same warm-up solves). Prints one
 table over a fixed seeded set of random feasible, non-taut boundary conditions (half
 planar, half 3D) for rods of the project's typical ranges, the speed-ups over scipy's
 ``solve_bvp`` on the planar cases (issue 12 targets), the success counts and the accuracy
@@ -288,6 +289,7 @@ def main() -> None:
     parser.add_argument("--cases", type=int, default=60)
     parser.add_argument("--seed", type=int, default=2016)
     parser.add_argument("--resolution", action="store_true", help="3D error and cost against N")
+    parser.add_argument("--heavy-only", action="store_true", help="only the heavy row")
     args = parser.parse_args()
     cases = make_cases(args.cases, args.seed)
     rng = np.random.default_rng(args.seed + 1)
@@ -295,6 +297,12 @@ def main() -> None:
     for c in cases[:4]:  # build the CasADi functions and warm the caches of numpy/scipy
         solve_segment(c.start, c.end, c.rod)
     wait_for_compiles()
+    if args.heavy_only:
+        row = heavy_row(max(12, 2 * args.cases // 3), args.seed + 2)
+        load = f"load average {load_start:.2f} -> {os.getloadavg()[0]:.2f}"
+        print(f"shape solver benchmark, heavy row only: seed {args.seed}; {load}")
+        print(row)
+        return
     rows: dict[str, dict[str, list[float]]] = {}
     counts: dict[str, list[int]] = {}
     cache = ShapeCache()

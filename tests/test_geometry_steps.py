@@ -196,3 +196,16 @@ def test_cache_key_covers_the_modules_a_graph_is_built_from(
 
     monkeypatch.setattr(compiled, "_source_digest", edited)
     assert compiled.entry_key(fun.name, fun.parts, fun._build) != before
+
+
+def test_the_planar_step_is_a_loop_not_unrolled() -> None:
+    # its generated C grows with the mesh only through loop bounds and index tables; the
+    # unrolled step it replaced was 330 kB of machine code at N = 80
+    import casadi as ca
+
+    sizes = []
+    for n in (40, 80):
+        gen = ca.CodeGenerator("planar_step_size")
+        gen.add(step_graph(n))
+        sizes.append(len(gen.dump()))
+    assert sizes[1] < 1.3 * sizes[0] and sizes[1] < 100_000
