@@ -118,9 +118,9 @@ def out_of_plane_stable(
     is one compiled call (:func:`_check_function`), a hanging rod's the numpy band and
     LAPACK."""
     if not free_end:
-        summary = _check_function(mesh.n_segments)(
+        (summary,) = _check_function(mesh.n_segments)(
             theta, lam, np.array((pi_g, gamma)), _inverse_h(mesh), mesh.b, mesh.gravity
-        )[2]
+        )
         negative, smallest, nans, schur = summary.tolist()
         # a zero pivot (singular), an infinite or a NaN one
         if nans or not 0.0 < smallest < math.inf:
@@ -144,56 +144,93 @@ def _inverse_h(mesh: Mesh) -> Array:
 
 @lru_cache(maxsize=8)
 def _check_function(n_segments: int) -> CompiledFunction:
-    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> (pivots (n), s (1),
-    summary (4))``: the LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment and ``s = J H_⊥⁻¹
-    Jᵀ`` (the inertia of the reduced Hessian), in one call: the band of
-    :func:`out_of_plane_band`, assembled in the graph; ``summary`` = (negative pivots,
-    min |pivot|, NaN pivots, s)."""
+    """``(θ (N+1), λ (2), [Π, γ], 1/h (N), b (N+1), gravity (N+1)) -> summary (4)``: of the
+    LDLᵀ pivots (no pivoting) of ``H_⊥`` of a segment the count of negative ones, the least
+    absolute value and the count of NaN ones, and ``s = J H_⊥⁻¹ Jᵀ`` (the inertia of the
+    reduced Hessian), in one call: the band of :func:`out_of_plane_band`, assembled in the
+    loop (:func:`_check_graph`; with ``pivots`` the pivots themselves, for the tests)."""
     return CompiledFunction("oop_check", (n_segments,), partial(_check_graph, n_segments))
 
 
-def _check_graph(n_seg: int) -> ca.Function:
+def _check_graph(n_seg: int, pivots: bool = False) -> ca.Function:
     """The check as a loop over the free nodes (``mapaccum``), so its generated code is a few
     kB whatever ``n_seg`` (unrolled, it was 250 kB at N = 80: a cold solve spent more time
     fetching it than running it). ``H_⊥`` is block tridiagonal in the nodes' ``(a_k, c_k)``:
     with ``A_k`` the diagonal blocks and ``C_k`` the coupling of node ``k`` to ``k − 1``,
     the Schur blocks ``S_k = A_k − C_k S_{k−1}⁻¹ C_kᵀ`` are what the scalar LDLᵀ without
     pivoting leaves of each node, so their own pivots (``S₀₀``, ``det S / S₀₀``) are its
-    pivots, and ``s = Σ y_kᵀ S_k⁻¹ y_k`` with ``y_k = J_k − C_k S_{k−1}⁻¹ y_{k−1}``."""
+    pivots, and ``s = Σ y_kᵀ S_k⁻¹ y_k`` with ``y_k = J_k − C_k S_{k−1}⁻¹ y_{k−1}``. Each
+    step of the loop computes its element's Hessian (:func:`_node_step`): no array of all
+    the elements' Hessians is formed (a cold solve fetches less memory)."""
     theta = ca.MX.sym("theta", n_seg + 1)
     lam, par = ca.MX.sym("lam", 2), ca.MX.sym("par", 2)
     inv_h, b, grav = ca.MX.sym("ih", n_seg), ca.MX.sym("b", n_seg + 1), ca.MX.sym("g", n_seg + 1)
-    mapped = _map_element(n_seg)
-    (hel,) = mapped.call([theta[:-1].T, theta[1:].T, inv_h.T, ca.repmat(par[1], 1, n_seg)])
-    # element k's Hessian H_k[i, j] (local unknowns a_k, c_k, a_{k+1}, c_{k+1}) at row 4j + i
-    elem = ca.reshape(hel, 16, n_seg)
-
-    def entry(i: int, j: int, first: int, stop: int) -> ca.MX:
-        return elem[4 * j + i, first:stop]
-
     free = slice(1, n_seg)  # the free nodes 1 … N−1
-    ux = lam[0] * b[free].T
-    uz = par[0] * grav[free].T + lam[1] * b[free].T
-    cos, sin = ca.cos(theta[free].T), ca.sin(theta[free].T)
-    # node k's block: the second node of element k − 1, the first of element k, and the
-    # node terms u·t(ω) of out_of_plane_band
-    a_aa = entry(2, 2, 0, n_seg - 1) + entry(0, 0, 1, n_seg)
-    a_ca = entry(3, 2, 0, n_seg - 1) + entry(1, 0, 1, n_seg) + 0.5 * (uz * cos - ux * sin)
-    a_cc = entry(3, 3, 0, n_seg - 1) + entry(1, 1, 1, n_seg) - (ux * cos + uz * sin)
     # node k's coupling to node k − 1 (element k − 1); none for node 1 (node 0 is clamped)
     first = ca.DM([[0.0] + [1.0] * (n_seg - 2)])
-    coupling = [first * entry(2 + r, c, 0, n_seg - 1) for r in range(2) for c in range(2)]
-    rows = ca.vertcat(a_aa, a_ca, a_cc, *coupling, b[free].T)
-    step = _schur_step()
-    fold = step.mapaccum("oop_fold", n_seg - 1)
-    state0 = ca.DM([1.0, 0.0, 1.0, 0.0, 0.0, 0.0])
-    states, pivots = fold(state0, rows)
+    rows = ca.vertcat(theta[free].T, theta[2:].T, inv_h[free].T, b[free].T, grav[free].T, first)
+    # element 0 (nodes 0 and 1): its second node's entries start the loop
+    hel0 = ca.reshape(_element()(theta[0], theta[1], inv_h[0], par[1]), 4, 4)
+    carry0 = [hel0[i, j] for i, j in _CARRIED]
+    state0 = ca.vertcat(1.0, 0.0, 1.0, 0.0, 0.0, 0.0, lam[0], lam[1], par[0], par[1], *carry0)
     inputs = [theta, lam, par, inv_h, b, grav]
-    piv, schur = ca.reshape(pivots, 2 * (n_seg - 1), 1), states[5, n_seg - 2]
-    # what the verdict needs, in one output (numpy reductions would cost more calls than
-    # the arithmetic): negative pivots, min |pivot|, NaN pivots, s
-    summary = ca.vertcat(ca.sum1(piv < 0), ca.mmin(ca.fabs(piv)), ca.sum1(piv != piv), schur)
-    return ca.Function("oop_check", inputs, [piv, schur, summary])
+    if pivots:
+        states, piv_rows = _node_step(False).mapaccum("oop_fold", n_seg - 1)(state0, rows)
+        piv = ca.reshape(piv_rows, 2 * (n_seg - 1), 1)
+        return ca.Function("oop_pivots", inputs, [piv, states[5, n_seg - 2]])
+    # the loop keeps what the verdict needs (numpy reductions of the pivots would cost
+    # more calls than the arithmetic): negative pivots, min |pivot|, NaN pivots
+    final = _node_step(True).fold(n_seg - 1)(ca.vertcat(state0, 0.0, ca.inf, 0.0), rows)
+    summary = ca.vertcat(final[_SUMMARY], final[_SUMMARY + 1], final[_SUMMARY + 2], final[5])
+    return ca.Function("oop_check", inputs, [summary])
+
+
+_CARRIED = ((2, 2), (3, 2), (3, 3), (2, 0), (2, 1), (3, 0), (3, 1))
+"""Entries ``H[i, j]`` of an element's Hessian its next node needs: its diagonal block's
+share and its coupling ``C[r, c] = H[2 + r, c]``."""
+
+
+_SUMMARY = 10 + len(_CARRIED)
+"""Where the loop's state keeps the count of negative pivots, min |pivot| and the count of
+NaN pivots (:func:`_node_step` with ``summary``)."""
+
+
+@lru_cache(maxsize=2)
+def _node_step(summary: bool) -> ca.Function:
+    """One free node ``k`` of :func:`_check_graph`'s loop: ``(state, row) -> (state',
+    pivots (2))``, ``state`` = (:func:`_schur_step`'s six, λ (2), Π, γ, the
+    :data:`_CARRIED` entries of element ``k − 1``), ``row`` = (θ_k, θ_{k+1}, 1/h_k, b_k,
+    gravity_k, 1 but 0 at node 1); element ``k``'s Hessian is computed here. With
+    ``summary`` the state also keeps the pivots' reductions (at :data:`_SUMMARY`) and the
+    function returns the state only (a ``fold``)."""
+    size = _SUMMARY + (3 if summary else 0)
+    state, row = ca.SX.sym("state", size), ca.SX.sym("row", 6)
+    lam0, lam1, pi_g, gamma = (state[6 + i] for i in range(4))
+    prev = {ij: state[10 + n] for n, ij in enumerate(_CARRIED)}
+    theta, theta_next, inv_h, b, grav, first = (row[i] for i in range(6))
+    hel = _element()(theta, theta_next, inv_h, gamma)
+    # node k's block: the second node of element k − 1, the first of element k, and the
+    # node terms u·t(ω) of out_of_plane_band
+    ux = lam0 * b
+    uz = pi_g * grav + lam1 * b
+    cos, sin = ca.cos(theta), ca.sin(theta)
+    a_aa = prev[2, 2] + hel[0, 0]
+    a_ca = prev[3, 2] + hel[1, 0] + 0.5 * (uz * cos - ux * sin)
+    a_cc = prev[3, 3] + hel[1, 1] - (ux * cos + uz * sin)
+    coupling = [first * prev[2 + r, c] for r in range(2) for c in range(2)]
+    schur, pivots = _schur_step()(state[:6], ca.vertcat(a_aa, a_ca, a_cc, *coupling, b))
+    carried = [hel[i, j] for i, j in _CARRIED]
+    out = ca.vertcat(schur, lam0, lam1, pi_g, gamma, *carried)
+    if not summary:
+        return ca.Function("oop_node", [state, row], [out, pivots])
+    negative, smallest, nans = (state[_SUMMARY + i] for i in range(3))
+    for d in (pivots[0], pivots[1]):
+        negative = negative + ca.if_else(d < 0, 1, 0)
+        smallest = ca.fmin(smallest, ca.fabs(d))
+        nans = nans + ca.if_else(d <= ca.inf, 0, 1)  # NaN (d == d would simplify to 1)
+    return ca.Function(
+        "oop_node_summary", [state, row], [ca.vertcat(out, negative, smallest, nans)]
+    )
 
 
 @lru_cache(maxsize=1)

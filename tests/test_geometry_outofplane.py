@@ -182,17 +182,19 @@ def test_the_fused_check_counts_as_the_lapack_inertia() -> None:
 def test_the_looped_check_has_the_pivots_of_the_dense_ldl() -> None:
     # the compiled check is a loop over 2 × 2 Schur blocks of the nodes: its pivots are those
     # of the scalar LDLᵀ without pivoting of the dense H_⊥, and s = J H_⊥⁻¹ Jᵀ
-    from geometry.outofplane import _check_function
+    from geometry.fastcall import BufferedFunction
+    from geometry.outofplane import _check_function, _check_graph
 
     rng = np.random.default_rng(1)
     mesh = make_mesh(24, 0.3)
+    with_pivots = BufferedFunction(_check_graph(24, pivots=True))
     for _ in range(20):
         theta = rng.normal(0, 0.3) + rng.normal(0, 0.3) * np.sin(np.pi * mesh.s * rng.uniform(1, 3))
         lam = rng.normal(0, 30, 2)
         pi_g, gamma = 10 ** rng.uniform(-2, 2), rng.uniform(0.3, 1.5)
-        pivots, schur, summary = _check_function(24)(
-            theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity
-        )
+        args = (theta, lam, np.array([pi_g, gamma]), 1.0 / mesh.h, mesh.b, mesh.gravity)
+        pivots, schur = with_pivots(*args)
+        (summary,) = _check_function(24)(*args)
         band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh)
         n = band.shape[1]
         dense = np.zeros((n, n))
@@ -207,10 +209,15 @@ def test_the_looped_check_has_the_pivots_of_the_dense_ldl() -> None:
         assert pivots == pytest.approx(reference, rel=1e-8, abs=1e-10 * np.abs(reference).max())
         exact = float((jac @ np.linalg.solve(dense, jac.T)).item())
         assert float(schur[0]) == pytest.approx(exact, rel=1e-8, abs=1e-12)
-        # the summary the verdict reads: the pivots' reductions, exactly
+        # the summary the verdict reads (the loop's own reductions): the pivots', exactly
         negative, smallest, nans, s = summary.tolist()
         assert negative == np.count_nonzero(pivots < 0) and nans == 0
         assert smallest == np.abs(pivots).min() and s == schur[0]
+    # a NaN pivot is counted (the verdict is then None, as for a zero pivot)
+    theta[5] = np.nan
+    (summary,) = _check_function(24)(theta, *args[1:])
+    assert summary[2] > 0
+    assert out_of_plane_stable(theta, lam, pi_g, gamma, mesh) is None
 
 
 def test_the_compiled_check_is_a_loop_not_unrolled() -> None:
