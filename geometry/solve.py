@@ -10,6 +10,7 @@ quaternion rod, and maps the solution back to a :class:`~geometry.shape.Shape`.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import replace
 
@@ -133,7 +134,8 @@ def _segment(
         return failed_shape(start, end, rod, _too_short(rod), time.perf_counter() - t_start)
     can = canonicalize(start, end, rod)
     assert can.chord is not None
-    chord_ratio = float(np.linalg.norm(can.chord))
+    # |chord| as np.linalg.norm computes it (x·x, then the square root), without its calls
+    chord_ratio = math.sqrt(float(can.chord.dot(can.chord)))
     if chord_ratio >= 1.0 - TAUT_EPS:
         return taut_shape(start, end, rod, chord_ratio, time.perf_counter() - t_start)
     beyond = _beyond_range(can)
