@@ -26,6 +26,7 @@ from geometry import (
     RodParams,
     SolverOptions,
     banded_lapack,
+    catenary,
     compile_cache,
     compiled,
     guess,
@@ -57,6 +58,7 @@ def _forget_functions() -> None:
         planar.planar_functions,
         outofplane._mapped_element,
         outofplane._check_function,
+        catenary._layers_function,
     ):
         cached.cache_clear()
 
