@@ -1,7 +1,7 @@
 """Shape-solver benchmark (issue 3): cold, warm and cached solves, and solve_bvp.
 
 Run: ``.venv/bin/python bench/shape.py [--cases N] [--seed S] [--resolution] [--heavy-only]``
-(``--heavy-only``: the heavy row alone, after the same warm-up solves). Prints one
+(the heavy row alone, after the same warm-up solves). Prints one
 table over a fixed seeded set of random feasible, non-taut boundary conditions (half
 planar, half 3D) for rods of the project's typical ranges, the speed-ups over scipy's
 ``solve_bvp`` on the planar cases (issue 12 targets), the success counts and the accuracy
@@ -300,8 +300,7 @@ def main() -> None:
     if args.heavy_only:
         row = heavy_row(max(12, 2 * args.cases // 3), args.seed + 2)
         load = f"load average {load_start:.2f} -> {os.getloadavg()[0]:.2f}"
-        print(f"shape solver benchmark, heavy row only: seed {args.seed}; {load}")
-        print(row)
+        print(f"shape solver benchmark, heavy row only: seed {args.seed}; {load}\n{row}")
         return
     rows: dict[str, dict[str, list[float]]] = {}
     counts: dict[str, list[int]] = {}
