@@ -23,9 +23,9 @@ import unified_planning.model as upm
 from unified_planning.environment import Environment
 
 from domain.model import Problem
+from domain.symbolic.facts import initial_facts
 from domain.symbolic.operators import OPERATORS, PREDICATES, TYPES, Operator, Step
 from domain.symbolic.streams import STREAMS, Certificate
-from domain.symbolic.topology import flank_refs, graspable_grips, near_grips
 
 
 def symbolic_environment() -> Environment:
@@ -97,26 +97,8 @@ def _populate(
     def init(name: str, *ids: str) -> None:
         up.set_initial_value(fl[name](*(objects[i] for i in ids)), True)
 
-    init("steady")
-    for m in problem.manipulators:
-        init("free", m.id)
-    for c in problem.cables:
-        init("idle", c.id)
-        init("alone", c.id)
-        init("resting", c.id)
-        for g in c.grip_points:
-            init("grip_of", g.id, c.id)
-        for g_id in graspable_grips(c):
-            init("open", g_id)
-            flanks = flank_refs(problem, c, g_id)
-            if flanks is not None:
-                init("flanks", g_id, *flanks)
-        for r in c.reference_points:
-            init("ref_of", r.id, c.id)
-            init("clamp_of", r.id, r.clamp)
-            init("unclamped", r.id)
-            for g_id in near_grips(problem, c, r):
-                init("near", g_id, r.id)
+    for fact in initial_facts(problem):
+        init(*fact)
     for cert in facts:
         for args in cert.orders():
             init(cert.stream, *args)

@@ -18,7 +18,13 @@ compositions of these across consecutive sets:
 Each macro names the operators of the symbolic domain
 (:data:`domain.symbolic.operators.OPERATORS`) it realises; the primitive it emits and
 whether its manipulator is free or holding are read from those operators, so the two
-tables cannot drift apart (:func:`macro` raises at import when they disagree).
+tables cannot drift apart (:func:`macro` raises at import when they disagree). At run time
+the search asks the operator table what it may do (:func:`manipulator_options`): a macro is
+tried for a manipulator when the precondition of one of its operators on the manipulator's
+own status holds, and an action it generates is offered only when the preconditions of one
+of its operators on the facts a geometric state determines
+(:data:`domain.symbolic.facts.STATE_PREDICATES`) hold in the node's state, so a change to an
+operator changes both planners.
 """
 
 from __future__ import annotations
@@ -31,6 +37,14 @@ import numpy as np
 from domain.model import Interlink, Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
+from domain.symbolic.facts import (
+    STATE_PREDICATES,
+    Fact,
+    applicable,
+    primitive_args,
+    project,
+    state_facts,
+)
 from domain.symbolic.operators import OPERATORS, Operator, Primitive
 from geometry import Pose
 from tamp.search.estimate import serving_refs
@@ -50,9 +64,15 @@ class Expansion:
     _points: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
     _poses: dict[tuple[str, float], Pose] = field(default_factory=dict)
     links_of: dict[str, list[Interlink]] = field(init=False)
+    facts: frozenset[Fact] = field(init=False)
 
     def __post_init__(self) -> None:
         self.links_of = links_by_cable(self.problem)
+        self.facts = state_facts(self.problem, self.node.state)
+
+    def reference_of(self, clamp_id: str) -> str:
+        """The id of the reference clamp ``clamp_id`` is meant for."""
+        return self.problem.clamp_owner(clamp_id)[1].id
 
     @property
     def state(self) -> State:
@@ -260,12 +280,41 @@ MACROS: tuple[Macro, ...] = (
 """The per-manipulator macros, in the order their actions are tried."""
 
 
+STATUS_PARAMETERS = frozenset(("m", "g"))
+"""The parameters of a manipulator's own status: itself and the grip it holds."""
+
+
+def tried(exp: Expansion, macro: Macro, m_id: str) -> bool:
+    """True when one operator ``macro`` realises has its preconditions on ``m_id``'s own
+    status (the :data:`STATE_PREDICATES` atoms over ``m`` and its held grip ``g``: ``free m``
+    or ``holding m g``) true in the node's state."""
+    held = exp.state.manipulators[m_id].holding
+    args = {"m": m_id, "g": held[1] if held is not None else ""}
+    for name in macro.realises:
+        atoms = [a for a in project(name, STATE_PREDICATES, STATUS_PARAMETERS) if "m" in a.args]
+        if applicable(atoms, exp.facts, args):
+            return True
+    return False
+
+
+def realised(exp: Expansion, macro: Macro, action: Action) -> bool:
+    """True when one operator ``macro`` realises has its preconditions on the facts of the
+    node's state (:data:`STATE_PREDICATES`, on the parameters ``action`` fixes: its
+    manipulator, cable, grip and clamp) true: the operator table's verdict that the
+    search may offer ``action``."""
+    args = primitive_args(exp.state, action, exp.reference_of)
+    return any(
+        applicable(project(name, STATE_PREDICATES, args), exp.facts, args)
+        for name in macro.realises
+    )
+
+
 def manipulator_options(exp: Expansion, m_id: str) -> list[tuple[str, Action]]:
-    """Every (macro name, action) manipulator ``m_id`` may take in the next set."""
-    holding = exp.state.manipulators[m_id].holding is not None
+    """Every (macro name, action) manipulator ``m_id`` may take in the next set: the
+    actions of the macros :func:`tried` for it that an operator :func:`realised`."""
     out = []
     for macro in MACROS:
-        if (macro.when == "holding") != holding:
+        if not tried(exp, macro, m_id):
             continue
-        out += [(macro.name, a) for a in macro.generate(exp, m_id)]
+        out += [(macro.name, a) for a in macro.generate(exp, m_id) if realised(exp, macro, a)]
     return out
