@@ -140,13 +140,12 @@ def bindings(
         yield dict(args)
         return
     atom, rest = atoms[0], atoms[1:]
-    values = [args.get(p) for p in atom.args]
-    if all(v is not None for v in values):
-        fact = (atom.predicate, *values)
-        if fact in facts or (
+    if all(p in args for p in atom.args):
+        values = tuple(args[p] for p in atom.args)
+        if (atom.predicate, *values) in facts or (
             holds is not None
             and atom.predicate in STREAMS
-            and holds(Certificate.of(atom.predicate, tuple(fact[1:])))
+            and holds(Certificate.of(atom.predicate, values))
         ):
             yield from bindings(rest, facts, args, holds)
         return

@@ -21,8 +21,11 @@ from domain.plan import (
     ReleaseManipulator,
     RepositionManipulator,
 )
+from domain.symbolic.candidates import candidate_certificates
 from domain.symbolic.operators import OPERATORS, Place, PoseRule, Primitive, Step
 from domain.symbolic.plan_text import read_pddl_plan
+from domain.symbolic.realise import plan_steps
+from domain.symbolic.streams import Certificate
 from geometry import Pose
 from tamp.symbolic.oracle import GeometricOracle
 
@@ -31,6 +34,11 @@ OPENERS: dict[str, tuple[str, ...]] = {
     for opener in sorted({op.partner for op in OPERATORS.values() if op.partner})
 }
 """Operator that opens a set → the operators that may close it (they ``JOINS`` its set)."""
+
+
+CHAIN_STREAMS = frozenset(("safe_next", "safe_done"))
+"""The streams of the reference chains, whose candidates only the oracle can order
+(:func:`tamp.symbolic.certify.all_candidates`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,3 +148,45 @@ def load_pddl_plan(
     if isinstance(converted, str):
         raise InputError(str(path), "", f"the steps do not form action sets: {converted}")
     return Plan(problem.name, converted.sets, {"source": str(path), "steps": len(steps)})
+
+
+def plan_steps_of(
+    problem: Problem, plan: Plan, oracle: GeometricOracle | None = None
+) -> tuple[Step, ...] | str:
+    """The symbolic steps ``plan`` realises (:func:`domain.symbolic.realise.plan_steps`), or
+    why there are none: a certificate holds when it is a candidate of ``dlotamp pddl``'s
+    files and ``oracle`` certifies it (so the steps are a plan of the files ``dlotamp pddl``
+    writes), a reposition goes where ``oracle`` puts its operator's target (so
+    :func:`load_pddl_plan` reads the steps back to the plan's poses). ``oracle``: default
+    the oracle of ``--planner fd`` with the default configuration, as for
+    :func:`load_pddl_plan` and ``dlotamp pddl``."""
+    from tamp.planning import PlannerConfig
+    from tamp.symbolic.rules import heuristic_oracle
+
+    chosen = oracle if oracle is not None else heuristic_oracle(problem, PlannerConfig())
+    base = set(candidate_certificates(problem))
+    lifted = {c.args[1] for c in base if c.stream == "safe_lifting"}
+    chains: dict[str, frozenset[Certificate]] = {}
+
+    def candidate(cert: Certificate) -> bool:
+        # tamp.symbolic.certify.all_candidates, a grip's chain computed when first asked
+        if cert.stream not in CHAIN_STREAMS:
+            return cert in base
+        g = cert.args[0]
+        if g not in lifted:
+            return False
+        if g not in chains:
+            chains[g] = frozenset(chosen.chain_certificates(g))
+        return cert in chains[g]
+
+    def holds(cert: Certificate) -> bool:
+        return candidate(cert) and chosen.certify(cert).holds
+
+    def pose_of(step: Step, closer: Step | None) -> Pose | None:
+        rule = OPERATORS[step.operator].pose
+        if rule is None:
+            return None
+        pose = POSE_RULES[rule](step, closer, chosen)
+        return None if isinstance(pose, str) else pose
+
+    return plan_steps(problem, plan, holds, pose_of)
