@@ -159,16 +159,18 @@ def test_up_engines_resolve_by_name_pattern() -> None:
         get_planner("up:no-such-engine")
 
 
-def test_cli_refuses_an_unknown_engine_and_pddl_of_the_heuristic(
+def test_cli_refuses_an_unknown_engine_and_pddl_outside_the_abstraction(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     with pytest.raises(SystemExit) as caught:
         main(["plan", str(TWO), "--planner", "up:no-such-engine"])
     assert caught.value.code == 2
     assert "installed engines" in capsys.readouterr().err
+    # ring3's plans clamp three references in one set, which no operator sequence does
     out = Path(tempfile.gettempdir()) / "never-written.plan.pddl"
-    assert main(["plan", str(TWO), "--format", "pddl", "-o", str(out)]) == 2
-    assert "needs a symbolic planner" in capsys.readouterr().err
+    ring3 = str(ROOT / "problems" / "ring3.yaml")
+    assert main(["plan", ring3, "--planner", "tamp", "--format", "pddl", "-o", str(out)]) == 2
+    assert "has no symbolic steps" in capsys.readouterr().err
     assert not out.exists()
 
 

@@ -195,9 +195,26 @@ def plan_steps(
         return f"no steps found within {BUDGET} tries"
     k = search.deepest
     shown = "; ".join(_text(a) for a in plan.action_sets[k])
+    return f"set {k + 1} ({shown}) is no sequence of operators: {why(plan.action_sets[k])}"
+
+
+def why(actions: Sequence[Action]) -> str:
+    """The abstraction limit (docs/symbolic-domain.md) an unrealised set most likely meets."""
+    kinds = [primitive_of(a) for a in actions]
+    shaping = kinds.count(Primitive.CLAMP) + kinds.count(Primitive.REPOSITION)
+    grasped = [a.cable for a in actions if isinstance(a, GraspCable)]
+    if shaping > 2:
+        return "the symbolic domain's sets align at most two references, or one beside a move"
+    if len(set(grasped)) < len(grasped):
+        return "the symbolic domain has one holder per cable (two while it is held at a target)"
+    if Primitive.REPOSITION in kinds:
+        return (
+            "no operator's pose rule (the grip's lift pose, the control-law target) gives the "
+            "reposition's pose, or its certificate does not hold"
+        )
     return (
-        f"set {k + 1} ({shown}) is no sequence of the symbolic domain's operators after the "
-        f"sets before it (docs/symbolic-domain.md, Abstraction and its limits)"
+        "a certificate it needs does not hold as the oracle judges it (from the initial state "
+        "and at most one premise), or a grip or holder the symbolic domain does not allow"
     )
 
 

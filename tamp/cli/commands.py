@@ -202,15 +202,27 @@ def _read_plan(problem: Problem, path: str) -> Plan:
 
 
 def _pddl_plan_text(problem: Problem, result: PlanResult, planner: str) -> str:
-    """``plan --format pddl``: the symbolic plan of ``result`` as PDDL plan text."""
+    """``plan --format pddl``: the symbolic plan of ``result`` as PDDL plan text: the
+    symbolic planners' own, or the steps another planner's action sets realise
+    (:func:`tamp.symbolic.action_sets.plan_steps_of`); InputError naming ``--format`` when
+    the plan's sets are outside the symbolic abstraction."""
     from domain.symbolic.operators import Step
     from domain.symbolic.plan_text import format_pddl_plan
+    from tamp.symbolic.action_sets import plan_steps_of
 
     assert result.plan is not None
-    steps = tuple(
-        Step.of(op, ids)
-        for op, *ids in (line.strip("()").split() for line in result.stats["symbolic_plan"])
-    )
+    if "symbolic_plan" in result.stats:
+        steps = tuple(
+            Step.of(op, ids)
+            for op, *ids in (line.strip("()").split() for line in result.stats["symbolic_plan"])
+        )
+    else:
+        found = plan_steps_of(problem, result.plan)
+        if isinstance(found, str):
+            raise InputError(
+                "--format", "", f"pddl: the {planner} plan has no symbolic steps: {found}"
+            )
+        steps = found
     head = f"plan of {problem.name} by {planner}: {len(result.plan.action_sets)} action sets"
     return format_pddl_plan(problem, steps, head)
 
@@ -221,16 +233,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
     suffix = ".plan.pddl" if args.format == "pddl" else ".plan.json"
     out = Path(args.output or Path("out") / f"{Path(args.problem).stem}{suffix}")
-    if args.format == "pddl":
-        from tamp.symbolic.planner import is_symbolic_planner
-
-        if not is_symbolic_planner(args.planner):
-            raise InputError(
-                "--format",
-                "",
-                f"pddl needs a symbolic planner (fd, pyperplan, up:ENGINE); "
-                f"{args.planner}'s plans are not sequences of operators",
-            )
     refuse_inputs([out], [("problem", args.problem)])
     problem = load_problem(args.problem)
     config = PlannerConfig(
