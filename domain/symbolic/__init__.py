@@ -8,8 +8,12 @@ declared once as data, and everything derived from them.
 - :mod:`domain.symbolic.topology` and :mod:`domain.symbolic.candidates`: the static facts
   and the candidate certificates of a problem (pure functions of its data);
 - :mod:`domain.symbolic.model`: the unified-planning model (:func:`build_up_problem`);
+- :mod:`domain.symbolic.facts`: ground facts (the model's initial state, the facts a
+  geometric state determines, by which the TAMP search asks the table what it may do) and
+  operators grounded on them;
 - :mod:`domain.symbolic.pddl` and :mod:`domain.symbolic.plan_text`: the PDDL files of the
-  model and the PDDL text of its plans.
+  model and the PDDL text of its plans;
+- :mod:`domain.symbolic.realise`: the steps any planner's plan realises.
 
 The domain names the facts; which hold is the planner's oracle's to say
 (:mod:`tamp.symbolic.oracle`), and the domain never imports it.

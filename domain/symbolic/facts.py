@@ -20,7 +20,7 @@ keeps only the coinciding grip, the search any grip within ``grip_to_reference``
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 from domain.model import Problem
@@ -130,12 +130,13 @@ def bindings(
     facts: Collection[Fact],
     args: Mapping[str, str],
     holds: Callable[[Certificate], bool] | None = None,
+    of: Callable[[str], Iterable[Fact]] | None = None,
 ) -> Iterator[dict[str, str]]:
     """Every extension of ``args`` (parameter → id) under which all ``atoms`` are ``facts``,
-    binding the parameters they leave open by matching facts of their predicate, in the
-    order of ``facts`` (a list keeps it deterministic). A stream atom whose parameters are
-    bound and that is no fact holds when ``holds`` certifies it (the facts need not list
-    the certified ones)."""
+    binding the parameters they leave open by matching the facts of their predicate in the
+    order ``of(predicate)`` gives them (default: sorted, so that the first binding does not
+    depend on hashing). A stream atom whose parameters are bound and that is no fact holds
+    when ``holds`` certifies it (the facts need not list the certified ones)."""
     if not atoms:
         yield dict(args)
         return
@@ -147,14 +148,25 @@ def bindings(
             and atom.predicate in STREAMS
             and holds(Certificate.of(atom.predicate, values))
         ):
-            yield from bindings(rest, facts, args, holds)
+            yield from bindings(rest, facts, args, holds, of)
         return
-    for fact in facts:
-        if fact[0] != atom.predicate or len(fact) != len(atom.args) + 1:
+    found = (
+        of(atom.predicate) if of is not None else sorted(f for f in facts if f[0] == atom.predicate)
+    )
+    for fact in found:
+        if len(fact) != len(atom.args) + 1:
             continue
         new = dict(args)
         if all(new.setdefault(p, v) == v for p, v in zip(atom.args, fact[1:], strict=True)):
-            yield from bindings(rest, facts, new, holds)
+            yield from bindings(rest, facts, new, holds, of)
+
+
+def by_predicate(facts: Collection[Fact]) -> Callable[[str], Iterable[Fact]]:
+    """``of`` for :func:`bindings`: the facts of each predicate, sorted, tabled once."""
+    table: dict[str, list[Fact]] = {}
+    for f in sorted(facts):
+        table.setdefault(f[0], []).append(f)
+    return lambda predicate: table.get(predicate, ())
 
 
 def applicable(atoms: Sequence[Atom], facts: Collection[Fact], args: Mapping[str, str]) -> bool:

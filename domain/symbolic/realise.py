@@ -39,7 +39,7 @@ from domain.plan import (
     ReleaseManipulator,
     RepositionManipulator,
 )
-from domain.symbolic.facts import Fact, bindings, ground, initial_facts, progress
+from domain.symbolic.facts import Fact, bindings, by_predicate, ground, initial_facts, progress
 from domain.symbolic.operators import OPERATORS, Atom, Place, Primitive, Step
 from domain.symbolic.streams import STREAMS, Certificate
 from geometry import Pose
@@ -103,11 +103,12 @@ class _Search:
     def steps(self, action: Action, facts: frozenset[Fact], place: Place) -> Iterator[Step]:
         """The steps of operators of ``place`` that emit ``action`` and are applicable."""
         kind = primitive_of(action)
+        of = by_predicate(facts)
         for op in OPERATORS.values():
             if op.emits is not kind or op.place is not place:
                 continue
             atoms = _ordered(op.preconditions)
-            for args in bindings(atoms, sorted(facts), _fixed(action), self.holds):
+            for args in bindings(atoms, facts, _fixed(action), self.holds, of):
                 self.tried += 1
                 if self.tried > BUDGET:
                     return

@@ -149,7 +149,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("json", "pddl"),
         default="json",
         help="plan file format: json (docs/format.md) or pddl, the '(operator args)' lines "
-        "VAL reads (symbolic planners only); default json",
+        "VAL reads (another planner's plan as the steps its sets realise; exit 2 when it "
+        "has none); default json",
     )
     p.add_argument(
         "--time-limit",
