@@ -62,7 +62,23 @@ def test_state_facts_of_the_initial_state_are_the_models() -> None:
         problem = load_problem(PROBLEMS / f"{name}.yaml")
         shared = {f for f in initial_facts(problem) if f[0] in STATE_PREDICATES}
         root = validate_plan(problem, Plan(problem.name, ())).states[0]
-        assert state_facts(problem, root) == shared
+        assert set(state_facts(problem, root)) == shared
+
+
+def test_state_facts_answer_what_they_list() -> None:
+    problem, states = _states("two_on_one")
+    refs = {r.id for c in problem.cables for r in c.reference_points}
+    for state in states:
+        facts = state_facts(problem, state)
+        listed = set(facts)
+        assert len(listed) == len(facts) and all(f in facts for f in listed)
+        for m in problem.manipulators:
+            held = state.manipulators[m.id].holding
+            assert (("free", m.id) in facts) == (held is None)
+            assert ("holding", m.id, "no-such-grip") not in facts
+        assert {f[1] for f in listed if f[0] == "clamped"} == set(state.clamped)
+        assert {f[1] for f in listed if f[0] == "unclamped"} == refs - set(state.clamped)
+        assert ("unclamped", "no-such-reference") not in facts
 
 
 def test_operator_effects_are_what_the_search_actions_do() -> None:
@@ -88,7 +104,9 @@ def test_operator_effects_are_what_the_search_actions_do() -> None:
             add |= plus
             delete |= minus
             checked += 1
-        assert (state_facts(problem, before) - delete) | add == state_facts(problem, after)
+        assert (set(state_facts(problem, before)) - delete) | add == set(
+            state_facts(problem, after)
+        )
     assert checked == plan.n_actions
 
 

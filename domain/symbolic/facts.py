@@ -19,7 +19,6 @@ keeps only the coinciding grip, the search any grip within ``grip_to_reference``
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -62,20 +61,89 @@ def initial_facts(problem: Problem) -> list[Fact]:
     return out
 
 
-def state_facts(problem: Problem, state: State) -> frozenset[Fact]:
-    """The facts over :data:`STATE_PREDICATES` true in ``state`` (between two sets): who is
-    ``free`` or ``holding`` which grip, which goal or other references are ``clamped`` or
-    ``unclamped``, ``steady``, and the static ``grip_of``, ``ref_of``, ``clamp_of``."""
-    out: set[Fact] = {("steady",)}
-    for m in state.manipulators.values():
-        out.add(("free", m.id) if m.holding is None else ("holding", m.id, m.holding[1]))
-    for c in problem.cables:
-        out.update(("grip_of", g.id, c.id) for g in c.grip_points)
-        for r in c.reference_points:
-            out.add(("ref_of", r.id, c.id))
-            out.add(("clamp_of", r.id, r.clamp))
-            out.add(("clamped" if r.id in state.clamped else "unclamped", r.id))
-    return frozenset(out)
+@dataclass(frozen=True, slots=True)
+class Static:
+    """The static facts of a problem over :data:`STATE_PREDICATES` (``grip_of``,
+    ``ref_of``, ``clamp_of``), its reference ids and clamp id → reference id."""
+
+    facts: frozenset[Fact]
+    references: frozenset[str]
+    reference_of: dict[str, str]
+
+    @classmethod
+    def of(cls, problem: Problem) -> Static:
+        facts: set[Fact] = set()
+        reference_of: dict[str, str] = {}
+        for c in problem.cables:
+            facts.update(("grip_of", g.id, c.id) for g in c.grip_points)
+            for r in c.reference_points:
+                facts |= {("ref_of", r.id, c.id), ("clamp_of", r.id, r.clamp)}
+                reference_of.setdefault(r.clamp, r.id)
+        refs = frozenset(r.id for c in problem.cables for r in c.reference_points)
+        return cls(frozenset(facts), refs, reference_of)
+
+
+_STATIC: dict[int, tuple[Problem, Static]] = {}
+"""id(problem) → (the problem, its :class:`Static`): the last few problems asked about (the
+search asks once per expansion; the problem is kept beside its entry so its id stays its
+own)."""
+
+
+def static_of(problem: Problem) -> Static:
+    """:meth:`Static.of` ``problem``, tabled for the last 8 problems."""
+    hit = _STATIC.get(id(problem))
+    if hit is None or hit[0] is not problem:
+        if len(_STATIC) >= 8:
+            _STATIC.pop(next(iter(_STATIC)))
+        hit = _STATIC[id(problem)] = (problem, Static.of(problem))
+    return hit[1]
+
+
+@dataclass(frozen=True, slots=True)
+class StateFacts:
+    """The facts over :data:`STATE_PREDICATES` true in ``state`` between two sets, answered
+    from the state without listing them (the search asks a few per action): who is
+    ``free`` or ``holding`` which grip, which references are ``clamped`` or ``unclamped``,
+    ``steady``, and the problem's static facts."""
+
+    static: Static
+    state: State
+
+    def __contains__(self, fact: object) -> bool:
+        if not isinstance(fact, tuple) or not fact:
+            return False
+        kind, args = fact[0], fact[1:]
+        ms = self.state.manipulators
+        if kind == "free" and len(args) == 1:
+            return args[0] in ms and ms[args[0]].holding is None
+        if kind == "holding" and len(args) == 2:
+            held = ms[args[0]].holding if args[0] in ms else None
+            return held is not None and held[1] == args[1]
+        if kind == "clamped" and len(args) == 1:
+            return args[0] in self.state.clamped
+        if kind == "unclamped" and len(args) == 1:
+            return args[0] in self.static.references and args[0] not in self.state.clamped
+        if kind == "steady":
+            return not args
+        return fact in self.static.facts
+
+    def __iter__(self) -> Iterator[Fact]:
+        yield ("steady",)
+        for m in self.state.manipulators.values():
+            yield ("free", m.id) if m.holding is None else ("holding", m.id, m.holding[1])
+        for r in sorted(self.static.references):
+            yield ("clamped" if r in self.state.clamped else "unclamped", r)
+        yield from sorted(self.static.facts)
+
+    def __len__(self) -> int:
+        return (
+            1 + len(self.state.manipulators) + len(self.static.references) + len(self.static.facts)
+        )
+
+
+def state_facts(problem: Problem, state: State) -> StateFacts:
+    """The facts over :data:`STATE_PREDICATES` true in ``state`` (between two sets)."""
+    return StateFacts(static_of(problem), state)
 
 
 def primitive_args(
@@ -95,17 +163,28 @@ def primitive_args(
     return args
 
 
-@functools.lru_cache(maxsize=1024)
-def projection(op: Operator, over: frozenset[str], bound: frozenset[str]) -> tuple[Atom, ...]:
+_PROJECTIONS: dict[tuple[str, tuple[str, ...]], tuple[Operator, tuple[Atom, ...]]] = {}
+
+
+def projection(op: Operator, over: Collection[str], bound: Collection[str]) -> tuple[Atom, ...]:
     """The preconditions of ``op`` on the predicates ``over`` whose parameters are all in
-    ``bound`` (memoised: the search asks this for every action it offers)."""
-    return tuple(a for a in op.preconditions if a.predicate in over and bound.issuperset(a.args))
+    ``bound``."""
+    return tuple(a for a in op.preconditions if a.predicate in over and set(a.args) <= set(bound))
 
 
-def project(operator: str, over: Collection[str], bound: Collection[str]) -> tuple[Atom, ...]:
-    """:func:`projection` of the operator named ``operator``, read from the table now (so a
-    change to :data:`OPERATORS`, e.g. in a test, is seen at once)."""
-    return projection(OPERATORS[operator], frozenset(over), frozenset(bound))
+def state_projection(operator: str, bound: Collection[str]) -> tuple[Atom, ...]:
+    """:func:`projection` of the operator named ``operator`` on :data:`STATE_PREDICATES`,
+    read from the table now (so a change to :data:`OPERATORS`, e.g. in a test, is seen at
+    once) and memoised by the operator and ``bound`` (the search asks this for every action
+    it offers)."""
+    op = OPERATORS[operator]
+    key = (operator, tuple(sorted(bound)))
+    hit = _PROJECTIONS.get(key)
+    if hit is None or hit[0] is not op:  # an operator replaced in the table is new
+        if len(_PROJECTIONS) >= 4096:
+            _PROJECTIONS.clear()
+        hit = _PROJECTIONS[key] = (op, projection(op, STATE_PREDICATES, bound))
+    return hit[1]
 
 
 def effects_on(
@@ -170,8 +249,12 @@ def by_predicate(facts: Collection[Fact]) -> Callable[[str], Iterable[Fact]]:
 
 
 def applicable(atoms: Sequence[Atom], facts: Collection[Fact], args: Mapping[str, str]) -> bool:
-    """Some extension of ``args`` makes every atom of ``atoms`` a fact (:func:`bindings`)."""
-    return next(bindings(atoms, facts, args), None) is not None
+    """Some extension of ``args`` makes every atom of ``atoms`` a fact (:func:`bindings`;
+    look-ups only when ``args`` binds every parameter)."""
+    try:
+        return all((a.predicate, *(args[p] for p in a.args)) in facts for a in atoms)
+    except KeyError:  # a parameter to bind
+        return next(bindings(atoms, facts, args), None) is not None
 
 
 @dataclass(frozen=True, slots=True)

@@ -38,14 +38,13 @@ from domain.model import Interlink, Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.state import State
 from domain.symbolic.facts import (
-    STATE_PREDICATES,
-    Fact,
+    StateFacts,
     applicable,
     primitive_args,
-    project,
     state_facts,
+    state_projection,
 )
-from domain.symbolic.operators import OPERATORS, Operator, Primitive
+from domain.symbolic.operators import OPERATORS, Atom, Operator, Primitive
 from geometry import Pose
 from tamp.search.estimate import serving_refs
 from tamp.search.node import Node
@@ -64,7 +63,9 @@ class Expansion:
     _points: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
     _poses: dict[tuple[str, float], Pose] = field(default_factory=dict)
     links_of: dict[str, list[Interlink]] = field(init=False)
-    facts: frozenset[Fact] = field(init=False)
+    facts: StateFacts = field(init=False)
+    verdicts: dict[tuple[str, bool], bool] = field(default_factory=dict)
+    checks: dict[tuple[str, ...], list[tuple[Atom, ...]]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.links_of = links_by_cable(self.problem)
@@ -72,7 +73,7 @@ class Expansion:
 
     def reference_of(self, clamp_id: str) -> str:
         """The id of the reference clamp ``clamp_id`` is meant for."""
-        return self.problem.clamp_owner(clamp_id)[1].id
+        return self.facts.static.reference_of[clamp_id]
 
     @property
     def state(self) -> State:
@@ -287,14 +288,22 @@ STATUS_PARAMETERS = frozenset(("m", "g"))
 def tried(exp: Expansion, macro: Macro, m_id: str) -> bool:
     """True when one operator ``macro`` realises has its preconditions on ``m_id``'s own
     status (the :data:`STATE_PREDICATES` atoms over ``m`` and its held grip ``g``: ``free m``
-    or ``holding m g``) true in the node's state."""
+    or ``holding m g``) true in the node's state. Those atoms say only whether ``m_id`` is
+    free, so the verdict is memoised per expansion by (macro, free)."""
     held = exp.state.manipulators[m_id].holding
-    args = {"m": m_id, "g": held[1] if held is not None else ""}
-    for name in macro.realises:
-        atoms = [a for a in project(name, STATE_PREDICATES, STATUS_PARAMETERS) if "m" in a.args]
-        if applicable(atoms, exp.facts, args):
-            return True
-    return False
+    key = (macro.name, held is None)
+    hit = exp.verdicts.get(key)
+    if hit is None:
+        args = {"m": m_id, "g": held[1] if held is not None else ""}
+        hit = exp.verdicts[key] = any(
+            applicable(
+                [a for a in state_projection(name, STATUS_PARAMETERS) if "m" in a.args],
+                exp.facts,
+                args,
+            )
+            for name in macro.realises
+        )
+    return hit
 
 
 def realised(exp: Expansion, macro: Macro, action: Action) -> bool:
@@ -303,10 +312,11 @@ def realised(exp: Expansion, macro: Macro, action: Action) -> bool:
     manipulator, cable, grip and clamp) true: the operator table's verdict that the
     search may offer ``action``."""
     args = primitive_args(exp.state, action, exp.reference_of)
-    return any(
-        applicable(project(name, STATE_PREDICATES, args), exp.facts, args)
-        for name in macro.realises
-    )
+    key = (macro.name, *args)
+    checks = exp.checks.get(key)
+    if checks is None:
+        checks = exp.checks[key] = [state_projection(name, args) for name in macro.realises]
+    return any(applicable(atoms, exp.facts, args) for atoms in checks)
 
 
 def manipulator_options(exp: Expansion, m_id: str) -> list[tuple[str, Action]]:
