@@ -1,6 +1,7 @@
 """Plans of every planner speak PDDL (issue 22): a heuristic or tamp plan is written as the
 symbolic steps its action sets realise (domain.symbolic.realise), unified-planning's
-sequential validator accepts them on the files ``dlotamp pddl`` writes, and ``dlotamp
+sequential validator (and, on two_cables, pyperplan's grounded task) accepts them on the
+files ``dlotamp pddl`` writes, and ``dlotamp
 validate`` reads them back to a geometrically valid plan. A plan outside the abstraction
 has no steps, and says which set."""
 
@@ -10,6 +11,8 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
+from pyperplan import grounding
+from pyperplan.pddl.parser import Parser
 from unified_planning.environment import get_environment
 from unified_planning.io import PDDLReader
 from unified_planning.plans import ActionInstance, SequentialPlan
@@ -47,7 +50,25 @@ def _up_validates(domain: Path, problem: Path, text: str) -> bool:
         return bool(validator.validate(read, SequentialPlan(actions, env)).status.name == "VALID")
 
 
-def _speaks_pddl(problem: Problem, path: Path, result: PlanResult, tmp_path: Path) -> None:
+def _pyperplan_validates(domain: Path, problem: Path, text: str) -> bool:
+    """Replay the plan in pyperplan's own grounded task (an independent PDDL semantics)."""
+    parser = Parser(str(domain), str(problem))
+    task = grounding.ground(parser.parse_problem(parser.parse_domain()), False, False)
+    ops = {op.name.strip("()"): op for op in task.operators}
+    state = task.initial_state
+    for line in text.splitlines():
+        if line.startswith(";"):
+            continue
+        op = ops.get(line.strip("()"))  # grounding drops instances whose static facts are false
+        if op is None or not op.applicable(state):
+            return False
+        state = op.apply(state)
+    return task.goal_reached(state)
+
+
+def _speaks_pddl(
+    problem: Problem, path: Path, result: PlanResult, tmp_path: Path, pyperplan: bool = False
+) -> None:
     """The steps of ``result``'s plan pass UP's validator on ``dlotamp pddl``'s files, and
     ``dlotamp validate`` accepts them; the read-back plan has the same actions."""
     assert result.plan is not None
@@ -58,6 +79,7 @@ def _speaks_pddl(problem: Problem, path: Path, result: PlanResult, tmp_path: Pat
     written.write_text(text)
     files = export_pddl(problem, tmp_path / "pddl", heuristic_oracle(problem, PlannerConfig()))
     assert _up_validates(*files, text)
+    assert not pyperplan or _pyperplan_validates(*files, text)
     assert main(["-q", "validate", str(path), str(written)]) == 0
     back = load_pddl_plan(problem, written)
     assert len(back.action_sets) <= len(result.plan.action_sets)  # neutral steps may fold
@@ -71,7 +93,8 @@ def _speaks_pddl(problem: Problem, path: Path, result: PlanResult, tmp_path: Pat
 def test_a_plan_of_two_cables_speaks_pddl(planner: str, tmp_path: Path) -> None:
     path = ROOT / "problems" / "two_cables.yaml"
     problem = load_problem(path)
-    _speaks_pddl(problem, path, plan(problem, planner, PlannerConfig()), tmp_path)
+    result = plan(problem, planner, PlannerConfig())
+    _speaks_pddl(problem, path, result, tmp_path, pyperplan=True)
 
 
 def test_cli_writes_a_tamp_plan_as_pddl_that_validate_reads(tmp_path: Path) -> None:
