@@ -7,7 +7,10 @@ set. Everything else is derived from :data:`OPERATORS`: the unified-planning mod
 PDDL (:mod:`domain.symbolic.model`), the certificates a step relies on
 (:attr:`Step.certificates`: its stream preconditions), the parsing of PDDL plans
 (:mod:`domain.symbolic.plan_text`) and the conversion of a symbolic plan into action sets
-(:mod:`tamp.symbolic.action_sets`).
+(:mod:`tamp.symbolic.action_sets`) and back (:mod:`domain.symbolic.realise`). The TAMP
+search reads the table at run time too: it offers an action only when an operator it
+realises is applicable on the facts of the state (:mod:`domain.symbolic.facts`,
+:mod:`tamp.search.macros`).
 """
 
 from __future__ import annotations
