@@ -58,14 +58,8 @@ set; the budget bounds a pathological plan)."""
 
 
 def primitive_of(action: Action) -> Primitive:
-    """The :class:`Primitive` of a primitive action."""
-    if isinstance(action, GraspCable):
-        return Primitive.GRASP
-    if isinstance(action, ClampCable):
-        return Primitive.CLAMP
-    if isinstance(action, ReleaseManipulator):
-        return Primitive.RELEASE
-    return Primitive.REPOSITION
+    """The :class:`Primitive` of a primitive action (its ``action`` name)."""
+    return Primitive(action.action)
 
 
 def _fixed(action: Action) -> dict[str, str]:
@@ -195,7 +189,7 @@ def plan_steps(
     if search.tried > BUDGET:
         return f"no steps found within {BUDGET} tries"
     k = search.deepest
-    shown = "; ".join(_text(a) for a in plan.action_sets[k])
+    shown = "; ".join(" ".join([a.action, *_fixed(a).values()]) for a in plan.action_sets[k])
     return f"set {k + 1} ({shown}) is no sequence of operators: {why(plan.action_sets[k])}"
 
 
@@ -217,13 +211,3 @@ def why(actions: Sequence[Action]) -> str:
         "a certificate it needs does not hold as the oracle judges it (from the initial state "
         "and at most one premise), or a grip or holder the symbolic domain does not allow"
     )
-
-
-def _text(a: Action) -> str:
-    if isinstance(a, GraspCable):
-        return f"grasp {a.manipulator} {a.grip}"
-    if isinstance(a, ClampCable):
-        return f"clamp {a.manipulator} {a.clamp}"
-    if isinstance(a, ReleaseManipulator):
-        return f"release {a.manipulator}"
-    return f"reposition {a.manipulator}"
