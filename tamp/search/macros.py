@@ -18,7 +18,13 @@ compositions of these across consecutive sets:
 Each macro names the operators of the symbolic domain
 (:data:`domain.symbolic.operators.OPERATORS`) it realises; the primitive it emits and
 whether its manipulator is free or holding are read from those operators, so the two
-tables cannot drift apart (:func:`macro` raises at import when they disagree).
+tables cannot drift apart (:func:`macro` raises at import when they disagree). At run time
+the search asks the operator table what it may do (:func:`manipulator_options`): a macro is
+tried for a manipulator when the precondition of one of its operators on the manipulator's
+own status holds, and an action it generates is offered only when the preconditions of one
+of its operators on the facts a geometric state determines
+(:data:`domain.symbolic.facts.STATE_PREDICATES`) hold in the node's state, so a change to an
+operator changes both planners.
 """
 
 from __future__ import annotations
@@ -32,7 +38,14 @@ from domain.model import Problem
 from domain.plan import Action, ClampCable, GraspCable, ReleaseManipulator, RepositionManipulator
 from domain.shapes import BCKind
 from domain.state import State
-from domain.symbolic.operators import OPERATORS, Operator, Primitive
+from domain.symbolic.facts import (
+    StateFacts,
+    applicable,
+    primitive_args,
+    state_facts,
+    state_projection,
+)
+from domain.symbolic.operators import OPERATORS, Atom, Operator, Primitive
 from geometry import Pose
 from tamp.search.estimate import serving_refs
 from tamp.search.node import Node
@@ -49,6 +62,16 @@ class Expansion:
     options: SearchOptions
     _points: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
     _poses: dict[tuple[str, float], Pose] = field(default_factory=dict)
+    facts: StateFacts = field(init=False)
+    verdicts: dict[tuple[str, bool], bool] = field(default_factory=dict)
+    checks: dict[tuple[str, ...], list[tuple[Atom, ...]]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.facts = state_facts(self.problem, self.node.state)
+
+    def reference_of(self, clamp_id: str) -> str:
+        """The id of the reference clamp ``clamp_id`` is meant for."""
+        return self.facts.static.reference_of[clamp_id]
 
     @property
     def state(self) -> State:
@@ -256,12 +279,50 @@ MACROS: tuple[Macro, ...] = (
 """The per-manipulator macros, in the order their actions are tried."""
 
 
+STATUS_PARAMETERS = frozenset(("m", "g"))
+"""The parameters of a manipulator's own status: itself and the grip it holds."""
+
+
+def tried(exp: Expansion, macro: Macro, m_id: str) -> bool:
+    """True when one operator ``macro`` realises has its preconditions on ``m_id``'s own
+    status (the :data:`STATE_PREDICATES` atoms over ``m`` and its held grip ``g``: ``free m``
+    or ``holding m g``) true in the node's state. Those atoms say only whether ``m_id`` is
+    free, so the verdict is memoised per expansion by (macro, free)."""
+    held = exp.state.manipulators[m_id].holding
+    key = (macro.name, held is None)
+    hit = exp.verdicts.get(key)
+    if hit is None:
+        args = {"m": m_id, "g": held[1] if held is not None else ""}
+        hit = exp.verdicts[key] = any(
+            applicable(
+                [a for a in state_projection(name, STATUS_PARAMETERS) if "m" in a.args],
+                exp.facts,
+                args,
+            )
+            for name in macro.realises
+        )
+    return hit
+
+
+def realised(exp: Expansion, macro: Macro, action: Action) -> bool:
+    """True when one operator ``macro`` realises has its preconditions on the facts of the
+    node's state (:data:`STATE_PREDICATES`, on the parameters ``action`` fixes: its
+    manipulator, cable, grip and clamp) true: the operator table's verdict that the
+    search may offer ``action``."""
+    args = primitive_args(exp.state, action, exp.reference_of)
+    key = (macro.name, *args)
+    checks = exp.checks.get(key)
+    if checks is None:
+        checks = exp.checks[key] = [state_projection(name, args) for name in macro.realises]
+    return any(applicable(atoms, exp.facts, args) for atoms in checks)
+
+
 def manipulator_options(exp: Expansion, m_id: str) -> list[tuple[str, Action]]:
-    """Every (macro name, action) manipulator ``m_id`` may take in the next set."""
-    holding = exp.state.manipulators[m_id].holding is not None
+    """Every (macro name, action) manipulator ``m_id`` may take in the next set: the
+    actions of the macros :func:`tried` for it that an operator :func:`realised`."""
     out = []
     for macro in MACROS:
-        if (macro.when == "holding") != holding:
+        if not tried(exp, macro, m_id):
             continue
-        out += [(macro.name, a) for a in macro.generate(exp, m_id)]
+        out += [(macro.name, a) for a in macro.generate(exp, m_id) if realised(exp, macro, a)]
     return out
