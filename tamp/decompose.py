@@ -151,19 +151,36 @@ def _assignment(
     used = list(intervals)
     if all(fits(m, m) for m in used):
         return {m: m for m in used}
-    import networkx as nx  # only when a stand-in is needed (0.1 s to import)
+    can = {m: [o.id for o in problem.manipulators if fits(m, o.id)] for m in used}
+    return matching(used, can)
 
-    graph = nx.Graph()
-    top = [("plan", m) for m in used]
-    graph.add_nodes_from(top)
-    for m in used:
-        for other in problem.manipulators:
-            if fits(m, other.id):
-                graph.add_edge(("plan", m), ("does", other.id))
-    matching = nx.bipartite.hopcroft_karp_matching(graph, top_nodes=top)
-    if any(node not in matching for node in top):
-        return None
-    return {m: matching[("plan", m)][1] for m in used}
+
+def matching(left: Sequence[str], options: dict[str, list[str]]) -> dict[str, str] | None:
+    """A matching of every id of ``left`` to one of its ``options``, no option taken twice
+    (Kuhn's augmenting paths, a free option first, tried in the given orders, so every run
+    gives the same one; networkx's Hopcroft–Karp walks sets, whose order changes with the
+    hash seed); None when no matching covers them all."""
+    owner: dict[str, str] = {}  # option → the id of left it serves
+
+    def augment(m: str, seen: set[str]) -> bool:
+        for other in options[m]:  # a free option first: the identity stays where it can
+            if other not in owner and other not in seen:
+                seen.add(other)
+                owner[other] = m
+                return True
+        for other in options[m]:
+            if other in seen:
+                continue
+            seen.add(other)
+            if augment(owner[other], seen):
+                owner[other] = m
+                return True
+        return False
+
+    for m in left:
+        if not augment(m, set()):
+            return None
+    return {m: other for other, m in sorted(owner.items(), key=lambda kv: left.index(kv[1]))}
 
 
 def merge_plans(problem: Problem, parts: Sequence[tuple[Problem, Plan]]) -> Plan | None:

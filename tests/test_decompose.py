@@ -409,3 +409,15 @@ def test_optimize_also_searches_the_whole_problem_and_keeps_the_better_plan() ->
     assert real.plan is not None and len(real.plan.action_sets) == 2
     assert real.stats["optimize_whole"] in (0, 1)
     assert validate_plan(problem, real.plan, motion_samples=5).valid
+
+
+def test_the_stand_in_matching_is_the_same_on_every_run() -> None:
+    # Kuhn's augmenting paths in the given orders: no set is walked, so the hash seed
+    # cannot change which manipulator stands in for which
+    from tamp.decompose import matching
+
+    assert matching(["a", "b"], {"a": ["x", "y"], "b": ["x", "y"]}) == {"a": "x", "b": "y"}
+    # b can only take x: a is moved to y along an augmenting path
+    assert matching(["a", "b"], {"a": ["x", "y"], "b": ["x"]}) == {"a": "y", "b": "x"}
+    assert matching(["a", "b"], {"a": ["x"], "b": ["x"]}) is None
+    assert matching([], {}) == {}
