@@ -283,6 +283,20 @@ def wait_for_compiles(timeout: float | None = None) -> dict[str, bool]:
     return {f"{f.name}{f.parts}": f.wait(timeout) for f in list(_INSTANCES) if f.started}
 
 
+def _built(build: Callable[[], ca.Function], name: str) -> ca.Function:
+    """``build()``, with CasADi's failed C++ allocation raised as the MemoryError it is.
+
+    CasADi turns ``std::bad_alloc`` into a RuntimeError whose text names it, the only sign
+    it gives; below a memory limit (``dlotamp bench --memory-limit``) building a graph is
+    where it shows, and the suite runner reports a MemoryError as out of memory."""
+    try:
+        return build()
+    except RuntimeError as err:
+        if "bad_alloc" in str(err):
+            raise MemoryError(f"building {name}: {err}") from err
+        raise
+
+
 class CompiledFunction:
     """A numeric CasADi function, native when a compiled library is cached or has been
     built, interpreted (CasADi's VM) until then or when no compiler is available.
@@ -337,7 +351,7 @@ class CompiledFunction:
                 self._native = True
                 self._done.set()
                 return self._impl
-            fun = self._build()
+            fun = _built(self._build, self.name)
             if fun.name() != self.name:
                 # the entry would be written under one name and looked up under another
                 raise ValueError(f"{self.name} builds a function named {fun.name()!r}")
@@ -351,7 +365,11 @@ class CompiledFunction:
                 worker = threading.Thread(
                     target=self._compile, args=(fun, key, cc, interpreted), daemon=True
                 )
-                worker.start()
+                try:
+                    worker.start()
+                except RuntimeError as err:  # no thread to spare (a memory limit, say)
+                    log.debug("cannot compile %s in the background (%s): interpreted", key, err)
+                    self._done.set()
             return interpreted
 
     def _compile(self, fun: ca.Function, key: str, cc: str, interpreted: BufferedFunction) -> None:

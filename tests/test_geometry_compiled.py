@@ -12,6 +12,7 @@ import os
 import stat
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from functools import partial
@@ -394,3 +395,32 @@ def test_a_function_named_unlike_its_entry_is_refused(fresh: Path) -> None:
         wrong(np.ones(3))
     for built in (outofplane._map_element(6),):
         assert built.name() == "oop_element"
+
+
+def test_casadis_failed_allocation_is_a_memory_error(fresh: Path) -> None:
+    # below a memory limit CasADi raises RuntimeError("std::bad_alloc") while building a
+    # graph: it comes out as the MemoryError it is (the suite runner's out-of-memory row);
+    # any other RuntimeError stays what it is
+    def starved() -> ca.Function:
+        raise RuntimeError(".../casadi/core/sx_elem.cpp: std::bad_alloc")
+
+    def broken() -> ca.Function:
+        raise RuntimeError("some other failure")
+
+    with pytest.raises(MemoryError, match="bad_alloc"):
+        CompiledFunction("tiny_starved", (3,), starved)(np.zeros(3))
+    with pytest.raises(RuntimeError, match="some other failure"):
+        CompiledFunction("tiny_broken", (3,), broken)(np.zeros(3))
+
+
+def test_without_a_thread_to_compile_in_the_function_runs_interpreted(
+    fresh: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def refuse(self: threading.Thread) -> None:
+        raise RuntimeError("can't start new thread")
+
+    monkeypatch.setattr(threading.Thread, "start", refuse)
+    fun = CompiledFunction("tiny_square", (3,), _tiny)
+    square, total = fun(np.arange(3.0))
+    assert fun.wait(1.0) is False and not fun.native
+    assert np.array_equal(np.ravel(square), [0.0, 1.0, 4.0]) and np.ravel(total)[0] == 3.0
