@@ -42,3 +42,14 @@ def run_cli() -> CliRunner:
         )
 
     return run
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_shape_functions() -> None:
+    """Build the compiled shape functions once, before the first test. A fresh machine's
+    cache is empty, and every test process would otherwise run them interpreted while it
+    compiles them in the background: on 2 idle cores the default suite took 525 s so, 278 s
+    with the cache built (16 s to build it cold, well under a second to load it warm)."""
+    from geometry.warm import build_cache
+
+    build_cache(timeout_s=300.0)
