@@ -180,7 +180,8 @@ def matching(left: Sequence[str], options: dict[str, list[str]]) -> dict[str, st
     for m in left:
         if not augment(m, set()):
             return None
-    return {m: other for other, m in sorted(owner.items(), key=lambda kv: left.index(kv[1]))}
+    served = {m: other for other, m in owner.items()}
+    return {m: served[m] for m in left}
 
 
 def merge_plans(problem: Problem, parts: Sequence[tuple[Problem, Plan]]) -> Plan | None:
