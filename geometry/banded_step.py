@@ -209,12 +209,8 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
             return "singular constraint Jacobian"
         if not math.isfinite(size):
             return "non-finite Newton step"
-        f_try, c_norm, lam_max, c_try_norm = (
-            values[at_trial],
-            values[at_norms],
-            values[at_norms + 1],
-            values[at_norms + 2],
-        )
+        f_try = values[at_trial]
+        c_norm, lam_max, c_try_norm = values[at_norms : at_norms + 3]
         return KKTStep(
             f,
             out[at_c:at_lam],

@@ -90,16 +90,12 @@ def _segment_graph(n_segments: int, kind: str) -> ca.Function:
     b = par[5 + n_segments : 6 + 2 * n_segments]
     weight = par[2] * par[6 + 2 * n_segments :]
 
-    def energy(y: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, ca.SX]:
-        theta = ca.vertcat(par[3], y, par[4])
-        cos, sin = ca.cos(theta), ca.sin(theta)
-        d = theta[1:] - theta[:-1]
-        dh = d * inv_h
-        f = 0.5 * ca.dot(d, dh) + ca.dot(weight, sin)
-        c = ca.vertcat(ca.dot(b, cos) - par[0], ca.dot(b, sin) - par[1])
-        return f, c, cos, sin, dh
-
-    f, c, cos, sin, dh = energy(x)
+    theta = ca.vertcat(par[3], x, par[4])
+    cos, sin = ca.cos(theta), ca.sin(theta)
+    d = theta[1:] - theta[:-1]
+    dh = d * inv_h
+    f = 0.5 * ca.dot(d, dh) + ca.dot(weight, sin)
+    c = ca.vertcat(ca.dot(b, cos) - par[0], ca.dot(b, sin) - par[1])
     if kind == "merit":
         return ca.Function("planar_merit", [x, par], [f, c])
     w_in, b_in, cos_in, sin_in = weight[1:-1], b[1:-1], cos[1:-1], sin[1:-1]
