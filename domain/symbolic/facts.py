@@ -64,23 +64,19 @@ def initial_facts(problem: Problem) -> list[Fact]:
 @dataclass(frozen=True, slots=True)
 class Static:
     """The static facts of a problem over :data:`STATE_PREDICATES` (``grip_of``,
-    ``ref_of``, ``clamp_of``), its reference ids and clamp id → reference id."""
+    ``ref_of``, ``clamp_of``) and its reference ids."""
 
     facts: frozenset[Fact]
     references: frozenset[str]
-    reference_of: dict[str, str]
 
     @classmethod
     def of(cls, problem: Problem) -> Static:
         facts: set[Fact] = set()
-        reference_of: dict[str, str] = {}
         for c in problem.cables:
             facts.update(("grip_of", g.id, c.id) for g in c.grip_points)
             for r in c.reference_points:
                 facts |= {("ref_of", r.id, c.id), ("clamp_of", r.id, r.clamp)}
-                reference_of.setdefault(r.clamp, r.id)
-        refs = frozenset(r.id for c in problem.cables for r in c.reference_points)
-        return cls(frozenset(facts), refs, reference_of)
+        return cls(frozenset(facts), frozenset(problem.lookup.references))
 
 
 _STATIC: dict[int, tuple[Problem, Static]] = {}

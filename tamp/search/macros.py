@@ -71,7 +71,7 @@ class Expansion:
 
     def reference_of(self, clamp_id: str) -> str:
         """The id of the reference clamp ``clamp_id`` is meant for."""
-        return self.facts.static.reference_of[clamp_id]
+        return self.problem.clamp_owner(clamp_id)[1].id
 
     @property
     def state(self) -> State:

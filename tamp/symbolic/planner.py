@@ -173,12 +173,6 @@ def plan_pyperplan(
     return plan_symbolic(problem, "pyperplan", config, deadline=deadline)
 
 
-def is_symbolic_planner(name: str) -> bool:
-    """True when ``name`` is a planner of this module ('fd', 'pyperplan', 'up:NAME'): its
-    results carry the symbolic plan (``stats["symbolic_plan"]``)."""
-    return name in ENGINES or name.startswith(UP_PREFIX)
-
-
 def installed_up_engines() -> tuple[str, ...]:
     """Names of the installed unified-planning engines that can plan this domain: one-shot
     planners supporting its kind (action-based, flat typing: classical STRIPS), sorted."""
