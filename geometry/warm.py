@@ -44,7 +44,7 @@ def build_cache(
     functions: list[CompiledFunction] = [rod.full, rod.merit, rod.step, guess._curve_function()]
     functions += [*planar.planar_functions(opts.planar_segments)]
     functions.append(planar.planar_step_function(opts.planar_segments))
-    functions.append(catenary._layers_function(opts.planar_segments))
+    functions.append(catenary._start_function(opts.planar_segments))
     if opts.out_of_plane:
         # the out-of-plane test's elements and inertia, on the planar mesh and (for the
         # extrapolated curvature of a shape it calls unstable) on the one of half its segments

@@ -16,10 +16,11 @@ from geometry.catenary import (
     MAX_LAYER_TURN,
     MIN_SPAN,
     _layers,
-    _layers_function,
-    _layers_graph,
+    _start_graph,
     catenary_parameter,
     catenary_start,
+    layer_angles,
+    scalar_catenary_start,
 )
 from geometry.mesh import make_mesh
 from geometry.newton import NewtonOptions
@@ -39,7 +40,7 @@ def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: flo
     theta = np.arctan((s - low) / a)
     found = _layers(float(theta[0]), float(theta[-1]), span, rise, 1e3)
     assert found is not None
-    th = np.asarray(_layers_graph(s.size - 1)(s, np.zeros(s.size), found[2])[0]).ravel()
+    th = layer_angles(s, np.zeros(s.size), found[2])[0]
     assert np.allclose(th, theta, atol=1e-12)  # no layers: the clamps are the chain's
     end = np.trapezoid(np.stack([np.cos(th), np.sin(th)], axis=1), s, axis=0)
     assert end == pytest.approx([span, rise], abs=1e-8)
@@ -49,23 +50,55 @@ def test_the_catenary_has_unit_length_and_meets_its_chord(span: float, rise: flo
         assert abs(s[np.argmin(z)] - low) <= 1e-4
 
 
-def test_the_compiled_layers_are_the_numpy_formula() -> None:
-    # one call gives the angles of the layered catenary and the end of the curve, as the
-    # numpy operations they replace (to round-off: libm against numpy's vector functions)
-    rng = np.random.default_rng(5)
-    mesh = make_mesh(80, 0.6)
-    fun = _layers_function(80)
-    for _ in range(50):
-        span, rise = rng.uniform(0.2, 0.7), rng.uniform(-0.6, 0.6)
-        found = _layers(*rng.uniform(-0.8, 0.8, 2), span, rise, 10 ** rng.uniform(2, 3))
-        assert found is not None
-        a, low, (low_p, inv_a, jump0, rate0, jump1, rate1) = found
-        assert low_p == low and inv_a == 1.0 / a
-        ref = np.arctan((mesh.s - low) * inv_a) + jump0 * np.exp(mesh.s * rate0)
-        ref += jump1 * np.exp((mesh.s - 1.0) * rate1)
-        theta, end = fun(mesh.s, mesh.b, found[2])
-        assert np.allclose(theta, ref, rtol=0.0, atol=1e-14)
-        assert np.allclose(end, [mesh.b @ np.cos(ref), mesh.b @ np.sin(ref)], rtol=0.0, atol=1e-14)
+def _random_starts(n: int, seed: int) -> list[tuple[float, float, float, float, float]]:
+    """``(θ₀, θ₁, span, rise, Π)`` of any clamp angles and chords: the catenary applies to
+    about a third of them."""
+    rng = np.random.default_rng(seed)
+    return [(*rng.uniform(-3.0, 3.0, 2), rng.uniform(0.1, 1.0), rng.uniform(-0.99, 0.99),
+             10 ** rng.uniform(1.0, 4.0)) for _ in range(n)]  # fmt: skip
+
+
+def test_the_compiled_start_is_the_scalar_one() -> None:
+    # one compiled call (both root solves, the refit, both evaluations of the angles) gives
+    # the scalar definition's start, and the same verdict where the catenary does not apply
+    applied = 0
+    for grading in (0.0, 0.5, 0.8):
+        mesh = make_mesh(80, grading)
+        for th0, th1, span, rise, pi_g in _random_starts(200, 11):
+            chord = np.array([span, rise])
+            fast = catenary_start(th0, th1, chord, pi_g, mesh)
+            ref = scalar_catenary_start(th0, th1, chord, pi_g, mesh)
+            assert (fast is None) == (ref is None)
+            if fast is None or ref is None:
+                continue
+            applied += 1
+            # to round-off: libm's atan and exp against numpy's vector ones, CasADi's hypot
+            assert np.max(np.abs(fast[0] - ref[0])) <= 1e-11
+            assert np.max(np.abs(fast[1] - ref[1])) <= 1e-11 * max(1.0, np.max(np.abs(ref[1])))
+    assert applied >= 100
+
+
+def test_a_root_the_compiled_start_does_not_converge_falls_back_to_the_scalar_path(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # one Newton step of the root converges nowhere: the flag says so and the start is
+    # the scalar one (here built interpreted, not from the compile cache)
+    monkeypatch.setattr(catenary, "ROOT_STEPS", 1)
+    short = _start_graph(80)
+    mesh = make_mesh(80, 0.5)
+    th0, th1, span, rise, pi_g = 0.3, -0.2, 0.5, 0.1, 300.0
+    flags = np.asarray(short(mesh.s, mesh.b, [th0, th1, span, rise, pi_g])[2]).ravel()
+    assert flags.tolist() == [1.0, 0.0]  # it applies; its root has not converged
+
+    class Short:
+        def __call__(self, *args: object) -> tuple[np.ndarray, ...]:
+            return tuple(np.asarray(out).ravel() for out in short(*args))
+
+    monkeypatch.setattr(catenary, "_start_function", lambda n: Short())
+    found = catenary_start(th0, th1, np.array([span, rise]), pi_g, mesh)
+    ref = scalar_catenary_start(th0, th1, np.array([span, rise]), pi_g, mesh)
+    assert found is not None and ref is not None
+    assert np.array_equal(found[0], ref[0]) and np.array_equal(found[1], ref[1])
 
 
 def test_the_catenary_multipliers_are_the_end_force_of_a_heavy_cable() -> None:

@@ -59,7 +59,7 @@ def _forget_functions() -> None:
         planar.planar_functions,
         outofplane._mapped_element,
         outofplane._check_function,
-        catenary._layers_function,
+        catenary._start_function,
     ):
         cached.cache_clear()
 
