@@ -6,10 +6,11 @@ table over a fixed seeded set of random feasible, non-taut boundary conditions (
 planar, half 3D) for rods of the project's typical ranges, the speed-ups over scipy's
 ``solve_bvp`` on the planar cases (issue 12 targets), the success counts and the accuracy
 on the paper's Fig. 2 case, and the shape memo's and similarity cache's hit rates when the
-shipped plans are replayed (``memo``: pieces reused / pieces needed); a row of heavy cables
-(w L³/EI 100–1000, cold planar against solve_bvp, issue 21), and with ``--resolution`` the
-3D path's error and cost against N. Times are the CPU time of the solving thread (the
-machine may be shared).
+shipped plans are replayed (``memo``: pieces reused / pieces needed); rows of heavy cables
+(w L³/EI 100–1000, cold planar against solve_bvp, issue 21) timed in three states of the
+CPU caches, and with ``--resolution`` the 3D path's error and cost against N. Times are the
+CPU time of the solving thread (the machine may be shared); the speed-ups are also given
+with each solver timed over its cases in a row (see ``in_a_row``).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from geometry import Pose, RodParams, Shape, ShapeCache, SolverOptions, solve_se
 from geometry.compiled import wait_for_compiles
 from geometry.guess import guess_tangents
 from geometry.mesh import make_mesh
-from geometry.pontryagin import solve_eq12
+from geometry.pontryagin import PontryaginResult, solve_eq12
 
 
 @dataclass(frozen=True)
@@ -110,14 +111,21 @@ def timed(fun: Callable[[], Shape]) -> tuple[Shape, float]:
 IN_PLANE = SolverOptions(out_of_plane=False)
 
 
+def _plane(case: Case) -> Callable[[np.ndarray], np.ndarray]:
+    e = np.array([math.cos(case.heading), math.sin(case.heading), 0.0])
+    return lambda v: np.array([v @ e, v[2]])
+
+
 def bvp_cold(case: Case) -> tuple[bool, float, float]:
     """solve_bvp on eq. (12) from the same cold guess as ours; (success, time, deviation)."""
+    res, elapsed = bvp_solve(case)
+    return res.success, elapsed, bvp_deviation(case, res)
+
+
+def bvp_solve(case: Case) -> tuple[PontryaginResult, float]:
+    """solve_bvp's result on eq. (12) from the same cold guess as ours, and its CPU time."""
     rod = case.rod
-    e = np.array([math.cos(case.heading), math.sin(case.heading), 0.0])
-
-    def plane(v: np.ndarray) -> np.ndarray:
-        return np.array([v @ e, v[2]])
-
+    plane = _plane(case)
     t0v, t1v = plane(case.start.tangent), plane(case.end.tangent)
     th0, th1 = math.atan2(t0v[1], t0v[0]), math.atan2(t1v[1], t1v[0])
     chord = plane(case.end.position - case.start.position)
@@ -140,15 +148,21 @@ def bvp_cold(case: Case) -> tuple[bool, float, float]:
     res = solve_eq12(
         np.zeros(2), th0, chord, th1, rod.length, k1, rod.weight, guess, 101, max_nodes=5000
     )
-    elapsed = time.thread_time() - t_start
+    return res, time.thread_time() - t_start
+
+
+def bvp_deviation(case: Case, res: PontryaginResult) -> float:
+    """The largest distance [m] of solve_bvp's ``res`` from our planar equilibrium (inf when
+    solve_bvp failed)."""
     if not res.success:
-        return False, elapsed, math.inf
+        return math.inf
+    rod, plane = case.rod, _plane(case)
     # eq. (12) is the planar problem: compared with our planar equilibrium, also where it
     # is unstable out of its plane and the default solve leaves the plane
     mine = solve_segment(case.start, case.end, rod, options=IN_PLANE)
     s = np.linspace(0, 1, 200)
     ours = np.array([plane(p - case.start.position) for p in mine.points(rod.length * s)])
-    return True, elapsed, float(np.max(np.linalg.norm(res.points(s) - ours, axis=1)))
+    return float(np.max(np.linalg.norm(res.points(s) - ours, axis=1)))
 
 
 def fig2_accuracy() -> tuple[float, float, float]:
@@ -189,33 +203,63 @@ def heavy_cases(n: int, seed: int) -> list[Case]:
     return cases
 
 
-def heavy_row(n: int, seed: int) -> str:
-    """Cold solves of heavy cables with planar BCs against solve_bvp on the same BCs:
-    medians, the speed-up (issue 21 target >= 40x), the largest deviation of our planar
-    equilibrium where both converged, and how many planar equilibria are unstable out of
-    their plane (the default solve then returns a 3D one)."""
-    ours: list[float] = []
-    bvp: list[float] = []
+PAUSE_S = 0.02
+"""The pause [s] before each solve of the "after a pause" timings: a busy loop of Python
+that touches almost no memory, while the host's other work evicts the CPU caches."""
+
+
+def pause(seconds: float = PAUSE_S) -> None:
+    """Busy-wait ``seconds`` (the solving thread stays on its CPU)."""
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
+
+
+def heavy_rows(n: int, seed: int) -> list[str]:
+    """Cold solves of heavy cables with planar BCs against solve_bvp on the same BCs, timed
+    in three states of the CPU caches (docs/shape-model.md, "Heavy cables"): each solve
+    right after the other solver's (as the issue measured it; issue 21 target >= 40x), each
+    solver over all cases in a row (each solve after one of its own), and each solve after
+    a pause of :data:`PAUSE_S`. Also the largest deviation of our planar equilibrium where
+    both converged, and how many planar equilibria are unstable out of their plane (the
+    default solve then returns a 3D one)."""
+    cases = heavy_cases(n, seed)
+    ours: dict[str, list[float]] = {"row": [], "after": [], "pause": []}
+    bvp: dict[str, list[float]] = {"row": [], "after": [], "pause": []}
     devs: list[float] = []
     iterations: list[int] = []
     ok = left = 0
-    for case in heavy_cases(n, seed):
+    for case in cases:  # right after the other solver's solve
         shape, t = timed(lambda c=case: solve_segment(c.start, c.end, c.rod))
-        ours.append(t)
+        ours["after"].append(t)
         ok += shape.success
         left += shape.success and not shape.planar
         iterations.append(shape.iterations)
-        good, t_bvp, dev = bvp_cold(case)
-        bvp.append(t_bvp)
-        if good:
-            devs.append(dev / case.rod.length)
-    ratio = float(np.median(bvp)) / float(np.median(ours))
+        res, t_bvp = bvp_solve(case)
+        bvp["after"].append(t_bvp)
+        if res.success:
+            devs.append(bvp_deviation(case, res) / case.rod.length)
+    ours["row"] = [timed(lambda c=c: solve_segment(c.start, c.end, c.rod))[1] for c in cases]
+    bvp["row"] = [bvp_solve(c)[1] for c in cases]
+    for case in cases:
+        pause()
+        ours["pause"].append(timed(lambda c=case: solve_segment(c.start, c.end, c.rod))[1])
+        pause()
+        bvp["pause"].append(bvp_solve(case)[1])
     worst = f"{100 * max(devs):.3f}% L" if devs else "-"
-    return (f"{'heavy':<8}{'cold, wL3/EI 100-1000':<24}{f'{ok}/{n}':>10} {_stats(ours)}  "
-            f"solve_bvp {_stats(bvp)}; speed-up {ratio:.1f}x (target >= 40x); "
-            f"max deviation {worst} ({len(devs)}/{n} bvp converged); {left}/{n} "
-            f"unstable out of the plane, solved in 3D; median Newton iterations "
-            f"{np.median(iterations):g}")  # fmt: skip
+    rows = [f"heavy cables, cold planar BCs (w L3/EI 100-1000): solved {ok}/{n}, solve_bvp "
+            f"converged {len(devs)}/{n}, max deviation {worst}; {left}/{n} unstable out of "
+            f"the plane, solved in 3D; median Newton iterations {np.median(iterations):g}",
+            f"{'  timed':<32}{'ours med':>9} {'p90 ms':>9}  {'bvp med':>9} {'p90 ms':>9}"
+            "  speed-up"]  # fmt: skip
+    labels = (("after", "right after the other solver", " (target >= 40x)"),
+              ("row", "in a row (each after its own)", ""),
+              ("pause", f"after a {1e3 * PAUSE_S:g} ms pause", ""))  # fmt: skip
+    for key, label, target in labels:
+        ratio = float(np.median(bvp[key])) / float(np.median(ours[key]))
+        rows.append(f"  {label:<30}{_stats(ours[key])}  {_stats(bvp[key])}  {ratio:6.1f}x"
+                    f"{target}")  # fmt: skip
+    return rows
 
 
 def resolution_rows(segments: tuple[int, ...] = (32, 48, 64, 96), repeats: int = 5) -> list[str]:
@@ -277,6 +321,24 @@ def scenario_caches() -> list[str]:
     return rows
 
 
+def in_a_row(cases: list[Case], moves: list[tuple[Pose, Shape]]) -> dict[str, list[float]]:
+    """CPU times [s] of each kind of solve over all its cases in a row, each solve after one
+    of the same kind: cold without a cache, warm to the moved end of ``moves`` from the cold
+    shape, and solve_bvp on the planar cases. The table's loop (whose medians the targets
+    are set on) interleaves the kinds per case, so each solve there follows the others';
+    the state of the CPU caches moves both (docs/shape-model.md, "Heavy cables")."""
+    out: dict[str, list[float]] = {"planar cold": [], "3D cold": [], "3D warm": [], "bvp": []}
+    for case in cases:
+        label = "planar" if case.planar else "3D"
+        out[f"{label} cold"].append(timed(lambda c=case: solve_segment(c.start, c.end, c.rod))[1])
+    for case, (end, cold) in zip(cases, moves, strict=True):
+        if not case.planar:
+            warm = timed(lambda c=case, e=end, g=cold: solve_segment(c.start, e, c.rod, g))
+            out["3D warm"].append(warm[1])
+    out["bvp"] = [bvp_solve(case)[1] for case in cases if case.planar]
+    return out
+
+
 def _stats(times: list[float]) -> str:
     if not times:
         return f"{'-':>9} {'-':>9}"
@@ -298,9 +360,10 @@ def main() -> None:
         solve_segment(c.start, c.end, c.rod)
     wait_for_compiles()
     if args.heavy_only:
-        row = heavy_row(max(12, 2 * args.cases // 3), args.seed + 2)
+        rows = heavy_rows(max(12, 2 * args.cases // 3), args.seed + 2)
         load = f"load average {load_start:.2f} -> {os.getloadavg()[0]:.2f}"
-        print(f"shape solver benchmark, heavy row only: seed {args.seed}; {load}\n{row}")
+        print(f"shape solver benchmark, heavy row only: seed {args.seed}; {load}")
+        print("\n".join(rows))
         return
     rows: dict[str, dict[str, list[float]]] = {}
     counts: dict[str, list[int]] = {}
@@ -309,6 +372,7 @@ def main() -> None:
         rows[label] = {"cold": [], "warm": [], "hit": [], "bvp": []}
         counts[label] = [0, 0, 0, 0, 0, 0, 0]  # n, ok, stable, warm ok, hits, bvp ok, planar
     warm_dev: list[float] = []
+    moves: list[tuple[Pose, Shape]] = []
     bvp_dev: list[float] = []
     for case in cases:
         label = "planar" if case.planar else "3D"
@@ -320,6 +384,7 @@ def main() -> None:
         cnt[1] += cold.success
         cnt[2] += bool(cold.stable)
         new_end = moved(case, rng)
+        moves.append((new_end, cold))
         warm, t_warm = timed(lambda c=case, e=new_end, g=cold: solve_segment(c.start, e, c.rod, g))
         rows[label]["warm"].append(t_warm)
         ref = solve_segment(case.start, new_end, case.rod)
@@ -364,12 +429,18 @@ def main() -> None:
         if r["bvp"]:
             print(f"{label:<8}{'solve_bvp eq.(12) cold':<24}{f'{bvp_ok}/{n}':>10} "
                   f"{_stats(r['bvp'])}")  # fmt: skip
-    bvp = float(np.median(rows["planar"]["bvp"]))
+    row = in_a_row(cases, moves)
+    print(f"in a row (each solver over its cases, one solve after another of its own), "
+          f"median and p90 ms: planar cold {_stats(row['planar cold'])}, 3D cold "
+          f"{_stats(row['3D cold'])}, 3D warm {_stats(row['3D warm'])}, solve_bvp "
+          f"{_stats(row['bvp'])}")  # fmt: skip
+    bvp, bvp_row = float(np.median(rows["planar"]["bvp"])), float(np.median(row["bvp"]))
     targets = (("planar", "cold", 40.0), ("3D", "cold", 8.0), ("3D", "warm", 30.0))
     for label, kind, target in targets:
         ratio = bvp / float(np.median(rows[label][kind]))
+        alone = bvp_row / float(np.median(row[f"{label} {kind}"]))
         print(f"{label} {kind} speed-up over solve_bvp (median/median): {ratio:.1f}x "
-              f"(target >= {target:g}x)")  # fmt: skip
+              f"(target >= {target:g}x); in a row {alone:.1f}x")  # fmt: skip
     cold_ok = sum(counts[k][1] for k in counts)
     warm_ok = sum(counts[k][3] for k in counts)
     n_all = sum(counts[k][0] for k in counts)
@@ -377,7 +448,7 @@ def main() -> None:
         f"success: cold {cold_ok}/{n_all}, warm {warm_ok}/{n_all}; solve_bvp "
         f"{counts['planar'][5]}/{counts['planar'][0]} (converged and within 1% L of ours)"
     )
-    print(heavy_row(max(12, 2 * args.cases // 3), args.seed + 2))
+    print("\n".join(heavy_rows(max(12, 2 * args.cases // 3), args.seed + 2)))
     print(f"native (compiled) functions: {compiled_status()}")
     dev = np.array(warm_dev)
     print(f"warm re-solve vs cold solve of the moved BC: median max difference {np.median(dev):.1e}"
