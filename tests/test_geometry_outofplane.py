@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
-from geometry import Pose, RodParams, SolverOptions, solve_segment
+from geometry import Pose, RodParams, SolverOptions, solve_hanging, solve_segment
 from geometry.canonical import canonicalize
 from geometry.canonical_solve import (
     _checked_out_of_plane,
     _planar_segment,
     _stable_out_of_plane,
 )
-from geometry.mesh import make_mesh
+from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions
 from geometry.outofplane import (
     least_out_of_plane_curvature,
@@ -143,6 +143,51 @@ def test_stability_out_of_the_plane_is_tested_on_the_default_path() -> None:
     assert planar.success and planar.stable and planar.planar
     assert shape.success and shape.stable and not shape.planar
     assert shape.energy < planar.energy
+
+
+def _hanging_band_args(start: Pose, rod: RodParams, n: int) -> tuple[np.ndarray, float, Mesh]:
+    """The planar angles of the hanging equilibrium from ``start`` on ``n`` segments, its
+    w L³/EI and its mesh."""
+    opts = SolverOptions(planar_segments=n)
+    shape = solve_hanging(start, rod, options=opts)
+    assert shape.success and shape.stable
+    sol = shape._canonical[0]
+    mesh = make_mesh(n, opts.grading_for(rod.gravity_number), clamped_end=False)
+    assert np.array_equal(mesh.s, sol.s)
+    return sol.theta, rod.gravity_number, mesh
+
+
+def test_hanging_ends_off_the_vertical_are_stable_out_of_their_plane() -> None:
+    # solve_hanging checks stability in its plane only: it is the 3D verdict too, because a
+    # hanging end clamped off the vertical has no out-of-plane mode of negative curvature
+    # (391 of 391 random cases measured, w L3/EI 0.1-5000, docs/shape-model.md)
+    rng = np.random.default_rng(4)
+    for _ in range(24):
+        th = rng.uniform(-0.5 * math.pi, 0.5 * math.pi - 0.1)
+        ei = 10 ** rng.uniform(-1.5, 0.5)
+        rod = RodParams(rng.uniform(0.5, 5.0), ei, 0.75 * ei, 10 ** rng.uniform(-1.0, 1.0))
+        if rod.gravity_number > 5e3:
+            continue
+        theta, pi_g, mesh = _hanging_band_args(Pose([0, 0, 2], [math.cos(th), 0, math.sin(th)]),
+                                               rod, OPTS.planar_segments)  # fmt: skip
+        assert out_of_plane_stable(theta, np.zeros(0), pi_g, 0.75, mesh, free_end=True)
+
+
+def test_a_hanging_end_clamped_upright_turns_freely_about_the_vertical() -> None:
+    # clamped pointing straight up, a heavy end droops to one side; turning the whole shape
+    # about the vertical clamp axis costs no energy (gravity is symmetric about it, and an
+    # isotropic rod's frame follows without twist), so the least out-of-plane curvature is
+    # zero: the discrete one is negative by a discretisation error that falls as N^-2
+    rod = RodParams(2.0, 0.1, 0.075, 665.0 * 0.1 / 8.0)
+    up = Pose([0, 0, 2], [0, 0, 1])
+    curvature = []
+    for n in (80, 160):
+        theta, pi_g, mesh = _hanging_band_args(up, rod, n)
+        curvature.append(least_out_of_plane_curvature(theta, np.zeros(0), pi_g, 0.75, mesh, True))
+    coarse, fine = curvature
+    assert coarse < 0.0 and fine < 0.0
+    assert 3.5 < coarse / fine < 4.5  # second order: the continuum's value is 0
+    assert abs(fine) < 1e-4 * rod.gravity_number
 
 
 def test_a_compressed_s_leaves_the_plane_within_one_solves_iterations() -> None:
