@@ -406,7 +406,9 @@ def test_optimize_also_searches_the_whole_problem_and_keeps_the_better_plan() ->
     assert result.plan is not None and result.plan.action_sets == short.action_sets
     assert result.stats["optimize_whole"] == 1 and result.stats["components"] == 2
     real = plan(problem, "tamp", PlannerConfig(time_limit_s=8, optimize=True))
-    assert real.plan is not None and len(real.plan.action_sets) == 2
+    # a bound, not the search's outcome: no plan of two pairs has fewer than 2 sets (each
+    # clamp needs a grasp in an earlier set), and the whole search finds one that short
+    assert real.plan is not None and len(real.plan.action_sets) <= 2
     assert real.stats["optimize_whole"] in (0, 1)
     assert validate_plan(problem, real.plan, motion_samples=5).valid
 

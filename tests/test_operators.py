@@ -19,8 +19,8 @@ from domain.symbolic import (
     Step,
     build_up_problem,
 )
-from domain.symbolic.operators import PARAMETER_TYPES, Place, PoseRule, Primitive
-from tamp.symbolic.action_sets import OPENERS, to_action_sets
+from domain.symbolic.operators import OPENERS, PARAMETER_TYPES, Place, PoseRule, Primitive
+from tamp.symbolic.action_sets import to_action_sets
 from tamp.symbolic.oracle import STREAM_FUNCTIONS, GeometricOracle
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -292,6 +292,12 @@ _OPERATORS = (
 OPERATORS: dict[str, Operator] = {op.name: op for op in _OPERATORS}
 """Operator name → :class:`Operator`, in the order the model declares them."""
 
+OPENERS: dict[str, tuple[str, ...]] = {
+    opener: tuple(op.name for op in OPERATORS.values() if op.partner == opener)
+    for opener in sorted({op.partner for op in OPERATORS.values() if op.partner})
+}
+"""Operator that opens a set → the operators that may close it (they ``JOINS`` its set)."""
+
 
 @dataclass(frozen=True, slots=True)
 class Step:

@@ -40,7 +40,7 @@ from domain.plan import (
     RepositionManipulator,
 )
 from domain.symbolic.facts import Fact, bindings, by_predicate, ground, initial_facts, progress
-from domain.symbolic.operators import OPERATORS, Atom, Place, Primitive, Step
+from domain.symbolic.operators import OPENERS, OPERATORS, Atom, Place, Primitive, Step
 from domain.symbolic.streams import STREAMS, Certificate
 from geometry import Pose
 
@@ -142,8 +142,7 @@ class _Search:
             rest = [a for a in others if a is not first]
             for step in self.steps(first, facts, Place.STARTS):
                 after = progress(facts, ground(step))
-                op = OPERATORS[step.operator]
-                partners = [o for o in OPERATORS.values() if o.partner == op.name]
+                partners = OPENERS.get(step.operator, ())
                 if not partners:
                     if rest or not self.pose_fits(step, None, first):
                         continue
@@ -151,7 +150,7 @@ class _Search:
                     continue
                 for second in rest:
                     for closer in self.steps(second, after, Place.JOINS):
-                        if closer.operator not in {o.name for o in partners}:
+                        if closer.operator not in partners:
                             continue
                         if not self.pose_fits(step, closer, first):
                             continue

@@ -22,19 +22,12 @@ from domain.plan import (
     RepositionManipulator,
 )
 from domain.symbolic.candidates import candidate_certificates
-from domain.symbolic.operators import OPERATORS, Place, PoseRule, Primitive, Step
+from domain.symbolic.operators import OPENERS, OPERATORS, Place, PoseRule, Primitive, Step
 from domain.symbolic.plan_text import read_pddl_plan
 from domain.symbolic.realise import plan_steps
 from domain.symbolic.streams import Certificate
 from geometry import Pose
 from tamp.symbolic.oracle import GeometricOracle
-
-OPENERS: dict[str, tuple[str, ...]] = {
-    opener: tuple(op.name for op in OPERATORS.values() if op.partner == opener)
-    for opener in sorted({op.partner for op in OPERATORS.values() if op.partner})
-}
-"""Operator that opens a set → the operators that may close it (they ``JOINS`` its set)."""
-
 
 CHAIN_STREAMS = frozenset(("safe_next", "safe_done"))
 """The streams of the reference chains, whose candidates only the oracle can order
