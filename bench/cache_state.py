@@ -5,9 +5,10 @@ planar solve of ``bench/shape.py``'s heavy cases (w L³/EI 100–1000) in a row,
 solve after a pause: a busy loop of pure Python for 0.5–50 ms (it touches almost no
 memory) or a sleep, and after a ``solve_bvp`` of the same case. Prints one row per state:
 median and p90 of the CPU time of the solving thread, and the median against the solves in
-a row. On a shared host the CPU caches are emptied by other work while ours waits, so the
-time after a pause measures the host as much as the solver: it is why ``bench/shape.py``
-gives its heavy speed-ups in three states (docs/shape-model.md, "Heavy cables").
+a row; then the medians of the 1st to 6th solve after a 20 ms pause (how many solves it
+takes to recover). On this shared host the time after a pause measures the machine as much
+as the solver: it is why ``bench/shape.py`` gives its heavy speed-ups in three states
+(docs/shape-model.md, "Heavy cables").
 """
 
 from __future__ import annotations
@@ -61,6 +62,14 @@ def main() -> None:
         median = float(np.median(times))
         base = base or median
         print(f"{label:<22}{median:9.3f}{np.percentile(times, 90):9.3f}{median / base:8.2f}x")
+    runs = []
+    for r in range(len(cases) // 2):
+        pause(0.02)
+        group = [cases[(6 * r + k) % len(cases)] for k in range(6)]
+        runs.append([timed(lambda c=c: solve_segment(c.start, c.end, c.rod))[1] for c in group])
+    after = 1e3 * np.median(np.array(runs), axis=0)
+    print("the 1st to 6th solve after a 20 ms pause, median ms: "
+          + " ".join(f"{m:.3f}" for m in after))  # fmt: skip
 
 
 if __name__ == "__main__":
