@@ -218,9 +218,10 @@ def pause(seconds: float = PAUSE_S) -> None:
 def heavy_rows(n: int, seed: int) -> list[str]:
     """Cold solves of heavy cables with planar BCs against solve_bvp on the same BCs, timed
     in three states of the CPU caches (docs/shape-model.md, "Heavy cables"): each solve
-    right after the other solver's (as the issue measured it; issue 21 target >= 40x), each
-    solver over all cases in a row (each solve after one of its own), and each solve after
-    a pause of :data:`PAUSE_S`. Also the largest deviation of our planar equilibrium where
+    right after the other solver's (as the issue measured it; issue 21 target >= 40x; ours
+    also after the in-plane solve of the previous case's deviation, as the row always was),
+    each solver over all cases in a row (each solve after one of its own), and each solve
+    after a pause of :data:`PAUSE_S`. Also the largest deviation of our planar equilibrium where
     both converged, and how many planar equilibria are unstable out of their plane (the
     default solve then returns a 3D one)."""
     cases = heavy_cases(n, seed)
