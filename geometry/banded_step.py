@@ -17,7 +17,6 @@ import math
 from collections.abc import Callable
 
 import casadi as ca
-import numpy as np
 
 from geometry.banded_lapack import positive_count
 from geometry.compiled import CompiledFunction
@@ -184,10 +183,8 @@ def banded_step_kkt(step: CompiledFunction, par: Array, m: int, first_shift: flo
 
     def solve(x: Array, lam: Array, radius: float) -> KKTStep | str:
         shift = 0.0
-        delta, cap = np.zeros(1), np.array((radius,))
         for attempt in range(40):
-            delta[0] = shift
-            out, dx, y_j, x_try = step(x, lam, par, delta, cap)
+            out, dx, y_j, x_try = step(x, lam, par, shift, radius)
             values = out.tolist()
             f, g_sum, band_sum, y_sum, neg, smallest, scale, det, size, slope = values[:_HEAD]
             if attempt == 0 and not math.isfinite(f + g_sum + band_sum):

@@ -28,8 +28,13 @@ frames that agree to 1e-7 rad (``transfer.planar_data``); a cache hit may be 1e-
 def frame_angle(q: Array, target: Array) -> float:
     """Angle [rad] of the rotation from unit quaternion ``target`` to ``q`` (sign-blind),
     ``2·atan2(|v|, |w|)`` of ``conj(target) ⊗ q``: accurate for small angles too."""
-    w0, x0, y0, z0 = _floats(target)
-    w1, x1, y1, z1 = _floats(q)
+    return _angle(_floats(q), _floats(target))
+
+
+def _angle(q: list[float], target: list[float]) -> float:
+    """:func:`frame_angle` of quaternions given as lists of floats."""
+    w0, x0, y0, z0 = target
+    w1, x1, y1, z1 = q
     rw = w0 * w1 + x0 * x1 + y0 * y1 + z0 * z1
     rx = w0 * x1 - x0 * w1 - y0 * z1 + z0 * y1
     ry = w0 * y1 - y0 * w1 - z0 * x1 + x0 * z1
@@ -74,47 +79,53 @@ def _node_tangents(sol: CanonicalSolution) -> Array:
     return tangents_from_quats(sol.quats)
 
 
-def _turned_about_y(q: Array, angle: float) -> Array:
+def _turned_about_y(q: list[float], angle: float) -> list[float]:
     """``q`` turned by ``angle`` about the canonical y axis (``solve._planar_quats``)."""
     half = -0.5 * angle
-    w, x, y, z = _floats(q)
+    w, x, y, z = q
     c, s = math.cos(half), math.sin(half)
-    return np.array([c * w - s * y, c * x + s * z, c * y + s * w, c * z - s * x])
+    return [c * w - s * y, c * x + s * z, c * y + s * w, c * z - s * x]
 
 
-def _end_frames(sol: CanonicalSolution, q0: Array) -> tuple[Array, Array]:
+def _end_frames(sol: CanonicalSolution, q0: list[float]) -> tuple[list[float], list[float]]:
     """The first and last node frames of ``sol``. A planar solution's frames are ``q0``
     turned about y by ``θ_i − θ(q0)``: a first angle that is not the tangent angle of the
     clamped start frame shows as a start-frame miss."""
     if sol.theta is None:
-        return np.asarray(sol.quats[0]), np.asarray(sol.quats[-1])
-    w, x, y, z = _floats(q0)
+        quats = sol.quats
+        return _floats(quats[0]), _floats(quats[-1])
+    w, x, y, z = q0
     theta_q0 = math.atan2(1 - 2 * (x * x + y * y), 2 * (x * z + w * y))
-    th = sol.theta
-    return (
-        _turned_about_y(q0, float(th[0]) - theta_q0),
-        _turned_about_y(q0, float(th[-1]) - theta_q0),
-    )
+    first, last = sol.theta[[0, -1]].tolist()
+    return _turned_about_y(q0, first - theta_q0), _turned_about_y(q0, last - theta_q0)
 
 
 def bc_miss(sol: CanonicalSolution, can: Canonical) -> tuple[float, str]:
     """The largest miss of the requested BCs and which one it is (``'end position'``,
     ``'start frame'``, ``'end frame'``, ``'free end moment'``); ``(inf, …)`` for a
     solution that is not finite."""
-    first, last = _end_frames(sol, can.q0)
-    misses = [("start frame", frame_angle(first, can.q0))]
+    q0 = _floats(can.q0)
+    first, last = _end_frames(sol, q0)
+    worst, what = _angle(first, q0), "start frame"
+    misses: tuple[tuple[float, str], ...]
     if can.chord is not None and can.q1 is not None:
-        misses.append(("end position", _end_miss(sol, can.chord)))
-        misses.append(("end frame", frame_angle(last, can.q1)))
+        misses = ((_end_miss(sol, can.chord), "end position"),
+                  (_angle(last, _floats(can.q1)), "end frame"))  # fmt: skip
     elif sol.theta is not None:
         # free end: the discrete moment balance of the last node, (θ_N − θ_{N−1})/h_N
         # + Π g_N cos θ_N = 0, with g_N = h_N²/4 its gravity weight (mesh.gravity)
         th, h = sol.theta, float(sol.s[-1] - sol.s[-2])
         moment = (th[-1] - th[-2]) / h + can.pi_g * 0.25 * h * h * math.cos(th[-1])
-        misses.append(("free end moment", abs(float(moment)) / max(1.0, can.pi_g)))
-    worst = max(misses, key=lambda m: m[1] if math.isfinite(m[1]) else math.inf)
-    value = worst[1] if math.isfinite(worst[1]) else math.inf
-    return value, worst[0]
+        misses = ((abs(float(moment)) / max(1.0, can.pi_g), "free end moment"),)
+    else:
+        misses = ()
+    # the first largest, a non-finite miss (NaN too) the largest of all
+    worst = worst if math.isfinite(worst) else math.inf
+    for value, name in misses:
+        value = value if math.isfinite(value) else math.inf
+        if value > worst:
+            worst, what = value, name
+    return worst, what
 
 
 def meets_bcs(sol: CanonicalSolution, can: Canonical) -> str:

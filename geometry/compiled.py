@@ -326,7 +326,7 @@ class CompiledFunction:
         """True when calls run compiled code."""
         return self._native
 
-    def __call__(self, *args: Array) -> tuple[Array, ...]:
+    def __call__(self, *args: Array | float) -> tuple[Array, ...]:
         impl = self._impl
         if impl is None:
             impl = self._resolve()

@@ -33,30 +33,35 @@ class BufferedFunction:
         return list(self._in_shapes)
 
     def _buffers(self) -> tuple[list[Array], list[Array], object]:
-        local = self._local
-        if not hasattr(local, "ev"):
-            buf, ev = self.fun.buffer()
-            ins = [np.zeros(int(np.prod(s))) for s in self._in_shapes]
-            outs = [np.zeros(int(np.prod(s))) for s in self._out_shapes]
-            for i, a in enumerate(ins):
-                buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
-            for i, a in enumerate(outs):
-                buf.set_res(i, memoryview(a))  # type: ignore[call-arg, arg-type]
-            # views in CasADi's column-major layout: copying in and out is one assignment
-            local.ins = [_view(a, s) for a, s in zip(ins, self._in_shapes, strict=True)]
-            local.outs = [_view(a, s) for a, s in zip(outs, self._out_shapes, strict=True)]
-            local.buf, local.ev = buf, ev
-        return local.ins, local.outs, local.ev
+        """This thread's ``(inputs, outputs, evaluate)``, bound on its first call."""
+        buf, ev = self.fun.buffer()
+        ins = [np.zeros(int(np.prod(s))) for s in self._in_shapes]
+        outs = [np.zeros(int(np.prod(s))) for s in self._out_shapes]
+        for i, a in enumerate(ins):
+            buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
+        for i, a in enumerate(outs):
+            buf.set_res(i, memoryview(a))  # type: ignore[call-arg, arg-type]
+        # views in CasADi's column-major layout: copying in and out is one assignment
+        views = (
+            [_view(a, s) for a, s in zip(ins, self._in_shapes, strict=True)],
+            [_view(a, s) for a, s in zip(outs, self._out_shapes, strict=True)],
+            ev,
+        )
+        self._local.buf, self._local.bound = buf, views
+        return views
 
-    def __call__(self, *args: Array) -> tuple[Array, ...]:
-        ins, outs, ev = self._buffers()
+    def __call__(self, *args: Array | float) -> tuple[Array, ...]:
+        try:
+            ins, outs, ev = self._local.bound
+        except AttributeError:  # this thread's first call
+            ins, outs, ev = self._buffers()
         for dst, src in zip(ins, args, strict=True):
             try:
                 dst[...] = src
             except ValueError:  # another layout of the same size, e.g. a column (k, 1)
                 dst[...] = np.reshape(src, dst.shape, order="F")
-        ev()  # type: ignore[operator]
-        return tuple([o.copy() for o in outs])
+        ev()
+        return tuple(map(np.ndarray.copy, outs))
 
 
 def _view(flat: Array, shape: tuple[int, int]) -> Array:
