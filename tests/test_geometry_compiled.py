@@ -424,3 +424,28 @@ def test_without_a_thread_to_compile_in_the_function_runs_interpreted(
     square, total = fun(np.arange(3.0))
     assert fun.wait(1.0) is False and not fun.native
     assert np.array_equal(np.ravel(square), [0.0, 1.0, 4.0]) and np.ravel(total)[0] == 3.0
+
+
+def test_a_buffered_function_is_shared_by_threads_and_returns_its_own_arrays() -> None:
+    # one buffer set per thread: concurrent callers each get their own answers, and an
+    # output is a copy that the next call does not overwrite
+    x = ca.SX.sym("x", 3)
+    fun = BufferedFunction(ca.Function("twice", [x, ca.SX.sym("k")], [2 * x, ca.sum1(x)]))
+    first, total = fun(np.array([1.0, 2.0, 3.0]), 0.0)
+    fun(np.array([7.0, 8.0, 9.0]), 0.0)
+    assert first.tolist() == [2.0, 4.0, 6.0] and total.tolist() == [6.0]
+    wrong: list[int] = []
+
+    def work(k: int) -> None:
+        for i in range(300):
+            v = np.full(3, float(k * 1000 + i))
+            doubled, _ = fun(v, float(k))  # a float input as a (1,) array
+            if not np.array_equal(doubled, 2 * v):
+                wrong.append(k)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert wrong == []
