@@ -40,6 +40,7 @@ def worker_main(conn: Connection, memory_mb: int | None) -> None:
     if memory_mb is not None:
         import resource
 
+        _map_blas_buffers()
         limit = memory_mb * 1024 * 1024
         _, hard = resource.getrlimit(resource.RLIMIT_AS)
         resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
@@ -55,6 +56,17 @@ def worker_main(conn: Connection, memory_mb: int | None) -> None:
             conn.send(row)
         except OSError:
             return
+
+
+def _map_blas_buffers() -> None:
+    """Have numpy's BLAS map its work buffers now, before the worker's memory limit: OpenBLAS
+    maps them on its first matrix product in each of its threads, and where that fails it
+    ends the process ("Memory allocation still failed after 10 retries", exit code 1)
+    instead of raising, so the task would become an ``error`` row, not ``out-of-memory``."""
+    import numpy as np
+
+    square = np.ones((256, 256))
+    square @ square
 
 
 class _Worker:
