@@ -143,7 +143,8 @@ def entry_key(name: str, parts: tuple[object, ...], builder: Callable[..., objec
 def load_entry(key: str, name: str) -> ca.Function | None:
     """The compiled function of cache entry ``key``, or None when it is missing, damaged
     (the entry is then removed, to be rebuilt) or unsafe to load (warned once; see
-    :mod:`geometry.compile_cache`). Marks the entry used."""
+    :mod:`geometry.compile_cache`). Marks the entry used. Raises MemoryError when a verified
+    entry does not load in a process below a memory limit (the entry is kept)."""
     folder = safe_dir(create=False)
     if folder is None:
         return None
@@ -160,11 +161,27 @@ def load_entry(key: str, name: str) -> ca.Function | None:
     try:
         loaded = ca.external(name, str(lib_path(folder, key)))
     except RuntimeError as err:
+        if _memory_limited():
+            # the entry was verified just now (size, digest, ELF headers): below a memory
+            # limit a library that does not load is the process short of memory, and the
+            # entry stays for the processes that are not (building it here would fail too)
+            raise MemoryError(f"loading {key} below the memory limit: {err}") from err
         log.warning("cache entry %s does not load (%s): rebuilding it", key, err)
         remove_entry(folder, key)
         return None
     mark_used(folder, key)
     return loaded
+
+
+def _memory_limited() -> bool:
+    """Whether this process runs below an address-space limit (``dlotamp bench
+    --memory-limit`` sets one in each worker)."""
+    try:
+        import resource
+    except ImportError:  # not on POSIX
+        return False
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    return soft != resource.RLIM_INFINITY
 
 
 def compile_entry(

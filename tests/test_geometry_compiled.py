@@ -449,3 +449,29 @@ def test_a_buffered_function_is_shared_by_threads_and_returns_its_own_arrays() -
     for t in threads:
         t.join()
     assert wrong == []
+
+
+@needs_cc
+def test_a_verified_entry_that_does_not_load_below_a_memory_limit_is_out_of_memory_and_kept(
+    fresh: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # below --memory-limit, dlopen of a whole library can fail for want of address space:
+    # that is a MemoryError (an out-of-memory row), and the entry stays for other processes
+    first = CompiledFunction("tiny_square", (3,), _tiny)
+    first(np.array([1.0, 2.0, 3.0]))
+    assert first.wait(60.0)
+    key = entry_key("tiny_square", (3,), _tiny)
+    lib = fresh / f"{key}.so"
+
+    def no_room(name: str, path: str) -> ca.Function:
+        raise RuntimeError(f"{path}: failed to map segment from shared object")
+
+    monkeypatch.setattr(compiled.ca, "external", no_room)
+    monkeypatch.setattr(compiled, "_memory_limited", lambda: True)
+    with pytest.raises(MemoryError, match="below the memory limit"):
+        compiled.load_entry(key, "tiny_square")
+    assert lib.is_file()
+    # without a limit the same failure is the library's: removed, to be rebuilt
+    monkeypatch.setattr(compiled, "_memory_limited", lambda: False)
+    assert compiled.load_entry(key, "tiny_square") is None
+    assert not lib.exists()

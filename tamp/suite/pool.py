@@ -20,6 +20,7 @@ from collections.abc import Iterator, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
+from geometry.warm import build_cache
 from tamp.suite.executors import ExecutorOptions
 from tamp.suite.rows import Row, RowStatus
 from tamp.suite.task import Task, failed_row, run_task
@@ -41,6 +42,10 @@ def worker_main(conn: Connection, memory_mb: int | None) -> None:
         import resource
 
         _map_blas_buffers()
+        # load (or build) the solver's compiled functions while memory is free: below the
+        # limit a failed load is reported as out of memory, and a graph built there can
+        # end the process from C++ (std::bad_alloc escaping CasADi)
+        build_cache()
         limit = memory_mb * 1024 * 1024
         _, hard = resource.getrlimit(resource.RLIMIT_AS)
         resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
