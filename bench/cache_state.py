@@ -24,17 +24,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from shape import Case, bvp_solve, heavy_cases, make_cases, pause, timed  # noqa: E402
-
-from geometry import solve_segment  # noqa: E402
-from geometry.compiled import wait_for_compiles  # noqa: E402
+from shape import Case, bvp_solve, cold_solve, heavy_cases, make_cases, pause, warm_up  # noqa: E402
 
 
 def _times(cases: list[Case], before: Callable[[Case], object]) -> list[float]:
     out = []
     for case in cases:
         before(case)
-        out.append(timed(lambda c=case: solve_segment(c.start, c.end, c.rod))[1])
+        out.append(cold_solve(case)[1])
     return out
 
 
@@ -43,9 +40,7 @@ def main() -> None:
     parser.add_argument("--cases", type=int, default=40)
     parser.add_argument("--seed", type=int, default=2018)
     args = parser.parse_args()
-    for c in make_cases(4, 2016):  # build the compiled functions, as bench/shape.py
-        solve_segment(c.start, c.end, c.rod)
-    wait_for_compiles()
+    warm_up(make_cases(4, 2016))  # as bench/shape.py
     cases = heavy_cases(args.cases, args.seed)
     load = os.getloadavg()[0]
     states: list[tuple[str, Callable[[Case], object]]] = [("in a row", lambda c: None)]
@@ -66,7 +61,7 @@ def main() -> None:
     for r in range(len(cases) // 2):
         pause(0.02)
         group = [cases[(6 * r + k) % len(cases)] for k in range(6)]
-        runs.append([timed(lambda c=c: solve_segment(c.start, c.end, c.rod))[1] for c in group])
+        runs.append([cold_solve(c)[1] for c in group])
     after = 1e3 * np.median(np.array(runs), axis=0)
     print("the 1st to 6th solve after a 20 ms pause, median ms: "
           + " ".join(f"{m:.3f}" for m in after))  # fmt: skip

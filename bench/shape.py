@@ -111,6 +111,19 @@ def timed(fun: Callable[[], Shape]) -> tuple[Shape, float]:
 IN_PLANE = SolverOptions(out_of_plane=False)
 
 
+def cold_solve(case: Case) -> tuple[Shape, float]:
+    """Our cold solve of ``case`` (no guess, no cache) and its CPU time [s]."""
+    return timed(lambda: solve_segment(case.start, case.end, case.rod))
+
+
+def warm_up(cases: list[Case]) -> None:
+    """Solve the first 4 of ``cases`` (which builds or loads the CasADi functions and warms
+    numpy's and scipy's caches) and wait for the background compiles."""
+    for c in cases[:4]:
+        solve_segment(c.start, c.end, c.rod)
+    wait_for_compiles()
+
+
 def _plane(case: Case) -> Callable[[np.ndarray], np.ndarray]:
     e = np.array([math.cos(case.heading), math.sin(case.heading), 0.0])
     return lambda v: np.array([v @ e, v[2]])
@@ -231,7 +244,7 @@ def heavy_rows(n: int, seed: int) -> list[str]:
     iterations: list[int] = []
     ok = left = 0
     for case in cases:  # right after the other solver's solve
-        shape, t = timed(lambda c=case: solve_segment(c.start, c.end, c.rod))
+        shape, t = cold_solve(case)
         ours["after"].append(t)
         ok += shape.success
         left += shape.success and not shape.planar
@@ -240,11 +253,11 @@ def heavy_rows(n: int, seed: int) -> list[str]:
         bvp["after"].append(t_bvp)
         if res.success:
             devs.append(bvp_deviation(case, res) / case.rod.length)
-    ours["row"] = [timed(lambda c=c: solve_segment(c.start, c.end, c.rod))[1] for c in cases]
+    ours["row"] = [cold_solve(c)[1] for c in cases]
     bvp["row"] = [bvp_solve(c)[1] for c in cases]
     for case in cases:
         pause()
-        ours["pause"].append(timed(lambda c=case: solve_segment(c.start, c.end, c.rod))[1])
+        ours["pause"].append(cold_solve(case)[1])
         pause()
         bvp["pause"].append(bvp_solve(case)[1])
     worst = f"{100 * max(devs):.3f}% L" if devs else "-"
@@ -331,7 +344,7 @@ def in_a_row(cases: list[Case], moves: list[tuple[Pose, Shape]]) -> dict[str, li
     out: dict[str, list[float]] = {"planar cold": [], "3D cold": [], "3D warm": [], "bvp": []}
     for case in cases:
         label = "planar" if case.planar else "3D"
-        out[f"{label} cold"].append(timed(lambda c=case: solve_segment(c.start, c.end, c.rod))[1])
+        out[f"{label} cold"].append(cold_solve(case)[1])
     for case, (end, cold) in zip(cases, moves, strict=True):
         if not case.planar:
             warm = timed(lambda c=case, e=end, g=cold: solve_segment(c.start, e, c.rod, g))
@@ -357,9 +370,7 @@ def main() -> None:
     cases = make_cases(args.cases, args.seed)
     rng = np.random.default_rng(args.seed + 1)
     load_start = os.getloadavg()[0]
-    for c in cases[:4]:  # build the CasADi functions and warm the caches of numpy/scipy
-        solve_segment(c.start, c.end, c.rod)
-    wait_for_compiles()
+    warm_up(cases)
     if args.heavy_only:
         rows = heavy_rows(max(12, 2 * args.cases // 3), args.seed + 2)
         load = f"load average {load_start:.2f} -> {os.getloadavg()[0]:.2f}"

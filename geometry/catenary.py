@@ -51,6 +51,12 @@ FIT_ROUNDS = 1
 _MAX_ROOT_STEPS = 60
 
 
+def _chord_fits(span: float, rise: float) -> bool:
+    """Whether a chord ``(span, rise)`` (units of L) takes the catenary: a span of at least
+    :data:`MIN_SPAN` inside the unit disc (``_refit_function_sx`` states it as a graph)."""
+    return span >= MIN_SPAN and span * span + rise * rise < 1.0
+
+
 def catenary_parameter(span: float, rise: float) -> float:
     """``a > 0`` with ``2a·sinh(span/2a) = √(1 − rise²)`` (``span > 0``, ``span² + rise² <
     1``): Newton on ``u = span/2a`` for ``sinh(u)/u = r``, which is convex in ``u``, from
@@ -207,7 +213,7 @@ def catenary_start(
     One compiled call (:func:`_start_graph`); the scalar path
     (:func:`scalar_catenary_start`) where its root has not converged."""
     span, rise = float(chord[0]), float(chord[1])
-    if not (span >= MIN_SPAN and span * span + rise * rise < 1.0):
+    if not _chord_fits(span, rise):
         return None
     theta, lam, flags = _start_function(mesh.n_segments)(
         mesh.s, mesh.b, np.array((th0, th1, span, rise, pi_g))
@@ -223,7 +229,7 @@ def scalar_catenary_start(
 ) -> tuple[Array, Array] | None:
     """:func:`catenary_start` in Python scalars and numpy (its definition, and its fallback)."""
     span, rise = float(chord[0]), float(chord[1])
-    if not (span >= MIN_SPAN and span * span + rise * rise < 1.0):
+    if not _chord_fits(span, rise):
         return None
     fit_span, fit_rise = span, rise
     for _ in range(FIT_ROUNDS):
@@ -232,7 +238,7 @@ def scalar_catenary_start(
             return None
         end_x, end_z = layer_angles(mesh.s, mesh.b, first[2])[1].tolist()
         fit_span, fit_rise = fit_span + span - end_x, fit_rise + rise - end_z
-        if not (fit_span >= MIN_SPAN and fit_span * fit_span + fit_rise * fit_rise < 1.0):
+        if not _chord_fits(fit_span, fit_rise):
             fit_span, fit_rise = span, rise
             break
     found = _layers(th0, th1, fit_span, fit_rise, pi_g)
