@@ -374,11 +374,13 @@ def test_a_plan_valid_at_its_set_ends_stays_valid_with_motion_samples_on_scale_0
     Since shapes are checked for stability out of their plane (docs/shape-model.md) the
     heuristic finds no plan there (its alignments make l53 taut); the replay check then
     runs on tamp's plan, which is valid at its set ends too."""
-    from tamp import PlanStatus, plan
+    from tamp import PlannerConfig, PlanStatus, plan
 
     prob = load_problem(PROBLEMS / "suites" / "scale" / "scale-0-k10.yaml")
     heuristic = plan(prob, planner="heuristic")
-    tamp_result = plan(prob, planner="tamp")
+    # what is asserted is the plan and its replays, not the machine's speed: tamp takes
+    # 40-60 s of CPU here on 2 idle cores, at the default 60 s limit on a busy CI machine
+    tamp_result = plan(prob, planner="tamp", config=PlannerConfig(time_limit_s=300))
     assert tamp_result.plan is not None, tamp_result.reason
     assert heuristic.plan is not None or heuristic.status is PlanStatus.NO_PLAN
     checked = heuristic.plan if heuristic.plan is not None else tamp_result.plan
