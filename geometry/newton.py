@@ -125,96 +125,145 @@ def l1_norm(a: Array) -> float:
     return float(np.abs(a).sum())
 
 
+class Iterate(NamedTuple):
+    """Newton's state between iterations: the iterate, the multipliers, the merit's penalty
+    ``ν`` and the trust radius."""
+
+    x: Array
+    lam: Array
+    nu: float
+    radius: float
+
+
+PlainIterations = Callable[[Iterate, int], "tuple[Iterate, int, bool] | NewtonResult"]
+"""``(state, iterations done) ->`` the state and count after the *plain* iterations that
+follow (:mod:`geometry.planar_newton`: no inertia shift, the step taken whole) and whether
+it stopped before one that is not plain (else it ran out of iterations); or the result
+when one of them converged. The same arithmetic as :func:`newton_kkt`'s loop, in one
+call."""
+
+
 def newton_kkt(
     solve_kkt: SolveKKT,
     merit: Merit,
     x0: Array,
     lam0: Array,
     options: NewtonOptions = DEFAULT_NEWTON,
+    plain: PlainIterations | None = None,
 ) -> NewtonResult:
     """Minimise ``f`` subject to ``c = 0`` from ``(x0, lam0)``; ``solve_kkt`` gives the
     shifted Newton step at an iterate (:func:`geometry.banded_lapack.banded_kkt`, or one
     compiled call per shift for the planar and 3D segments, :mod:`geometry.banded_step`).
+    ``plain``: runs the plain iterations in one call (the planar segment's); the
+    iterations it hands back run here.
 
     Returns a :class:`NewtonResult`; non-convergence (iteration limit, failed line search,
     singular constraints, the messages of ``solve_kkt``) is reported in it, never raised.
     ``stable`` at convergence is the positive definiteness of the reduced Hessian (``None``
     when inertia control is off and ``H`` is indefinite).
     """
-    x = np.array(x0, dtype=float)
-    lam = np.array(lam0, dtype=float)
-    m = lam.size
-    nu = 1.0
-    radius = options.max_step
+    state = Iterate(np.array(x0, dtype=float), np.array(lam0, dtype=float), 1.0, options.max_step)
     debug = log.isEnabledFor(logging.DEBUG)
-    for it in range(1, options.max_iter + 1):
-        kkt = solve_kkt(x, lam, radius)
-        if isinstance(kkt, str):
-            return NewtonResult(x, lam, False, it, None, kkt)
-        f, c, c_norm, dx, step, slope_g, lam_new, lam_max, y_j, schur, shift, stable_here = kkt[:12]
-        trial = kkt.trial
-        if debug:
-            log.debug(
-                "newton it %d: step %.2e shift %.1e |c| %.1e",
-                it,
-                step,
-                shift,
-                np.max(np.abs(c), initial=0.0),
-            )
-        capped = step > radius
-        if capped:
-            dx = dx * (radius / step)
-            slope_g *= radius / step
-        if step <= options.step_tol:
-            if stable_here is None and kkt.check_stable is not None:
-                stable_here = kkt.check_stable()
-            lam_out = np.asarray(lam_new, dtype=float)
-            energy = None if trial is None else trial[1]
-            return NewtonResult(x + dx, lam_out, True, it, stable_here, "converged", energy)
-        if step <= options.full_step_below:
-            x = x + dx
-            lam = lam_new
-            continue
-        if m:
-            nu = max(nu, 1.2 * lam_max)
-        phi = f + nu * c_norm
-        slope = slope_g - nu * c_norm
-        alpha = 1.0
-        while True:
-            if alpha == 1.0 and trial is not None:
-                x_try, f_try, c_try, c_try_norm = trial
-            else:
-                x_try = x + alpha * dx
-                f_try, c_try = merit(x_try)
-                c_try_norm = l1_norm(c_try)
-            phi_try = f_try + nu * c_try_norm
-            if math.isfinite(phi_try) and phi_try <= phi + 1e-4 * alpha * min(slope, 0.0):
+    if debug:
+        plain = None  # the log has a line per iteration
+    done = 0
+    fuse = plain is not None
+    while done < options.max_iter:
+        if fuse and plain is not None:
+            fused = plain(state, done)
+            if isinstance(fused, NewtonResult):
+                return fused
+            state, ran, handed_back = fused
+            if not handed_back and ran > done:
+                done = ran
+                continue  # the call ran out of iterations: call again
+            done = ran
+        done += 1
+        after = _iteration(solve_kkt, merit, state, done, options, debug)
+        if isinstance(after, NewtonResult):
+            return after
+        # back to the one call once an iteration is plain again (while they are not,
+        # calling it would only hand each one back)
+        state, fuse = after
+    return NewtonResult(state.x, state.lam, False, options.max_iter, None, "iteration limit")
+
+
+def _iteration(
+    solve_kkt: SolveKKT,
+    merit: Merit,
+    state: Iterate,
+    it: int,
+    options: NewtonOptions,
+    debug: bool,
+) -> tuple[Iterate, bool] | NewtonResult:
+    """Iteration ``it`` of :func:`newton_kkt` from ``state``: the next state and whether
+    the iteration was plain (unshifted, its step taken whole), or the result when it
+    converged or failed."""
+    x, lam, nu, radius = state
+    m = lam.size
+    kkt = solve_kkt(x, lam, radius)
+    if isinstance(kkt, str):
+        return NewtonResult(x, lam, False, it, None, kkt)
+    f, c, c_norm, dx, step, slope_g, lam_new, lam_max, y_j, schur, shift, stable_here = kkt[:12]
+    trial = kkt.trial
+    if debug:
+        log.debug(
+            "newton it %d: step %.2e shift %.1e |c| %.1e",
+            it,
+            step,
+            shift,
+            np.max(np.abs(c), initial=0.0),
+        )
+    capped = step > radius
+    if capped:
+        dx = dx * (radius / step)
+        slope_g *= radius / step
+    if step <= options.step_tol:
+        if stable_here is None and kkt.check_stable is not None:
+            stable_here = kkt.check_stable()
+        lam_out = np.asarray(lam_new, dtype=float)
+        energy = None if trial is None else trial[1]
+        return NewtonResult(x + dx, lam_out, True, it, stable_here, "converged", energy)
+    if step <= options.full_step_below:
+        return Iterate(x + dx, lam_new, nu, radius), shift == 0.0
+    if m:
+        nu = max(nu, 1.2 * lam_max)
+    phi = f + nu * c_norm
+    slope = slope_g - nu * c_norm
+    alpha = 1.0
+    while True:
+        if alpha == 1.0 and trial is not None:
+            x_try, f_try, c_try, c_try_norm = trial
+        else:
+            x_try = x + alpha * dx
+            f_try, c_try = merit(x_try)
+            c_try_norm = l1_norm(c_try)
+        phi_try = f_try + nu * c_try_norm
+        if math.isfinite(phi_try) and phi_try <= phi + 1e-4 * alpha * min(slope, 0.0):
+            break
+        if alpha == 1.0 and y_j is not None and schur is not None and math.isfinite(phi_try):
+            # second-order correction against the Maratos effect: restore c = 0 to
+            # second order along the range of Jᵀ with the same factorisation
+            x_soc = x_try - y_j @ small_solve(schur, c_try)
+            f_soc, c_soc = merit(x_soc)
+            phi_soc = f_soc + nu * l1_norm(c_soc)
+            if math.isfinite(phi_soc) and phi_soc <= phi + 1e-4 * min(slope, 0.0):
+                x_try = x_soc
                 break
-            if alpha == 1.0 and y_j is not None and schur is not None and math.isfinite(phi_try):
-                # second-order correction against the Maratos effect: restore c = 0 to
-                # second order along the range of Jᵀ with the same factorisation
-                x_soc = x_try - y_j @ small_solve(schur, c_try)
-                f_soc, c_soc = merit(x_soc)
-                phi_soc = f_soc + nu * l1_norm(c_soc)
-                if math.isfinite(phi_soc) and phi_soc <= phi + 1e-4 * min(slope, 0.0):
-                    x_try = x_soc
-                    break
-            alpha *= 0.5
-            if alpha < 1e-8:
-                return NewtonResult(x, lam, False, it, None, "line search failed")
-        if debug:
-            log.debug("newton it %d: alpha %.3g", it, alpha)
-        # the step cap is a trust radius: widen it while capped steps are accepted whole
-        if alpha == 1.0 and capped:
-            radius = min(4.0 * radius, 16.0)
-        elif alpha < 1.0 and options.inertia_control:
-            # shrink to the length accepted (not below step_tol): a long step the merit
-            # rejects (a soft mode) is not retried at full length every iteration; the
-            # steps of a descent direction (inertia control) only
-            taken = alpha * min(step, radius)
-            radius = max(options.step_tol, min(options.max_step, 0.5 * radius, 2.0 * taken))
-        elif alpha < 1.0:
-            radius = max(options.max_step, 0.5 * radius)
-        x = x_try
-        lam = lam + alpha * (lam_new - lam)
-    return NewtonResult(x, lam, False, options.max_iter, None, "iteration limit")
+        alpha *= 0.5
+        if alpha < 1e-8:
+            return NewtonResult(x, lam, False, it, None, "line search failed")
+    if debug:
+        log.debug("newton it %d: alpha %.3g", it, alpha)
+    # the step cap is a trust radius: widen it while capped steps are accepted whole
+    if alpha == 1.0 and capped:
+        radius = min(4.0 * radius, 16.0)
+    elif alpha < 1.0 and options.inertia_control:
+        # shrink to the length accepted (not below step_tol): a long step the merit
+        # rejects (a soft mode) is not retried at full length every iteration; the
+        # steps of a descent direction (inertia control) only
+        taken = alpha * min(step, radius)
+        radius = max(options.step_tol, min(options.max_step, 0.5 * radius, 2.0 * taken))
+    elif alpha < 1.0:
+        radius = max(options.max_step, 0.5 * radius)
+    return Iterate(x_try, lam + alpha * (lam_new - lam), nu, radius), shift == 0.0 and alpha == 1.0

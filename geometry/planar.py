@@ -27,6 +27,7 @@ from geometry.banded_step import banded_step_kkt
 from geometry.compiled import CompiledFunction
 from geometry.mesh import Mesh
 from geometry.newton import DEFAULT_NEWTON, NewtonOptions, NewtonResult, newton_kkt
+from geometry.planar_newton import plain_iterations
 from geometry.planar_step import step_graph
 from geometry.rotations import Array
 
@@ -156,13 +157,15 @@ def solve_planar_segment(
         f, c = merit_fn(x, par)
         return float(f[0]), c
 
+    plain = None
     if options.inertia_control:
         step = planar_step_function(mesh.n_segments)
         solve_kkt = banded_step_kkt(step, par, 2, options.first_shift)
+        plain = plain_iterations(mesh.n_segments, par, options)
     else:
         solve_kkt = banded_kkt(evaluate, options)
     lam0 = np.zeros(2) if lam is None else np.asarray(lam, dtype=float)
-    res = newton_kkt(solve_kkt, merit, theta[1:-1].copy(), lam0, options)
+    res = newton_kkt(solve_kkt, merit, theta[1:-1].copy(), lam0, options, plain)
     theta[1:-1] = res.x
     energy = _energy(theta, mesh, pi_g) if res.energy is None else res.energy
     return PlanarSolution(theta, res.lam, energy, res)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import banded_lapack, catenary, guess, outofplane, planar, rod3d
+from geometry import banded_lapack, catenary, guess, outofplane, planar, planar_newton, rod3d
 from geometry.compiled import CompiledFunction, wait_for_compiles
 from geometry.pose import Pose, RodParams
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
@@ -44,6 +44,7 @@ def build_cache(
     functions: list[CompiledFunction] = [rod.full, rod.merit, rod.step, guess._curve_function()]
     functions += [*planar.planar_functions(opts.planar_segments)]
     functions.append(planar.planar_step_function(opts.planar_segments))
+    functions.append(planar_newton.newton_function(opts.planar_segments))
     functions.append(catenary._start_function(opts.planar_segments))
     if opts.out_of_plane:
         # the out-of-plane test's elements and inertia, on the planar mesh and (for the
@@ -51,6 +52,7 @@ def build_cache(
         functions.append(outofplane._check_function(opts.planar_segments))
         for n in {opts.planar_segments, opts.planar_segments // 2}:
             functions.append(outofplane._mapped_element(n))
+            functions.append(planar_newton.newton_function(n))
             functions.append(banded_lapack._pivot_function(4, 2 * (n - 1)))
     for fun in functions:
         fun.wait(0.0)  # resolves it: loaded, or built and compiling

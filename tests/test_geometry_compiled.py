@@ -33,6 +33,7 @@ from geometry import (
     guess,
     outofplane,
     planar,
+    planar_newton,
     rod3d,
     solve_hanging,
     solve_segment,
@@ -60,6 +61,7 @@ def _forget_functions() -> None:
         outofplane._mapped_element,
         outofplane._check_function,
         catenary._start_function,
+        planar_newton.newton_function,
     ):
         cached.cache_clear()
 
