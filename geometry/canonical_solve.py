@@ -19,6 +19,7 @@ import numpy as np
 from geometry.canonical import Canonical, CanonicalSolution, total_twist
 from geometry.catenary import heavy_start
 from geometry.guess import guess_angles, guess_frames
+from geometry.heavy_cold import cold_heavy
 from geometry.mesh import Mesh, make_mesh
 from geometry.newton import NewtonOptions, NewtonResult
 from geometry.options import SolverOptions
@@ -79,6 +80,10 @@ def solve_canonical_segment(
     if angles is not None:
         mesh = make_mesh(opts.planar_segments, grading)
         newton = _newton_options(opts, True)
+        if guess is None:
+            fast = _one_call_heavy(can, mesh, angles, newton, opts)
+            if fast is not None:
+                return fast
         heavy = None if guess is not None else heavy_start(can, mesh, angles)
         sol = None if heavy is None else _planar_segment(can, heavy, False, mesh, angles, newton)
         if sol is None or not sol.converged or sol.stable is False:
@@ -112,6 +117,19 @@ def solve_canonical_segment(
         log.debug("3D warm start of planar BCs: %s, stable %s", sol3.message, sol3.stable)
         return solve_canonical_segment(can, None, planar_bcs, opts)
     return _coldest(can, mesh, opts)
+
+
+def _one_call_heavy(
+    can: Canonical, mesh: Mesh, angles: PlanarAngles, newton: NewtonOptions, opts: SolverOptions
+) -> CanonicalSolution | None:
+    """The path below from the catenary start of a heavy segment, in one call
+    (:mod:`geometry.heavy_cold`) where it ends at a stable equilibrium; None elsewhere."""
+    fast = cold_heavy(can, mesh, angles, newton, opts.out_of_plane)
+    if fast is None:
+        return None
+    theta, lam, energy, iterations = fast
+    result = NewtonResult(theta[1:-1], lam, True, iterations, True, "converged", energy)
+    return _planar_solution(theta, lam, energy, result, can.q0, mesh)
 
 
 def _checked_out_of_plane(

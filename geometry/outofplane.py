@@ -121,17 +121,22 @@ def out_of_plane_stable(
         (summary,) = _check_function(mesh.n_segments)(
             theta, lam, np.array((pi_g, gamma)), _inverse_h(mesh), mesh.b, mesh.gravity
         )
-        negative, smallest, nans, schur = summary.tolist()
-        # a zero pivot (singular), an infinite or a NaN one
-        if nans or not 0.0 < smallest < math.inf:
-            return None
-        # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
-        return int(negative) + int(schur > 0) - 1 == 0
+        return summary_verdict(*summary.tolist())
     band, jac = out_of_plane_band(theta, lam, pi_g, gamma, mesh, free_end)
     try:
         return reduced_negative_count(band, jac) == 0
     except np.linalg.LinAlgError:
         return None
+
+
+def summary_verdict(negative: float, smallest: float, nans: float, schur: float) -> bool | None:
+    """The verdict of :func:`_check_function`'s summary: stable, unstable, or None for a
+    singular ``H_⊥``."""
+    # a zero pivot (singular), an infinite or a NaN one
+    if nans or not 0.0 < smallest < math.inf:
+        return None
+    # neg(Zᵀ H Z) = neg(H) + pos(J H⁻¹ Jᵀ) − 1 (Sylvester on the LDLᵀ pivots)
+    return int(negative) + int(schur > 0) - 1 == 0
 
 
 @lru_cache(maxsize=64)

@@ -10,7 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from geometry import banded_lapack, catenary, guess, outofplane, planar, planar_newton, rod3d
+from geometry import (
+    banded_lapack,
+    catenary,
+    guess,
+    heavy_cold,
+    outofplane,
+    planar,
+    planar_newton,
+    rod3d,
+)
 from geometry.compiled import CompiledFunction, wait_for_compiles
 from geometry.pose import Pose, RodParams
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
@@ -46,6 +55,7 @@ def build_cache(
     functions.append(planar.planar_step_function(opts.planar_segments))
     functions.append(planar_newton.newton_function(opts.planar_segments))
     functions.append(catenary._start_function(opts.planar_segments))
+    functions.append(heavy_cold.cold_function(opts.planar_segments))
     if opts.out_of_plane:
         # the out-of-plane test's elements and inertia, on the planar mesh and (for the
         # extrapolated curvature of a shape it calls unstable) on the one of half its segments

@@ -31,6 +31,7 @@ from geometry import (
     compile_cache,
     compiled,
     guess,
+    heavy_cold,
     outofplane,
     planar,
     planar_newton,
@@ -62,6 +63,7 @@ def _forget_functions() -> None:
         outofplane._check_function,
         catenary._start_function,
         planar_newton.newton_function,
+        heavy_cold.cold_function,
     ):
         cached.cache_clear()
 
