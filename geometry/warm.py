@@ -24,6 +24,21 @@ from geometry.compiled import CompiledFunction, wait_for_compiles
 from geometry.pose import Pose, RodParams
 from geometry.solve import SolverOptions, solve_hanging, solve_segment
 
+FACTORIES = (
+    rod3d.rod_functions,
+    banded_lapack._pivot_function,
+    planar.planar_step_function,
+    guess._curve_function,
+    planar.planar_functions,
+    outofplane._mapped_element,
+    outofplane._check_function,
+    catenary._start_function,
+    planar_newton.newton_function,
+    heavy_cold.cold_function,
+)
+"""The per-process factories (``lru_cache``) of the solver's compiled functions: clearing
+them makes the next solve resolve its functions again (load or build)."""
+
 _ROD = RodParams(2.0, 0.3, 0.2, 1.0)
 _START = Pose(np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
 _ENDS = (

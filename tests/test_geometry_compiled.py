@@ -26,18 +26,13 @@ from geometry import (
     Pose,
     RodParams,
     SolverOptions,
-    banded_lapack,
-    catenary,
     compile_cache,
     compiled,
-    guess,
-    heavy_cold,
     outofplane,
-    planar,
-    planar_newton,
     rod3d,
     solve_hanging,
     solve_segment,
+    warm,
 )
 from geometry.compiled import CompiledFunction, entry_key, wait_for_compiles
 from geometry.fastcall import BufferedFunction
@@ -53,18 +48,7 @@ ENDS = {
 
 def _forget_functions() -> None:
     """Drop the per-process function objects so the next solve resolves them again."""
-    for cached in (
-        rod3d.rod_functions,
-        banded_lapack._pivot_function,
-        planar.planar_step_function,
-        guess._curve_function,
-        planar.planar_functions,
-        outofplane._mapped_element,
-        outofplane._check_function,
-        catenary._start_function,
-        planar_newton.newton_function,
-        heavy_cold.cold_function,
-    ):
+    for cached in warm.FACTORIES:
         cached.cache_clear()
 
 
