@@ -74,8 +74,10 @@ log = logging.getLogger(__name__)
 __all__ = ["CACHE_ENV", "CompiledFunction", "cache_dir", "compiler", "wait_for_compiles"]
 
 COMPILER_ENV = "DLOTAMP_CC"
-COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
-"""Flags of the compile: -O1 gives nearly all of -O2's speed in a quarter of its time."""
+COMPILE_FLAGS = ("-O1", "-ffp-contract=off", "-fPIC", "-shared")
+"""Flags of the compile: -O1 gives nearly all of -O2's speed in a quarter of its time; no
+fused multiply-adds (GCC contracts ``a*b + c`` by default where the target has them, e.g.
+aarch64), so compiled code rounds as numpy and CasADi's VM do, operation by operation."""
 COMPILE_TIMEOUT_S = 600.0
 """Seconds a compile may take before its guard kills it."""
 

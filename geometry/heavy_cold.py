@@ -47,7 +47,7 @@ def _remainder(x: ca.MX, y: float) -> tuple[ca.MX, ca.MX]:
     correction by ``y`` of a remainder beyond ``y/2`` is exact (Sterbenz); a tie
     (``|fmod| = y/2``, where ``remainder`` rounds to the even multiple) is not decided here."""
     r = ca.fmod(x, y)
-    out = ca.if_else(r > 0.5 * y, r - y, ca.if_else(r < -0.5 * y, r + y, r))
+    out = pn.select(r > 0.5 * y, r - y, pn.select(r < -0.5 * y, r + y, r))
     return out, ca.fabs(r) != 0.5 * y
 
 

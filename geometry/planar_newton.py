@@ -68,6 +68,12 @@ def _finite(v: ca.MX) -> ca.MX:
     return ca.fabs(v) < ca.inf
 
 
+def select(condition: ca.MX, if_true: ca.MX | float, if_false: ca.MX | float) -> ca.MX:
+    """``if_true`` where ``condition`` else ``if_false``, exactly: a ``Switch`` (MX's plain
+    ``if_else`` adds the two masked branches, which turns a −0.0 into +0.0)."""
+    return ca.if_else(condition, if_true, if_false, True)
+
+
 def _all(*conditions: ca.MX) -> ca.MX:
     """The conjunction of ``conditions``."""
     out = conditions[0]
@@ -105,8 +111,8 @@ def _iteration(n_segments: int) -> ca.Function:
     unshifted = _all(finite_kkt, smallest > 1e-13 * scale, inertia)
     solved = _all(det != 0, _finite(det), _finite(size))
     capped = size > radius
-    dx = ca.if_else(capped, dx * (radius / size), dx)
-    slope_g = ca.if_else(capped, slope_g * (radius / size), slope_g)
+    dx = select(capped, dx * (radius / size), dx)
+    slope_g = select(capped, slope_g * (radius / size), slope_g)
     converged = size <= opts[_STEP_TOL]
     whole = ca.logic_or(converged, size <= opts[_FULL_BELOW])
     nu_new = ca.fmax(nu, 1.2 * lam_max)
@@ -118,16 +124,16 @@ def _iteration(n_segments: int) -> ca.Function:
     plain = _all(unshifted, solved, ca.logic_or(whole, accepted))
     # the three ways an iteration ends: converged, a short step taken whole, a long step
     # accepted whole by the merit test (newton_kkt's order of operations in each)
-    x_next = ca.if_else(whole, x + dx, x_try)
-    lam_next = ca.if_else(whole, lam_new, lam + (lam_new - lam))
-    nu_next = ca.if_else(whole, nu, nu_new)
+    x_next = select(whole, x + dx, x_try)
+    lam_next = select(whole, lam_new, lam + (lam_new - lam))
+    nu_next = select(whole, nu, nu_new)
     widen = ca.logic_and(ca.logic_not(whole), capped)
-    radius_next = ca.if_else(widen, ca.fmin(4.0 * radius, 16.0), radius)
+    radius_next = select(widen, ca.fmin(4.0 * radius, 16.0), radius)
     status = ca.if_else(converged, float(Status.CONVERGED), float(Status.RUNNING))
-    energy = ca.if_else(converged, f_try, 0.0)
+    energy = select(converged, f_try, 0.0)
     taken = ca.vertcat(status, done + 1, nu_next, radius_next, energy, lam_next, x_next)
     back = ca.vertcat(float(Status.HANDED_BACK), state[DONE:])
-    new = ca.if_else(plain, taken, back)
+    new = select(plain, taken, back)
     return ca.Function("planar_newton_iteration", [state, par, opts], [new])
 
 

@@ -40,7 +40,7 @@ def _facts(shape: Shape) -> tuple:
     s = np.linspace(0.0, shape.rod.length, 41)
     points = shape.points(s).tobytes() if shape.success else b""
     verdict = (shape.success, shape.stable, shape.planar, shape.iterations, shape.message)
-    return verdict, shape.energy, shape.end_force.tobytes(), points
+    return verdict, float(shape.energy).hex(), shape.end_force.tobytes(), points
 
 
 def _counted(monkeypatch: pytest.MonkeyPatch) -> list[bool]:
@@ -98,8 +98,8 @@ def test_the_graph_remainder_is_math_remainder() -> None:
     values += [math.nextafter(math.pi, 0.0), math.nextafter(-math.pi, 0.0), 1e-300]
     for v in values:
         r, ok = (float(out) for out in fun(v))
-        if ok:
-            assert r == math.remainder(v, 2.0 * math.pi), v
+        if ok:  # as hex: the sign of a zero counts too
+            assert r.hex() == math.remainder(v, 2.0 * math.pi).hex(), v
     ties = [math.pi, -math.pi, 3.0 * math.pi]
     assert not any(float(fun(v)[1]) for v in ties if abs(math.fmod(v, 2 * math.pi)) == math.pi)
 
@@ -107,17 +107,30 @@ def test_the_graph_remainder_is_math_remainder() -> None:
 def test_where_the_catenary_root_has_not_converged_the_usual_path_runs(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """A root of one Newton step converges nowhere: the one call gives no answer and the
-    usual path (whose start then falls back to the scalar catenary) answers."""
+    """A root of one Newton step converges nowhere: the one call gives no answer, and the
+    usual path answers, its start from the scalar catenary (both graphs built with that
+    root, run in CasADi's VM)."""
     options = SolverOptions(planar_segments=16)
     cases = _cases(8, 12)
+    monkeypatch.setattr(catenary, "ROOT_STEPS", 1)
+    vm = BufferedFunction(heavy_cold.cold_graph(16))
+    start = BufferedFunction(catenary._start_graph(16))
+    monkeypatch.setattr(heavy_cold, "cold_function", lambda n: vm)
+    monkeypatch.setattr(catenary, "_start_function", lambda n: start)
+    scalar = []
+    reference = catenary.scalar_catenary_start
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        scalar.append(1)
+        return reference(*args)
+
+    monkeypatch.setattr(catenary, "scalar_catenary_start", counted)
     with monkeypatch.context() as m:
         m.setattr(canonical_solve, "cold_heavy", lambda *args: None)
         usual = [solve_segment(*case, options=options) for case in cases]
-    monkeypatch.setattr(catenary, "ROOT_STEPS", 1)
-    vm = BufferedFunction(heavy_cold.cold_graph(16))
-    monkeypatch.setattr(heavy_cold, "cold_function", lambda n: vm)
+    from_scalar = len(scalar)
     taken = _counted(monkeypatch)
     fast = [solve_segment(*case, options=options) for case in cases]
     assert taken and not any(taken)
+    assert from_scalar >= 3 and len(scalar) == 2 * from_scalar
     assert [_facts(a) for a in fast] == [_facts(b) for b in usual]

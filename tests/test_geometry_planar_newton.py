@@ -35,10 +35,11 @@ def _problems(count: int, seed: int, n_segments: int) -> list[tuple]:
 
 def _same(a: PlanarSolution, b: PlanarSolution) -> bool:
     ra, rb = a.result, b.result
+    # bytes: the sign of a zero counts too
     return (
-        np.array_equal(a.theta, b.theta)
-        and np.array_equal(a.lam, b.lam)
-        and (a.energy == b.energy or (math.isnan(a.energy) and math.isnan(b.energy)))
+        a.theta.tobytes() == b.theta.tobytes()
+        and a.lam.tobytes() == b.lam.tobytes()
+        and np.float64(a.energy).tobytes() == np.float64(b.energy).tobytes()
         and (ra.converged, ra.stable, ra.iterations, ra.message)
         == (rb.converged, rb.stable, rb.iterations, rb.message)
     )
