@@ -69,9 +69,20 @@ def _finite(v: ca.MX) -> ca.MX:
 
 
 def select(condition: ca.MX, if_true: ca.MX | float, if_false: ca.MX | float) -> ca.MX:
-    """``if_true`` where ``condition`` else ``if_false``, exactly: a ``Switch`` (MX's plain
-    ``if_else`` adds the two masked branches, which turns a −0.0 into +0.0)."""
-    return ca.if_else(condition, if_true, if_false, True)
+    """``if_true`` where ``condition`` else ``if_false``, exactly: a ``Switch`` of the two
+    evaluated values (MX's plain ``if_else`` adds the two masked branches, which turns a
+    −0.0 into +0.0; its short-circuit form re-evaluates each branch's whole expression)."""
+    size = if_true.numel() if isinstance(if_true, ca.MX) else 1
+    return _pick(size)(condition, if_true, if_false)
+
+
+@lru_cache(maxsize=64)
+def _pick(size: int) -> ca.Function:
+    """``(condition, a, b) -> a if condition else b`` for ``(size,)`` values."""
+    a, b = ca.MX.sym("a", size), ca.MX.sym("b", size)
+    first = ca.Function(f"pick_first_{size}", [a, b], [a])
+    second = ca.Function(f"pick_second_{size}", [a, b], [b])
+    return ca.Function.if_else(f"pick_{size}", first, second)
 
 
 def _all(*conditions: ca.MX) -> ca.MX:
