@@ -72,10 +72,8 @@ def cold_graph(n_segments: int) -> ca.Function:
     newton = pn.newton_graph(n)
     state = ca.vertcat(float(pn.Status.RUNNING), 0.0, 1.0, radius, 0.0, lam, x)
     par = ca.vertcat(span, rise, pi_g, th0, end, mesh)
-    usable = pn._all(flags[0], flags[1], exact)
-    args = newton.mx_in()
-    idle = ca.Function("heavy_cold_idle", args, [args[0]])
-    solved = ca.Function.if_else("heavy_cold_newton", newton, idle)(usable, state, par, opts)
+    usable = pn.all_of(flags[0], flags[1], exact)
+    solved = pn.skippable("heavy_cold_newton", newton)(usable, state, par, opts)
     converged = solved[pn.STATUS] == float(pn.Status.CONVERGED)
     lam_out, theta_out = solved[pn.LAM : pn.X], ca.vertcat(th0, solved[pn.X :], end)
     check = _check_graph(n)
@@ -117,9 +115,9 @@ def cold_heavy(
         return None
     (th0, _), (th1, _) = angles
     q = np.array((th0, th1, span, rise, can.pi_g))
-    conf = np.array(pn.settings(newton))
+    conf, mesh_par = pn.settings(newton), _segment_parameters(mesh)
     (out,) = cold_function(mesh.n_segments)(
-        mesh.s, mesh.b, q, can.gamma, _segment_parameters(mesh), conf, newton.max_step
+        mesh.s, mesh.b, q, can.gamma, mesh_par, conf, newton.max_step
     )
     applies, roots, status, done, energy, *summary = out[:LAM].tolist()
     if not (applies and roots and status == pn.Status.CONVERGED):

@@ -72,8 +72,11 @@ def _gradient(theta: Array, mesh: Mesh, pi_g: float) -> Array:
 
 
 @lru_cache(maxsize=64)
+@lru_cache(maxsize=64)
 def _segment_parameters(mesh: Mesh) -> Array:
-    """The mesh part ``(3N+2,)`` of the parameter vector: 1/h, b, gravity weights."""
+    """The mesh part ``(3N+2,)`` of the parameter vector: 1/h, b, gravity weights (meshes
+    are cached and read-only: computed once a mesh, for the planar step and the cold heavy
+    call alike)."""
     out = np.concatenate([1.0 / mesh.h, mesh.b, mesh.gravity])
     out.setflags(write=False)
     return out

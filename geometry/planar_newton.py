@@ -58,9 +58,12 @@ _LIMIT, _STEP_TOL, _FULL_BELOW = 0, 1, 2
 SETTINGS = 3
 
 
-def settings(options: NewtonOptions) -> list[float]:
-    """The ``settings`` input of :func:`newton_graph` for ``options``."""
-    return [float(options.max_iter), options.step_tol, options.full_step_below]
+@lru_cache(maxsize=16)
+def settings(options: NewtonOptions) -> Array:
+    """The ``settings`` input of :func:`newton_graph` for ``options`` (read-only)."""
+    out = np.array([float(options.max_iter), options.step_tol, options.full_step_below])
+    out.setflags(write=False)
+    return out
 
 
 def _finite(v: ca.MX) -> ca.MX:
@@ -85,7 +88,15 @@ def _pick(size: int) -> ca.Function:
     return ca.Function.if_else(f"pick_{size}", first, second)
 
 
-def _all(*conditions: ca.MX) -> ca.MX:
+def skippable(name: str, fun: ca.Function) -> ca.Function:
+    """``(condition, *inputs of fun) ->`` ``fun``'s output where ``condition``, else its first
+    input unchanged (a ``Switch``: a skipped call evaluates nothing); ``fun``'s first output
+    has the shape of its first input."""
+    args = fun.mx_in()
+    return ca.Function.if_else(name, fun, ca.Function(f"{name}_idle", args, [args[0]]))
+
+
+def all_of(*conditions: ca.MX) -> ca.MX:
     """The conjunction of ``conditions``."""
     out = conditions[0]
     for c in conditions[1:]:
@@ -118,9 +129,9 @@ def _iteration(n_segments: int) -> ca.Function:
     # banded_step_kkt's tests of its first (unshifted) try, and newton_kkt's
     pos = _positive_count2(*v[at_s : at_s + 4])
     inertia = ca.logic_or(neg == 0, ca.logic_and(neg <= 2, neg + pos == 2))
-    finite_kkt = _all(_finite(f + g_sum + band_sum), _finite(y_sum))
-    unshifted = _all(finite_kkt, smallest > 1e-13 * scale, inertia)
-    solved = _all(det != 0, _finite(det), _finite(size))
+    finite_kkt = all_of(_finite(f + g_sum + band_sum), _finite(y_sum))
+    unshifted = all_of(finite_kkt, smallest > 1e-13 * scale, inertia)
+    solved = all_of(det != 0, _finite(det), _finite(size))
     capped = size > radius
     dx = select(capped, dx * (radius / size), dx)
     slope_g = select(capped, slope_g * (radius / size), slope_g)
@@ -130,9 +141,9 @@ def _iteration(n_segments: int) -> ca.Function:
     phi = f + nu_new * c_norm
     slope = slope_g - nu_new * c_norm
     phi_try = f_try + nu_new * c_try_norm
-    finite = _all(_finite(phi), _finite(slope), _finite(phi_try))
+    finite = all_of(_finite(phi), _finite(slope), _finite(phi_try))
     accepted = ca.logic_and(finite, phi_try <= phi + 1e-4 * ca.fmin(slope, 0.0))
-    plain = _all(unshifted, solved, ca.logic_or(whole, accepted))
+    plain = all_of(unshifted, solved, ca.logic_or(whole, accepted))
     # the three ways an iteration ends: converged, a short step taken whole, a long step
     # accepted whole by the merit test (newton_kkt's order of operations in each)
     x_next = select(whole, x + dx, x_try)
@@ -156,8 +167,7 @@ def newton_graph(n_segments: int) -> ca.Function:
     state = ca.MX.sym("state", body.size1_in(0))
     par = ca.MX.sym("par", body.size1_in(1))
     opts = ca.MX.sym("settings", SETTINGS)
-    idle = ca.Function("planar_newton_idle", [state, par, opts], [state])
-    branch = ca.Function.if_else("planar_newton_branch", body, idle)
+    branch = skippable("planar_newton_branch", body)
     cur = state
     for _ in range(ITERATIONS):
         running = ca.logic_and(cur[STATUS] == float(Status.RUNNING), cur[DONE] < opts[_LIMIT])
@@ -175,7 +185,7 @@ def plain_iterations(n_segments: int, par: Array, options: NewtonOptions) -> Pla
     """The :data:`~geometry.newton.PlainIterations` of the planar segment of ``n_segments``
     with the step's parameters ``par``, for :func:`geometry.newton.newton_kkt`."""
     fused = newton_function(n_segments)
-    conf = np.array(settings(options))
+    conf = settings(options)
     head = np.zeros(X)
 
     def run(state: Iterate, done: int) -> tuple[Iterate, int, bool] | NewtonResult:
